@@ -1,0 +1,39 @@
+# PipeBench: regenerate the figures of Yang et al. 2024 (Figs 6-13, Table 3) from real solver runs.
+#   snakemake fig06 --cores 2                       one figure, default preset
+#   snakemake smoke --config preset=smoke --cores 2 the CI subset
+#   snakemake custom --configfile extra.yaml        cases added by a file of `cases:` entries
+import sys
+
+sys.path.insert(0, workflow.basedir)
+
+from snakemake.exceptions import WorkflowError
+
+from pipebench.config import ConfigError, validate_config
+from snakemake.utils import validate
+
+
+configfile: "workflows/config/config.yaml"
+
+
+try:
+    validate_config(config)
+except ConfigError as err:
+    raise WorkflowError(str(err))
+validate(config, "workflows/schema/config.schema.yaml")
+
+
+include: "workflows/common.smk"
+include: "workflows/openfoam.smk"
+include: "workflows/analysis.smk"
+include: "workflows/report.smk"
+
+
+rule all:
+    input:
+        expand("results/figures/{fig}.png", fig=FIGURES),
+        "results/tables/table3.csv",
+
+
+rule smoke:
+    input:
+        smoke_outputs(),

@@ -1,0 +1,113 @@
+"""Figure targets: profiles beside their references, and error against wall time.
+
+One panel per case (binned profile of every run against the reference curve, the reference binned
+the same way as markers) and a last panel with RMS error vs wall time. Cases whose solvers do not
+exist yet say so in the figure and in the table; nothing is drawn for them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .summary import binned_reference, pending_row, result_row, write_csv_atomic  # noqa: E402
+
+STATUS_MARKERS = {"ok": "o", "failed": "x", "unstable": "X", "timeout": "s", "over_budget": "D"}
+
+
+def figure_table(figure, config, results, pending):
+    """Rows for every result path and every pending (case, solver, why)."""
+    rows, datasets = [], []
+    for path in results:
+        row, ds = result_row(figure, config, path)
+        rows.append(row)
+        datasets.append(ds)
+    rows += [pending_row(figure, config, c, s, why) for c, s, why in pending]
+    return rows, datasets
+
+
+def _save_atomic(fig, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    os.replace(tmp, path)
+
+
+def _profile_panel(ax, config, case, runs):
+    scene, ref_name, profile, ref_binned = binned_reference(config, case, runs[0][1].attrs["solver"],
+                                                            runs[0][1].attrs["level"])
+    xi = np.linspace(-1, 1, 401)
+    ax.plot(xi, profile(np.abs(xi)) / scene.U, "k-", lw=1, label=f"{ref_name}")
+    r = runs[0][1]["r_signed"].values
+    ax.plot(r, ref_binned / scene.U, "k+", ms=5, label=f"{ref_name}, binned")
+    levels = sorted({ds.attrs["level"] for _, ds in runs})
+    for row, ds in runs:
+        if ds.attrs["status"] != "ok":
+            continue
+        shade = 0.3 + 0.7 * (levels.index(ds.attrs["level"]) + 1) / len(levels)
+        ax.plot(r, ds["u_liquid"].values / scene.U, "-o", ms=2, lw=1, alpha=shade,
+                label=f"{ds.attrs['solver']} {ds.attrs['level']} (N={row['resolution']}): "
+                      f"rms {100 * row['rms_error']:.2f} %")
+    failed = [row for row, ds in runs if ds.attrs["status"] != "ok"]
+    for row in failed:
+        ax.text(0.02, 0.02, f"{row['solver']} {row['level']}: {row['status']}",
+                transform=ax.transAxes, fontsize=6, color="red")
+    re = scene.reynolds["Re"]
+    ax.set_title(f"{case}: Re = {re.value:.4g}", fontsize=8)
+    ax.set_xlabel("r/R (signed)", fontsize=7)
+    ax.set_ylabel("u/U", fontsize=7)
+    ax.tick_params(labelsize=6)
+    ax.legend(fontsize=5, loc="upper right")
+
+
+def _cost_panel(ax, rows):
+    for solver in sorted({r["solver"] for r in rows if r["status"] == "ok"}):
+        for case in sorted({r["case"] for r in rows}):
+            pts = [(r["wall_s"], r["rms_error"]) for r in rows
+                   if r["case"] == case and r["solver"] == solver and r["status"] == "ok"]
+            if pts:
+                pts.sort()
+                ax.loglog(*zip(*pts), "-o", ms=3, label=f"{solver} {case}")
+    ax.set_xlabel("wall time (s)", fontsize=7)
+    ax.set_ylabel("RMS error / U", fontsize=7)
+    ax.set_title("error against run time", fontsize=8)
+    ax.tick_params(labelsize=6)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=5)
+
+
+def make_figure(figure, config, cases, results, pending, png, svg, csv_path):
+    """Draw figure (png + svg) and write its table; returns the rows."""
+    rows, datasets = figure_table(figure, config, results, pending)
+    runs_by_case = {c: [(r, d) for r, d in zip(rows, datasets) if r["case"] == c] for c in cases}
+    drawn = [c for c in cases if runs_by_case[c]]
+    n = len(drawn) + 1
+    ncol = min(n, 3)
+    fig, axes = plt.subplots(math.ceil(n / ncol), ncol, figsize=(4.2 * ncol, 3.4 * math.ceil(n / ncol)),
+                             squeeze=False)
+    flat = list(axes.ravel())
+    for ax, case in zip(flat, drawn):
+        _profile_panel(ax, config, case, runs_by_case[case])
+    _cost_panel(flat[len(drawn)], rows)
+    for ax in flat[len(drawn) + 1:]:
+        ax.axis("off")
+    notes = sorted({f"{s}: not implemented yet ({why})" for _, s, why in pending})
+    title = f"{figure}: " + ", ".join(cases)
+    if notes:
+        title += "\n" + "\n".join(notes)
+    fig.suptitle(title, fontsize=8)
+    _save_atomic(fig, png)
+    _save_atomic(fig, svg)
+    plt.close(fig)
+    write_csv_atomic(rows, csv_path)
+    return rows

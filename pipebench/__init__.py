@@ -1,0 +1,1 @@
+"""PipeBench core: case matrix (config), Scene model, normalized results, run wrapper."""

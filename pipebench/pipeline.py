@@ -1,0 +1,54 @@
+"""One run, end to end: Scene -> adapter render/run/read -> result.nc (atomic).
+
+Whatever happens inside the adapter, a result file with a status and a reason comes out:
+a crash or divergence is a recorded result, never a workflow failure.
+"""
+
+from __future__ import annotations
+
+import shutil
+import traceback
+from pathlib import Path
+
+from solver_adapters import adapter
+
+from .result import base_attrs, make_result, write_atomic
+from .runner import check_name
+from .scene import build_scene
+
+
+def run_case(config, solver, case_name, level, output, log_path=None):
+    """Run one (solver, case, level) and write its normalized result to output.
+
+    log_path, if given, receives a one-line summary (the solver logs stay next to the result).
+    """
+    for value, what in ((solver, "solver"), (case_name, "case"), (level, "level")):
+        check_name(value, what)
+    output = Path(output)
+    scene = build_scene(config, case_name, solver, level)
+    case_dir = output.parent / "case"
+    try:
+        module = adapter(solver)
+        module.render(scene, case_dir)
+        run = module.run(scene, case_dir, scene.settings["budget_s"])
+        ds = module.read(scene, case_dir, run)
+        keep_logs(case_dir, output.parent, getattr(run, "logs", []))
+    except Exception as exc:  # a broken adapter must still leave a recorded result
+        attrs = base_attrs(scene)
+        attrs["reason"] = f"{type(exc).__name__}: {exc}"
+        (output.parent / "error.log").write_text(traceback.format_exc())
+        ds = make_result(attrs)
+    write_atomic(ds, output)
+    if log_path:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(log_path).write_text(
+            f"{solver} {case_name} {level}: status={ds.attrs['status']} wall_s={ds.attrs['wall_s']:.3f} "
+            f"n_steps={ds.attrs['n_steps']} reason={ds.attrs['reason']}\n")
+    return ds
+
+
+def keep_logs(case_dir, dest, names):
+    for name in names:
+        src = Path(case_dir) / name
+        if src.exists():
+            shutil.copy2(src, Path(dest) / name)

@@ -1,0 +1,115 @@
+"""The normalized run result (public interface): one xarray Dataset per run, as netCDF.
+
+Dimension `section` (40), coordinate `r_signed` (section centroid radius over R, negative below
+the centreline), variables u_liquid, u_liquid_std (and u_particle, u_particle_std, c_over_cs when
+particles exist), and the attributes in REQUIRED_ATTRS. Files are written atomically.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from analysis.binning import N_SECTIONS, r_signed
+
+STATUSES = ("ok", "failed", "unstable", "timeout", "over_budget")
+REQUIRED_ATTRS = (
+    "solver", "solver_version", "case", "family", "level", "status", "reason", "wall_s", "cores",
+    "n_elements", "n_steps", "dt", "dt_limit", "U_target", "U_measured", "git_commit",
+    "config_hash",
+)
+VARIABLE_UNITS = {
+    "u_liquid": ("m/s", "section mean axial liquid velocity"),
+    "u_liquid_std": ("m/s", "section standard deviation of axial liquid velocity"),
+    "u_particle": ("m/s", "section mean axial particle velocity"),
+    "u_particle_std": ("m/s", "section standard deviation of axial particle velocity"),
+    "c_over_cs": ("1", "local over mean solids concentration"),
+}
+
+
+def git_commit():
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                             text=True, cwd=Path(__file__).parent, timeout=10)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def base_attrs(scene):
+    """Attributes every result of this scene carries, before the run fills in its numbers."""
+    attrs = {
+        "solver": scene.solver, "solver_version": "unknown", "case": scene.case,
+        "family": scene.family, "level": scene.level, "resolution": scene.resolution,
+        "status": "failed", "reason": "", "wall_s": np.nan, "cores": 1, "n_elements": 0,
+        "n_steps": 0, "dt": np.nan, "dt_limit": "", "U_target": scene.U, "U_measured": np.nan,
+        "git_commit": git_commit(), "config_hash": scene.config_hash,
+        "R": scene.geometry.R, "section_length": scene.geometry.length,
+        "rheology": scene.rheology.kind, "turbulence": scene.turbulence.model if scene.turbulence else "laminar",
+        "wall_shear_stress_ref": scene.wall_shear_stress,
+        "plug_radius_ref": scene.plug_radius,
+    }
+    for name, re in scene.reynolds.items():
+        attrs[name] = re.value
+        attrs[f"{name}_definition"] = re.definition
+    return attrs
+
+
+def make_result(attrs, **profiles):
+    """Dataset over the 40 sections; missing profiles are NaN (a failed run still has shape)."""
+    R = attrs.get("R", 1.0)
+    data = {}
+    names = ["u_liquid", "u_liquid_std"] + [k for k in profiles if k not in ("u_liquid", "u_liquid_std")]
+    for name in names:
+        values = np.asarray(profiles.get(name, np.full(N_SECTIONS, np.nan)), dtype=float)
+        if values.shape != (N_SECTIONS,):
+            raise ValueError(f"profile {name} has shape {values.shape}, expected ({N_SECTIONS},)")
+        units, long_name = VARIABLE_UNITS[name]
+        data[name] = ("section", values, {"units": units, "long_name": long_name})
+    ds = xr.Dataset(data, coords={
+        "section": np.arange(N_SECTIONS),
+        "r_signed": ("section", r_signed(R), {"units": "1", "long_name":
+                     "section centroid radius over R, negative below the centreline"}),
+    })
+    missing = [a for a in REQUIRED_ATTRS if a not in attrs]
+    if missing:
+        raise ValueError(f"result lacks attributes {missing}")
+    if attrs["status"] not in STATUSES:
+        raise ValueError(f"status {attrs['status']!r} not in {STATUSES}")
+    ds.attrs.update({k: _netcdf_safe(v) for k, v in attrs.items()})
+    ds.attrs["units"] = "SI: lengths m, velocities m/s, times s, stresses Pa"
+    return ds
+
+
+def _netcdf_safe(value):
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return int(value)
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value
+
+
+def write_atomic(ds, path):
+    """Write to a temporary file in the same folder, then rename: never a half-written result."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def read_result(path):
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()

@@ -1,0 +1,58 @@
+"""Run wrapper: a solver as a subprocess with a wall-time budget, a kept log and a timing.
+
+Commands are argument lists, never shell strings, so no user text reaches a shell.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+SAFE_NAME = re.compile(r"^[A-Za-z0-9_.+-]+$")
+
+
+@dataclass
+class RunOutcome:
+    returncode: int
+    wall_s: float
+    timed_out: bool
+    log: Path
+
+    @property
+    def ok(self):
+        return self.returncode == 0 and not self.timed_out
+
+
+def check_name(value, what):
+    """Refuse anything but plain names where a name ends up in a command or a solver input."""
+    if not isinstance(value, str) or not SAFE_NAME.match(value):
+        raise ValueError(f"{what} {value!r} is not allowed: must match {SAFE_NAME.pattern}")
+    return value
+
+
+def run_logged(argv, cwd, log_path, budget_s, env=None):
+    """Run argv in cwd, stdout+stderr appended to log_path; kill the process group at budget_s."""
+    if not argv or not all(isinstance(a, str) for a in argv):
+        raise TypeError("argv must be a non-empty list of strings")
+    log_path = Path(log_path)
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    full_env = dict(os.environ, **(env or {}))
+    start = time.perf_counter()
+    with open(log_path, "a") as log:
+        log.write(f"$ {' '.join(argv)}\n")
+        log.flush()
+        proc = subprocess.Popen(argv, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, env=full_env, start_new_session=True)
+        try:
+            rc = proc.wait(timeout=max(budget_s, 0.1))
+            timed_out = False
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            rc = proc.wait()
+            timed_out = True
+    return RunOutcome(rc, time.perf_counter() - start, timed_out, log_path)

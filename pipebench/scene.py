@@ -1,0 +1,156 @@
+"""Scene: one case at one ladder level for one solver, stating only the physics it needs.
+
+A Scene is what an adapter renders. It carries no solver syntax; derived quantities the
+references need (wall shear stress, plug radius, Reynolds numbers with their definitions) are
+computed here once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+from references import laminar
+from .config import config_hash, level_index, regime_of, regime_settings
+
+PIPE_DIAMETER = 0.040  # m, SPEC section 1
+GRAVITY = (0.0, -9.81, 0.0)  # m/s2, across the pipe; flow along +x
+
+LAMINAR_KINDS = {
+    "laminar_newtonian": "newtonian", "laminar_power_law": "power_law",
+    "laminar_bingham": "bingham", "laminar_hb": "herschel_bulkley",
+    "turbulent_newtonian": "newtonian", "particle_laden_laminar": "power_law",
+    "particle_laden_turbulent": "newtonian",
+}
+
+
+@dataclass(frozen=True)
+class Rheology:
+    """tau = tau_y + K gamma^n; Newtonian has K = mu, n = 1, tau_y = 0."""
+    kind: str
+    rho: float
+    K: float
+    n: float = 1.0
+    tau_y: float = 0.0
+
+    @property
+    def nu(self):
+        """Kinematic (plastic) viscosity K/rho, m2/s (n = 1 only)."""
+        return self.K / self.rho
+
+
+@dataclass(frozen=True)
+class Turbulence:
+    model: str  # kOmegaSST | kEpsilon
+
+
+@dataclass(frozen=True)
+class Particles:
+    d_p: float
+    rho_s: float
+    C_s: float
+
+
+@dataclass(frozen=True)
+class Geometry:
+    R: float
+    length: float  # axial length of the periodic section, m
+
+
+@dataclass(frozen=True)
+class Reynolds:
+    value: float
+    definition: str
+
+
+@dataclass(frozen=True)
+class Scene:
+    case: str
+    family: str
+    solver: str
+    level: str
+    resolution: int
+    settings: dict
+    rheology: Rheology
+    U: float
+    geometry: Geometry
+    gravity: tuple = GRAVITY
+    turbulence: Optional[Turbulence] = None
+    particles: Optional[Particles] = None
+    config_hash: str = ""
+    reynolds: dict = field(default_factory=dict)
+
+    @property
+    def wall_shear_stress(self):
+        """tau_w (Pa) of the fully developed laminar flow at U."""
+        r = self.rheology
+        return laminar.hb_wall_shear_stress(self.U, self.geometry.R, r.K, r.n, r.tau_y)
+
+    @property
+    def plug_radius(self):
+        """r_p/R = tau_y/tau_w (0 without yield stress)."""
+        return self.rheology.tau_y / self.wall_shear_stress if self.rheology.tau_y else 0.0
+
+
+def rheology_of(case):
+    fluid = case["fluid"]
+    kind = LAMINAR_KINDS[case["family"]]
+    if "mu" in fluid:
+        return Rheology(kind, fluid["rho"], fluid["mu"])
+    return Rheology(kind, fluid["rho"], fluid["K"], fluid.get("n", 1.0), fluid.get("tau_y", 0.0))
+
+
+def reynolds_numbers(rheology, U, D, tau_w):
+    """Reynolds numbers with their definitions (SPEC section 2)."""
+    rho, K, n = rheology.rho, rheology.K, rheology.n
+    if rheology.kind == "newtonian":
+        return {"Re": Reynolds(rho * U * D / K, "rho U D / mu")}
+    out = {}
+    if rheology.tau_y == 0:
+        re_mr = rho * U ** (2 - n) * D**n / (K * 8 ** (n - 1) * ((3 * n + 1) / (4 * n)) ** n)
+        out["Re"] = Reynolds(re_mr, "Metzner-Reed rho U^(2-n) D^n / (K 8^(n-1) ((3n+1)/4n)^n)")
+    shear_rate_wall = ((tau_w - rheology.tau_y) / K) ** (1 / n)
+    re_wall = rho * U * D / (tau_w / shear_rate_wall)
+    out["Re_wall"] = Reynolds(re_wall, "rho U D / mu_app,w with mu_app,w = tau_w / gamma_w")
+    out.setdefault("Re", out["Re_wall"])
+    return out
+
+
+def turbulence_of(family, Re):
+    """k-omega SST below Re 10000 and k-epsilon above, as the paper; None when laminar."""
+    if family != "turbulent_newtonian":
+        return None
+    return Turbulence("kOmegaSST" if Re < 10000 else "kEpsilon")
+
+
+def build_scene(config, case_name, solver, level):
+    """Scene for case_name at ladder level (L0 coarsest) under the config's preset."""
+    case = config["cases"][case_name]
+    settings = regime_settings(config, solver, case["family"])
+    if settings is None:
+        raise KeyError(f"preset {config.get('preset')!r} has no {regime_of(case['family'])} "
+                       f"settings for solver {solver!r}")
+    ladder = settings["ladder"]
+    index = level_index(level)
+    if index >= len(ladder):
+        raise KeyError(f"level {level} is beyond the ladder {ladder} of solver {solver!r}")
+    rheology = rheology_of(case)
+    R = PIPE_DIAMETER / 2
+    tau_w = laminar.hb_wall_shear_stress(case["U"], R, rheology.K, rheology.n, rheology.tau_y)
+    reynolds = reynolds_numbers(rheology, case["U"], PIPE_DIAMETER, tau_w)
+    particles = case.get("particles")
+    return Scene(
+        case=case_name, family=case["family"], solver=solver, level=level,
+        resolution=ladder[index], settings=dict(settings), rheology=rheology, U=case["U"],
+        geometry=Geometry(R=R, length=section_length(settings, R, ladder[index])),
+        turbulence=turbulence_of(case["family"], reynolds["Re"].value),
+        particles=Particles(**particles) if particles else None,
+        config_hash=config_hash(case, settings, ladder[index]),
+        reynolds=reynolds,
+    )
+
+
+def section_length(settings, R, resolution):
+    """Axial length of the periodic section, m. Fully developed single-phase flow does not vary
+    along x, so the section is `axial_cells` cells of the radial size R/resolution long."""
+    return settings.get("axial_cells", 1) * R / resolution

@@ -1,0 +1,25 @@
+"""Solver adapters: each subpackage offers the same three verbs.
+
+render(scene, case_dir)            -> writes the solver input (case directory / input script)
+run(scene, case_dir, budget_s)     -> runs it as a logged, timed subprocess; returns RunOutcome
+read(scene, case_dir, outcome)     -> one normalized xarray Dataset (pipebench.result)
+"""
+
+from importlib import import_module
+
+ADAPTERS = {"openfoam": "solver_adapters.openfoam"}
+PENDING = {
+    "sph": "LAMMPS SPH plugin and pipe scenes (issues 4 and 5)",
+    "cfd_dem": "CFD-DEM with DPMFoam (issue 7)",
+    "sph_dem": "SPH-DEM coupling in LAMMPS (after issues 4-6)",
+}
+
+
+def available(solver):
+    return solver in ADAPTERS
+
+
+def adapter(solver):
+    if solver not in ADAPTERS:
+        raise NotImplementedError(f"solver {solver!r} is not implemented yet: {PENDING.get(solver, '')}")
+    return import_module(ADAPTERS[solver])

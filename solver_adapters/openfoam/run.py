@@ -1,0 +1,187 @@
+"""Run an OpenFOAM case: blockMesh, the solver (monitored), then cell centres and volumes.
+
+The solver log is watched while it runs. Steady state is declared on the driving pressure
+gradient that meanVelocityForce adjusts to hold U (relative change below `tol` over `window`
+iterations) together with the axial-velocity residual, not on the p residual, which stalls at
+round-off on the wedge. On convergence the monitor sets `stopAt writeNow` in controlDict, which
+OpenFOAM honours at the next iteration, so fields are written cleanly.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .foamdict import write_dict
+
+FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam", "FOAM_SIGFPE": "1"}
+GRADIENT = re.compile(r"uncorrected Ubar = [^,]+, pressure gradient = ([^\s,]+)")
+UX_RESIDUAL = re.compile(r"Solving for Ux, Initial residual = ([^\s,]+)")
+VERSION = re.compile(r"^Build\s*:\s*(\S+)|^Version:\s*(\S+)", re.M)
+FATAL = re.compile(r"FOAM FATAL|Foam::sigFpe::sigHandler")
+
+
+@dataclass
+class FoamRun:
+    status: str = "failed"
+    reason: str = ""
+    wall_s: float = 0.0
+    n_steps: int = 0
+    converged: bool = False
+    gradient: list = field(default_factory=list)
+    solver_version: str = "unknown"
+    logs: list = field(default_factory=list)
+
+
+def _spawn(argv, case_dir, log_path):
+    log = open(log_path, "w")
+    proc = subprocess.Popen(argv, cwd=case_dir, stdout=log, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL, env=dict(os.environ, **FOAM_ENV),
+                            start_new_session=True)
+    return proc, log
+
+
+def run_utility(argv, case_dir, budget_s):
+    """A short OpenFOAM utility; returns (ok, message)."""
+    log_path = Path(case_dir) / f"log.{argv[0]}"
+    proc, log = _spawn(argv, case_dir, log_path)
+    try:
+        rc = proc.wait(timeout=budget_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        return False, f"{argv[0]} exceeded {budget_s:.0f} s"
+    finally:
+        log.close()
+    return rc == 0, "" if rc == 0 else f"{argv[0]} exited {rc}: " + _fatal_excerpt(log_path)
+
+
+def _fatal_excerpt(log_path):
+    text = Path(log_path).read_text(errors="replace")
+    i = text.find("FOAM FATAL")
+    return " ".join(text[i:i + 300].split()) if i >= 0 else " ".join(text[-300:].split())
+
+
+class Monitor:
+    """Steady-state and blow-up checks on the solver log, read incrementally."""
+
+    def __init__(self, window, tol, residual_tol):
+        self.window, self.tol, self.residual_tol = window, tol, residual_tol
+        self.gradient, self.residual = [], None
+        self._pos = 0
+
+    def feed(self, log_path):
+        with open(log_path, errors="replace") as fh:
+            fh.seek(self._pos)
+            chunk = fh.read()
+            cut = chunk.rfind("\n") + 1
+            self._pos += len(chunk[:cut].encode(errors="replace"))
+        lines = chunk[:cut]
+        # meanVelocityForce prints the gradient twice per iteration; the second is final
+        self.gradient.extend(float(m.group(1)) for m in GRADIENT.finditer(lines))
+        for m in UX_RESIDUAL.finditer(lines):
+            self.residual = float(m.group(1))
+        return lines
+
+    def verdict(self):
+        g = self.gradient[1::2]
+        if any(not math.isfinite(x) for x in g[-self.window:]) or (
+                self.residual is not None and not math.isfinite(self.residual)):
+            return "unstable", "NaN or Inf in the pressure gradient or velocity residual"
+        if len(g) < self.window:
+            return None, ""
+        recent = g[-self.window:]
+        scale = max(abs(recent[-1]), 1e-300)
+        if (max(recent) - min(recent)) / scale < self.tol and (self.residual or 0.0) < self.residual_tol:
+            return "ok", ""
+        return None, ""
+
+
+def request_write_now(case_dir):
+    """Edit a copy of controlDict and rename it into place: the solver rereads the file while
+    it runs and must never see it half written."""
+    path = Path(case_dir) / "system" / "controlDict"
+    tmp = path.with_name(".controlDict.next")
+    shutil.copy2(path, tmp)
+    write_dict(tmp, {"stopAt": "writeNow"})
+    os.replace(tmp, path)
+
+
+def run_solver(case_dir, app, budget_s, window=200, tol=1e-7, residual_tol=1e-9):
+    """Run app in case_dir under the monitor; returns FoamRun."""
+    case_dir = Path(case_dir)
+    log_path = case_dir / f"log.{app}"
+    out = FoamRun(logs=[log_path.name])
+    monitor = Monitor(window, tol, residual_tol)
+    start = time.perf_counter()
+    proc, log = _spawn([app], case_dir, log_path)
+    stop_requested = False
+    try:
+        while proc.poll() is None:
+            time.sleep(0.2)
+            text = monitor.feed(log_path)
+            if FATAL.search(text):
+                out.reason = "solver reported a fatal error: " + _fatal_excerpt(log_path)
+            verdict, reason = monitor.verdict()
+            if verdict == "unstable":
+                out.status, out.reason = "unstable", reason
+                os.killpg(proc.pid, signal.SIGKILL)
+            elif verdict == "ok" and not stop_requested:
+                request_write_now(case_dir)
+                stop_requested, out.converged = True, True
+            if time.perf_counter() - start > budget_s:
+                os.killpg(proc.pid, signal.SIGKILL)
+                out.status, out.reason = "timeout", f"no steady state within the budget of {budget_s:.0f} s"
+        proc.wait()
+    finally:
+        log.close()
+    monitor.feed(log_path)
+    out.wall_s = time.perf_counter() - start
+    out.gradient = monitor.gradient[1::2]
+    out.n_steps = len(out.gradient)
+    out.solver_version = _version(log_path)
+    if out.status in ("unstable", "timeout"):
+        return out
+    if proc.returncode != 0:
+        out.status = "failed"
+        out.reason = out.reason or f"{app} exited {proc.returncode}: " + _fatal_excerpt(log_path)
+    elif not out.converged:
+        verdict, _ = monitor.verdict()
+        out.converged = verdict == "ok"
+        out.status = "ok" if out.converged else "over_budget"
+        out.reason = "" if out.converged else (
+            f"no steady state after {out.n_steps} iterations (max_iterations reached): "
+            f"pressure gradient still changing")
+    else:
+        out.status = "ok"
+    return out
+
+
+def _version(log_path):
+    text = Path(log_path).read_text(errors="replace")[:4000]
+    m = VERSION.search(text)
+    return "OpenFOAM " + (m.group(1) or m.group(2)) if m else "unknown"
+
+
+def run(scene, case_dir, budget_s):
+    """blockMesh, solver, then cell centres and volumes for the reader."""
+    start = time.perf_counter()
+    ok, message = run_utility(["blockMesh"], case_dir, budget_s)
+    if not ok:
+        return FoamRun(reason=message, wall_s=time.perf_counter() - start, logs=["log.blockMesh"])
+    result = run_solver(case_dir, "simpleFoam", budget_s - (time.perf_counter() - start))
+    if result.status == "ok":
+        ok, message = run_utility(["postProcess", "-funcs", "(writeCellCentres writeCellVolumes)",
+                                   "-latestTime"], case_dir, 120)
+        if not ok:
+            result.status, result.reason = "failed", message
+    result.wall_s = time.perf_counter() - start
+    result.logs = ["log.blockMesh"] + result.logs + ["log.postProcess"]
+    return result

@@ -1,0 +1,1 @@
+"""YADE adapter (packings, contact verification): not implemented yet, see issue 6."""

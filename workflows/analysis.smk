@@ -1,0 +1,106 @@
+# Figures and tables from normalized results only.
+
+
+rule figure:
+    input:
+        lambda w: figure_runs(w.fig),
+    output:
+        png=report("results/figures/{fig}.png", caption="report/figure.rst", category="Figures",
+                   labels={"figure": "{fig}", "kind": "profiles"}),
+        svg="results/figures/{fig}.svg",
+        csv=report("results/tables/{fig}.csv", caption="report/table.rst", category="Tables",
+                   labels={"table": "{fig}"}),
+    wildcard_constraints:
+        fig="fig0[6-9]|fig1[0-3]|custom",
+    params:
+        cases=lambda w: figure_cases(w.fig),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from analysis.figures import make_figure
+
+        pending = [p for case in params.cases for p in case_pending(case)]
+        for case, solver, why in pending:
+            print(f"{wildcards.fig}: {case} lists solver {solver!r}, not implemented yet ({why})")
+        make_figure(wildcards.fig, config, params.cases, list(input), pending,
+                    output.png, output.svg, output.csv)
+
+
+rule table3:
+    input:
+        case_runs("newt_re100"),
+    output:
+        report("results/tables/table3.csv", caption="report/table3.rst", category="Tables",
+               labels={"table": "table3"}),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from analysis.cost import make_table3
+
+        make_table3(list(input), output[0])
+
+
+rule smoke_table:
+    input:
+        [p for case in config.get("smoke_cases", []) for p in case_runs(case)],
+    output:
+        "results/tables/smoke.csv",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from analysis.figures import figure_table
+        from analysis.summary import write_csv_atomic
+
+        rows, _ = figure_table("smoke", config, list(input), [])
+        write_csv_atomic(rows, output[0])
+
+
+rule fig06:
+    input:
+        figure_outputs("fig06"),
+
+
+rule fig07:
+    input:
+        figure_outputs("fig07"),
+
+
+rule fig08:
+    input:
+        figure_outputs("fig08"),
+
+
+rule fig09:
+    input:
+        figure_outputs("fig09"),
+
+
+rule fig10:
+    input:
+        figure_outputs("fig10"),
+
+
+rule fig11:
+    input:
+        figure_outputs("fig11"),
+
+
+rule fig12:
+    input:
+        figure_outputs("fig12"),
+
+
+rule fig13:
+    input:
+        figure_outputs("fig13"),
+
+
+rule custom:
+    input:
+        figure_outputs("custom"),

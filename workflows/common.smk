@@ -1,0 +1,48 @@
+# Helpers shared by the rule files: which runs a figure needs, budgets, pending solvers.
+from pipebench.config import FIGURE_FAMILIES, custom_case_names, levels, regime_settings
+from solver_adapters import PENDING, available
+
+FIGURES = sorted(FIGURE_FAMILIES)
+
+
+def figure_cases(fig):
+    if fig == "custom":
+        return custom_case_names(config)
+    return [n for n, c in config["cases"].items() if c.get("figure") == fig]
+
+
+def run_path(solver, case, level):
+    return f"results/runs/{solver}/{case}/{level}/result.nc"
+
+
+def case_runs(case):
+    c = config["cases"][case]
+    return [run_path(s, case, lv) for s in c["solvers"] if available(s)
+            for lv in levels(config, s, c["family"])]
+
+
+def case_pending(case):
+    """(case, solver, why) for solvers the case lists that have no adapter yet."""
+    c = config["cases"][case]
+    return [(case, s, PENDING.get(s, "unknown")) for s in c["solvers"] if not available(s)]
+
+
+def figure_runs(fig):
+    return [p for case in figure_cases(fig) for p in case_runs(case)]
+
+
+def figure_outputs(fig):
+    return [f"results/figures/{fig}.png", f"results/figures/{fig}.svg", f"results/tables/{fig}.csv"]
+
+
+def smoke_outputs():
+    return figure_outputs("fig06") + ["results/tables/smoke.csv"]
+
+
+def run_settings(wildcards):
+    c = config["cases"][wildcards.case]
+    return regime_settings(config, wildcards.solver, c["family"]) or {}
+
+
+def run_minutes(wildcards):
+    return max(1, int(run_settings(wildcards).get("budget_s", 600) / 60) + 2)

@@ -1,0 +1,75 @@
+# PipeBench case matrix (SPEC section 2, decoded from Yang et al. 2024 Table 1) and resolution
+# presets. This file is data: add a case here or in a file passed with --configfile; the schema
+# (workflows/schema/config.schema.yaml) states every allowed range. Interpretations of the paper
+# are recorded with their reasons in references/paper_tables.yaml.
+#
+# Ladder levels are named L0 (coarsest), L1, ... in every preset. Resolution means:
+#   openfoam: radial cells from the axis to the wall; sph: D/dp.
+
+preset: default
+
+smoke_cases: [newt_re20, newt_re100, newt_re500, newt_re1000]
+
+presets:
+  smoke:
+    openfoam:
+      laminar: {ladder: [8, 16, 32], budget_s: 120, max_iterations: 20000, axial_cells: 2}
+      turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
+    sph:
+      laminar: {ladder: [10, 15], budget_s: 600}
+      turbulent: {ladder: [10, 15], budget_s: 600}
+  default:
+    openfoam:
+      laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
+      turbulent: {ladder: [20, 40, 80], budget_s: 900, max_iterations: 50000, axial_cells: 2, wall_grading: 10}
+    sph:
+      laminar: {ladder: [10, 15, 20, 30], budget_s: 3600}
+      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
+  paper:
+    openfoam:
+      # paper mesh 1-4 mm: 5-20 cells across R; the finer levels are the harness's own
+      laminar: {ladder: [20, 40, 80, 160], budget_s: 3600, max_iterations: 200000, axial_cells: 2}
+      turbulent: {ladder: [40, 80, 160], budget_s: 7200, max_iterations: 200000, axial_cells: 2, wall_grading: 10}
+    sph:
+      # paper spacing 0.6 mm: D/dp = 67 (a cost-model point)
+      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400}
+      turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
+
+cases:
+  # Fig 6: laminar Newtonian, water, U = Re mu / (rho D)
+  newt_re20:   {family: laminar_newtonian, figure: fig06, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0005, solvers: [openfoam, sph]}
+  newt_re100:  {family: laminar_newtonian, figure: fig06, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0025, solvers: [openfoam, sph]}
+  newt_re500:  {family: laminar_newtonian, figure: fig06, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0125, solvers: [openfoam, sph]}
+  newt_re1000: {family: laminar_newtonian, figure: fig06, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.025, solvers: [openfoam, sph]}
+  # Fig 7: power law, K = 0.02 Pa s^n, U = 0.135 m/s
+  pl_n06: {family: laminar_power_law, figure: fig07, fluid: {rho: 1000, K: 0.02, n: 0.6}, U: 0.135, solvers: [openfoam, sph]}
+  pl_n08: {family: laminar_power_law, figure: fig07, fluid: {rho: 1000, K: 0.02, n: 0.8}, U: 0.135, solvers: [openfoam, sph]}
+  pl_n10: {family: laminar_power_law, figure: fig07, fluid: {rho: 1000, K: 0.02, n: 1.0}, U: 0.135, solvers: [openfoam, sph]}
+  pl_n12: {family: laminar_power_law, figure: fig07, fluid: {rho: 1000, K: 0.02, n: 1.2}, U: 0.135, solvers: [openfoam, sph]}
+  pl_n14: {family: laminar_power_law, figure: fig07, fluid: {rho: 1000, K: 0.02, n: 1.4}, U: 0.135, solvers: [openfoam, sph]}
+  # Fig 8: Bingham, plastic viscosity 0.2 Pa s; U linear in tau_y between Table 1's endpoints
+  bingham_ty1: {family: laminar_bingham, figure: fig08, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 1}, U: 0.036, solvers: [openfoam, sph]}
+  bingham_ty3: {family: laminar_bingham, figure: fig08, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 3}, U: 0.094, solvers: [openfoam, sph]}
+  bingham_ty5: {family: laminar_bingham, figure: fig08, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 5}, U: 0.152, solvers: [openfoam, sph]}
+  bingham_ty7: {family: laminar_bingham, figure: fig08, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 7}, U: 0.210, solvers: [openfoam, sph]}
+  # Fig 9: Herschel-Bulkley, K = 0.2, tau_y = 3 Pa, U such that r_p/R = 0.30 (tau_w = 10 Pa)
+  hb_n06: {family: laminar_hb, figure: fig09, fluid: {rho: 1000, K: 0.2, n: 0.6, tau_y: 3.0}, U: 1.328, solvers: [openfoam, sph]}
+  hb_n08: {family: laminar_hb, figure: fig09, fluid: {rho: 1000, K: 0.2, n: 0.8, tau_y: 3.0}, U: 0.339, solvers: [openfoam, sph]}
+  hb_n10: {family: laminar_hb, figure: fig09, fluid: {rho: 1000, K: 0.2, n: 1.0, tau_y: 3.0}, U: 0.151, solvers: [openfoam, sph]}
+  hb_n12: {family: laminar_hb, figure: fig09, fluid: {rho: 1000, K: 0.2, n: 1.2, tau_y: 3.0}, U: 0.088, solvers: [openfoam, sph]}
+  hb_n14: {family: laminar_hb, figure: fig09, fluid: {rho: 1000, K: 0.2, n: 1.4, tau_y: 3.0}, U: 0.060, solvers: [openfoam, sph]}
+  # Fig 10: turbulent Newtonian, 36 wt% sugar solution (Re 4500-12000) and water (Re 108000)
+  turb_re4500:   {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 0.42323, solvers: [openfoam, sph]}
+  turb_re7800:   {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 0.73359, solvers: [openfoam, sph]}
+  turb_re12000:  {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, solvers: [openfoam, sph]}
+  turb_re108000: {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1000, mu: 1.0e-3}, U: 2.7, solvers: [openfoam, sph]}
+  # Fig 11: laminar particle-laden, 0.8 wt% CMC (power law n = 0.89), alginate d_p 4 mm
+  cs10_cmc: {family: particle_laden_laminar, figure: fig11, fluid: {rho: 1000, K: 0.2, n: 0.89},
+             particles: {d_p: 0.004, rho_s: 1014, C_s: 0.10}, U: 0.056, solvers: [cfd_dem, sph_dem]}
+  cs30_cmc: {family: particle_laden_laminar, figure: fig11, fluid: {rho: 1000, K: 0.2, n: 0.89},
+             particles: {d_p: 0.004, rho_s: 1014, C_s: 0.30}, U: 0.083, solvers: [cfd_dem, sph_dem]}
+  # Figs 12-13: turbulent particle-laden, sugar solution, C_s = 30 vol%
+  cs30_re7800: {family: particle_laden_turbulent, figure: fig12, fluid: {rho: 1143, mu: 0.0043},
+                particles: {d_p: 0.004, rho_s: 1165, C_s: 0.30}, U: 0.74, solvers: [cfd_dem, sph_dem]}
+  cs30_re4500: {family: particle_laden_turbulent, figure: fig13, fluid: {rho: 1143, mu: 0.0043},
+                particles: {d_p: 0.004, rho_s: 1165, C_s: 0.30}, U: 0.42, solvers: [cfd_dem, sph_dem]}

@@ -1,0 +1,17 @@
+# The Snakemake report: every figure and table with its caption (workflows/report/*.rst).
+
+
+rule report:
+    input:
+        expand("results/figures/{fig}.png", fig=FIGURES),
+        "results/tables/table3.csv",
+    output:
+        "results/report.html",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from reports.build import build_report
+
+        build_report(workflow, config, ["all"], output[0])

@@ -1,0 +1,102 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  PipeBench configuration: the case matrix (SPEC section 2) and the resolution presets.
+  Every bound here is a physical or numerical limit the harness can honour; a value outside it
+  stops the workflow before anything runs.
+type: object
+additionalProperties: false
+properties:
+  preset:
+    description: resolution preset to run
+    enum: [smoke, default, paper]
+    default: default
+  presets:
+    type: object
+    propertyNames: {enum: [smoke, default, paper]}
+    additionalProperties: {$ref: "#/$defs/preset"}
+  smoke_cases:
+    description: cases the CI smoke target runs (every solver of theirs that exists)
+    type: array
+    items: {type: string, pattern: "^[a-z0-9_]+$"}
+  cases:
+    type: object
+    propertyNames: {pattern: "^[a-z0-9_]+$"}
+    additionalProperties: {$ref: "#/$defs/case"}
+required: [presets, cases]
+
+$defs:
+  positive: {type: number, exclusiveMinimum: 0}
+  ladder:
+    description: resolutions from coarsest (L0) to finest
+    type: array
+    minItems: 1
+    items: {type: integer, minimum: 2, maximum: 2000}
+  regime:
+    type: object
+    additionalProperties: false
+    required: [ladder, budget_s]
+    properties:
+      ladder: {$ref: "#/$defs/ladder"}
+      budget_s: {type: number, exclusiveMinimum: 0, maximum: 864000}
+      max_iterations: {type: integer, minimum: 10, maximum: 10000000}
+      axial_cells: {type: integer, minimum: 1, maximum: 10000}
+      wedge_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 10}
+      wall_grading: {type: number, exclusiveMinimum: 0, maximum: 100}
+  preset:
+    type: object
+    description: per solver, per regime (laminar | turbulent | particle_laden) ladders and budgets
+    propertyNames: {enum: [openfoam, sph, cfd_dem, sph_dem]}
+    additionalProperties:
+      type: object
+      propertyNames: {enum: [laminar, turbulent, particle_laden]}
+      additionalProperties: {$ref: "#/$defs/regime"}
+  fluid:
+    type: object
+    additionalProperties: false
+    required: [rho]
+    properties:
+      rho: {description: "density, kg/m3", type: number, exclusiveMinimum: 0, maximum: 25000}
+      mu: {description: "dynamic viscosity, Pa s", type: number, exclusiveMinimum: 0, maximum: 1000}
+      K: {description: "consistency, Pa s^n", type: number, exclusiveMinimum: 0, maximum: 1000}
+      n: {description: "flow index", type: number, exclusiveMinimum: 0, maximum: 3}
+      tau_y: {description: "yield stress, Pa", type: number, minimum: 0, maximum: 10000}
+  particles:
+    type: object
+    additionalProperties: false
+    required: [d_p, rho_s, C_s]
+    properties:
+      d_p: {description: "particle diameter, m", type: number, exclusiveMinimum: 0, maximum: 0.02}
+      rho_s: {description: "particle density, kg/m3", type: number, exclusiveMinimum: 0, maximum: 25000}
+      C_s: {description: "mean solids volume fraction", type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.64}
+  case:
+    type: object
+    additionalProperties: false
+    required: [family, fluid, U, solvers]
+    properties:
+      family:
+        enum: [laminar_newtonian, laminar_power_law, laminar_bingham, laminar_hb,
+               turbulent_newtonian, particle_laden_laminar, particle_laden_turbulent]
+      figure:
+        description: paper figure the case belongs to; cases without one appear only in `custom`
+        enum: [fig06, fig07, fig08, fig09, fig10, fig11, fig12, fig13]
+      description: {type: string}
+      fluid: {$ref: "#/$defs/fluid"}
+      particles: {$ref: "#/$defs/particles"}
+      U: {description: "bulk velocity, m/s", type: number, exclusiveMinimum: 0, maximum: 20}
+      solvers:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [openfoam, sph, cfd_dem, sph_dem]}
+    allOf:
+      - if: {properties: {family: {enum: [laminar_newtonian, turbulent_newtonian, particle_laden_turbulent]}}}
+        then: {properties: {fluid: {required: [rho, mu], not: {anyOf: [{required: [K]}, {required: [n]}, {required: [tau_y]}]}}}}
+      - if: {properties: {family: {enum: [laminar_power_law, particle_laden_laminar]}}}
+        then: {properties: {fluid: {required: [rho, K, n], not: {anyOf: [{required: [mu]}, {required: [tau_y]}]}}}}
+      - if: {properties: {family: {const: laminar_bingham}}}
+        then: {properties: {fluid: {required: [rho, K, tau_y], properties: {n: {const: 1}}, not: {required: [mu]}}}}
+      - if: {properties: {family: {const: laminar_hb}}}
+        then: {properties: {fluid: {required: [rho, K, n, tau_y], not: {required: [mu]}}}}
+      - if: {properties: {family: {enum: [particle_laden_laminar, particle_laden_turbulent]}}}
+        then: {required: [particles]}
+        else: {not: {required: [particles]}}
