@@ -2,6 +2,7 @@
 #   snakemake fig06 --cores 2                       one figure, default preset
 #   snakemake smoke --config preset=smoke --cores 2 the CI subset
 #   snakemake custom --configfile extra.yaml        cases added by a file of `cases:` entries
+import os
 import sys
 
 sys.path.insert(0, workflow.basedir)
@@ -12,7 +13,8 @@ from pipebench.config import ConfigError, validate_config
 from snakemake.utils import validate
 
 
-configfile: "workflows/config/config.yaml"
+# absolute, so that --directory elsewhere still finds the built-in case matrix
+configfile: os.path.join(workflow.basedir, "workflows", "config", "config.yaml")
 
 
 try:

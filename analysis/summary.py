@@ -58,6 +58,7 @@ def write_csv_atomic(rows, path, columns=COLUMNS):
         writer.writeheader()
         for row in rows:
             writer.writerow({k: _fmt(row.get(k, "")) for k in columns})
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 

@@ -1,0 +1,74 @@
+"""OpenFOAM adapter with the real solver at tiny size: render, run, read, failures recorded."""
+
+import numpy as np
+import pytest
+
+from analysis.binning import bin_profile
+from analysis.errors import profile_errors
+from pipebench.pipeline import run_case
+from pipebench.result import REQUIRED_ATTRS, read_result
+from pipebench.scene import build_scene
+from references.profiles import reference_profile
+from solver_adapters import openfoam
+
+pytestmark = pytest.mark.solver
+
+
+def test_laminar_case_holds_no_turbulence(config, tmp_path):
+    scene = build_scene(config, "newt_re100", "openfoam", "L0")
+    case = openfoam.render(scene, tmp_path / "case")
+    files = {p.name for p in (case / "0").iterdir()}
+    assert files == {"U", "p"}
+    text = (case / "constant" / "turbulenceProperties").read_text()
+    body = text.split("}", 1)[1]  # after the FoamFile header
+    assert "simulationType laminar;" in body and "RAS" not in body and "LES" not in body
+    assert "meanVelocityForce" in (case / "constant" / "fvOptions").read_text()
+
+
+def test_newtonian_wedge_matches_parabola(config, tmp_path):
+    out = tmp_path / "r" / "result.nc"
+    run_case(config, "openfoam", "newt_re100", "L1", out, tmp_path / "run.log")
+    ds = read_result(out)
+    assert set(REQUIRED_ATTRS) <= set(ds.attrs)
+    assert ds.attrs["status"] == "ok", ds.attrs["reason"]
+    assert ds.attrs["solver_version"].startswith("OpenFOAM")
+    assert ds.attrs["n_elements"] == 32 and ds.attrs["n_steps"] > 10
+    assert ds.attrs["U_measured"] == pytest.approx(0.0025, rel=1e-6)
+    scene = build_scene(config, "newt_re100", "openfoam", "L1")
+    ref, _ = bin_profile(reference_profile(scene)[1], scene.geometry.R)
+    err = profile_errors(ds["u_liquid"].values, ref, scene.U)
+    assert err["rms_error"] < 0.005, err
+    # wall shear stress from the driving gradient against 4 mu U / R * 2 = 8 mu U / D
+    assert ds.attrs["wall_shear_stress"] == pytest.approx(8e-3 * 0.0025 / 0.04, rel=0.01)
+    assert (out.parent / "log.simpleFoam").exists() and "status=ok" in (tmp_path / "run.log").read_text()
+
+
+def test_timeout_is_a_recorded_result(config, tmp_path):
+    config["presets"]["smoke"]["openfoam"]["laminar"].update(budget_s=1.5, max_iterations=10**7)
+    # Re 1000 at the finest smoke level needs several seconds: it cannot finish in 1.5 s
+    out = tmp_path / "result.nc"
+    run_case(config, "openfoam", "newt_re1000", "L2", out)
+    ds = read_result(out)
+    assert ds.attrs["status"] == "timeout" and "budget" in ds.attrs["reason"]
+    assert np.isnan(ds["u_liquid"].values).all() and ds.sizes["section"] == 40
+
+
+def test_broken_case_is_failed_with_reason(config, tmp_path, monkeypatch):
+    real_render = openfoam.render
+
+    def broken_render(scene, case_dir):
+        case = real_render(scene, case_dir)
+        (case / "system" / "fvSchemes").write_text("this is not a dictionary {{{")
+        return case
+
+    monkeypatch.setattr(openfoam, "render", broken_render)
+    out = tmp_path / "result.nc"
+    run_case(config, "openfoam", "newt_re20", "L0", out)
+    ds = read_result(out)
+    assert ds.attrs["status"] == "failed" and "FOAM FATAL" in ds.attrs["reason"]
+    assert not list(tmp_path.glob(".*.part"))
+
+
+def test_bad_names_never_reach_a_command(config, tmp_path):
+    with pytest.raises(ValueError, match="not allowed"):
+        run_case(config, "openfoam", "newt_re20; rm -rf /", "L0", tmp_path / "x.nc")

@@ -1,0 +1,34 @@
+"""The Snakemake path end to end: a case added by --configfile runs like a built-in one."""
+
+import csv
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from conftest import ROOT
+
+pytestmark = pytest.mark.solver
+
+
+def test_custom_case_from_configfile_runs_through_the_same_path(tmp_path):
+    extra = tmp_path / "extra.yaml"
+    extra.write_text(yaml.safe_dump({"cases": {"water_re50": {
+        "family": "laminar_newtonian", "fluid": {"rho": 1000, "mu": 1.0e-3},
+        "U": 0.00125, "solvers": ["openfoam", "sph"]}}}))
+    done = subprocess.run([sys.executable, "-m", "snakemake", "custom", "--configfile", str(extra),
+                           "--config", "preset=smoke", "--cores", "2", "--snakefile",
+                           str(ROOT / "Snakefile"), "--directory", str(tmp_path)],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    rows = list(csv.DictReader(open(tmp_path / "results" / "tables" / "custom.csv")))
+    of = [r for r in rows if r["solver"] == "openfoam"]
+    assert [r["level"] for r in of] == ["L0", "L1", "L2"]
+    assert all(r["status"] == "ok" for r in of)
+    errors = [float(r["rms_error"]) for r in of]
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 0.005
+    sph = [r for r in rows if r["solver"] == "sph"]
+    assert sph and sph[0]["status"] == "not_available"
+    assert (tmp_path / "results" / "figures" / "custom.png").stat().st_size > 1000
+    assert "not implemented yet" in done.stdout + done.stderr
