@@ -72,3 +72,16 @@ def test_broken_case_is_failed_with_reason(config, tmp_path, monkeypatch):
 def test_bad_names_never_reach_a_command(config, tmp_path):
     with pytest.raises(ValueError, match="not allowed"):
         run_case(config, "openfoam", "newt_re20; rm -rf /", "L0", tmp_path / "x.nc")
+
+
+def test_power_law_wedge_bounds_recorded_and_accurate(config, tmp_path):
+    out = tmp_path / "result.nc"
+    run_case(config, "openfoam", "pl_n14", "L1", out)
+    ds = read_result(out)
+    assert ds.attrs["status"] == "ok", ds.attrs["reason"]
+    assert 0 < ds.attrs["nu_min"] < ds.attrs["nu_max"]
+    text = (out.parent / "case" / "constant" / "transportProperties").read_text()
+    assert "powerLaw" in text and "nuMin" in text
+    scene = build_scene(config, "pl_n14", "openfoam", "L1")
+    ref, _ = bin_profile(reference_profile(scene)[1], scene.geometry.R)
+    assert profile_errors(ds["u_liquid"].values, ref, scene.U)["rms_error"] < 0.003

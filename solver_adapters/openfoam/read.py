@@ -14,6 +14,8 @@ from foamlib import FoamCase
 from analysis.binning import bin_eulerian, section_quadrature
 from pipebench.result import base_attrs, make_result
 
+from .render import viscosity_bounds
+
 
 def latest_fields(case_dir):
     time_dir = FoamCase(case_dir)[-1]
@@ -51,6 +53,8 @@ def read(scene, case_dir, run):
         "solver_version": run.solver_version, "converged": int(run.converged),
         "mesh": "axisymmetric wedge, cyclic ends",
     })
+    if scene.rheology.kind != "newtonian":
+        attrs["nu_min"], attrs["nu_max"] = viscosity_bounds(scene)
     if run.gradient:
         G = run.gradient[-1]  # kinematic, m/s2
         attrs["pressure_gradient"] = G * scene.rheology.rho

@@ -23,7 +23,7 @@ def render(scene, case_dir):
     case_dir = Path(case_dir)
     if scene.particles is not None:
         raise NotImplementedError("particle-laden OpenFOAM scenes (DPMFoam) are issue 7")
-    if scene.turbulence is not None:
+    if scene.turbulence is not None:  # k-omega SST / k-epsilon wedge and O-grid: issue 3
         raise NotImplementedError("turbulent RANS OpenFOAM scenes are issue 3")
     if case_dir.exists():
         shutil.rmtree(case_dir)
@@ -33,7 +33,7 @@ def render(scene, case_dir):
     write_control_dict(case_dir, scene)
     write_schemes(case_dir)
     write_solution(case_dir, scene)
-    write_transport(case_dir, scene.rheology)
+    write_transport(case_dir, scene)
     write_turbulence(case_dir, scene)
     write_fv_options(case_dir, scene)
     write_fields(case_dir, scene)
@@ -81,13 +81,35 @@ def write_solution(case_dir, scene):
     })
 
 
-def write_transport(case_dir, rheology):
-    """Kinematic rheology (OpenFOAM's incompressible models divide stresses by rho)."""
-    path = case_dir / "constant" / "transportProperties"
+def write_transport(case_dir, scene):
+    """Kinematic rheology (OpenFOAM's incompressible models divide stresses by rho).
+
+    Generalised-Newtonian viscosities are unbounded where the shear rate vanishes (the axis);
+    the bounds come from viscosity_bounds and are recorded in the result.
+    """
+    rheology, path = scene.rheology, case_dir / "constant" / "transportProperties"
+    rho = rheology.rho
     if rheology.kind == "newtonian":
-        write_dict(path, {"transportModel": "Newtonian", "nu": rheology.K / rheology.rho})
-    else:
-        raise NotImplementedError(f"rheology {rheology.kind!r} in OpenFOAM is issue 3")
+        write_dict(path, {"transportModel": "Newtonian", "nu": rheology.K / rho})
+        return
+    nu_min, nu_max = viscosity_bounds(scene)
+    if rheology.kind == "power_law":
+        write_dict(path, {"transportModel": "powerLaw", "powerLawCoeffs": {
+            "k": rheology.K / rho, "n": rheology.n, "nuMin": nu_min, "nuMax": nu_max}})
+    else:  # bingham and herschel_bulkley: nu = min(nu0, (tau0 + k gamma^n) / gamma)
+        write_dict(path, {"transportModel": "HerschelBulkley", "HerschelBulkleyCoeffs": {
+            "k": rheology.K / rho, "n": rheology.n, "tau0": rheology.tau_y / rho, "nu0": nu_max}})
+
+
+def viscosity_bounds(scene, span=1e3):
+    """(nu_min, nu_max), m2/s: the apparent viscosity over shear rates from gamma_w/span to
+    span*gamma_w, gamma_w the analytical wall shear rate; for yield-stress fluids nu_max is the
+    plug plateau nu0 at gamma_w/span."""
+    r = scene.rheology
+    gamma_w = ((scene.wall_shear_stress - r.tau_y) / r.K) ** (1 / r.n)
+    nu = lambda g: (r.tau_y + r.K * g**r.n) / g / r.rho  # noqa: E731
+    values = (nu(gamma_w / span), nu(gamma_w * span))
+    return min(values), max(values)
 
 
 def write_turbulence(case_dir, scene):
