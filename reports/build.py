@@ -8,11 +8,12 @@ from pathlib import Path
 
 
 def report_command(snakefile, preset, configfiles, targets, output):
-    argv = [sys.executable, "-m", "snakemake", "--snakefile", str(snakefile), "--nolock",
-            "--report", str(output), "--config", f"preset={preset}"]
+    # targets first: --configfile and --config take every word after them
+    argv = [sys.executable, "-m", "snakemake", "--snakefile", str(snakefile), *targets,
+            "--nolock", "--report", str(output)]
     if configfiles:
         argv += ["--configfile", *map(str, configfiles)]
-    return argv + list(targets)
+    return argv + ["--config", f"preset={preset}"]
 
 
 def build_report(workflow, config, targets, output):

@@ -23,7 +23,6 @@ def write_wedge_block_mesh(path, scene):
     n_r, n_x = scene.resolution, int(scene.settings.get("axial_cells", 1))
     # expansion ratio first/last radial cell; > 1 packs cells towards the wall
     grading = 1.0 / scene.settings.get("wall_grading", 1.0)
-    L_sep = L
     write_dict(path, {
         "scale": 1,
         "vertices": wedge_vertices(R, L, half),
@@ -34,9 +33,9 @@ def write_wedge_block_mesh(path, scene):
             ("front", {"type": "wedge", "faces": [[0, 1, 4, 5]]}),
             ("back", {"type": "wedge", "faces": [[0, 3, 2, 1]]}),
             ("inlet", {"type": "cyclic", "neighbourPatch": "outlet", "transform": "translational",
-                       "separationVector": [L_sep, 0, 0], "faces": [[0, 5, 3, 0]]}),
+                       "separationVector": [L, 0, 0], "faces": [[0, 5, 3, 0]]}),
             ("outlet", {"type": "cyclic", "neighbourPatch": "inlet", "transform": "translational",
-                        "separationVector": [-L_sep, 0, 0], "faces": [[1, 2, 4, 1]]}),
+                        "separationVector": [-L, 0, 0], "faces": [[1, 2, 4, 1]]}),
         ],
         "mergePatchPairs": [],
     })

@@ -15,9 +15,6 @@ from foamlib import FoamFile
 from .foamdict import write_dict
 from .mesh import write_wedge_block_mesh
 
-PATCHES_WEDGE = ("pipe_wall", "front", "back", "inlet", "outlet")
-
-
 def render(scene, case_dir):
     """Write a complete, runnable case for scene into case_dir (emptied first)."""
     case_dir = Path(case_dir)

@@ -19,6 +19,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pipebench.runner import run_logged
+
 from .foamdict import write_dict
 
 FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam", "FOAM_SIGFPE": "1"}
@@ -50,17 +52,12 @@ def _spawn(argv, case_dir, log_path):
 
 def run_utility(argv, case_dir, budget_s):
     """A short OpenFOAM utility; returns (ok, message)."""
-    log_path = Path(case_dir) / f"log.{argv[0]}"
-    proc, log = _spawn(argv, case_dir, log_path)
-    try:
-        rc = proc.wait(timeout=budget_s)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    outcome = run_logged(argv, case_dir, Path(case_dir) / f"log.{argv[0]}", budget_s, FOAM_ENV)
+    if outcome.timed_out:
         return False, f"{argv[0]} exceeded {budget_s:.0f} s"
-    finally:
-        log.close()
-    return rc == 0, "" if rc == 0 else f"{argv[0]} exited {rc}: " + _fatal_excerpt(log_path)
+    if outcome.returncode != 0:
+        return False, f"{argv[0]} exited {outcome.returncode}: " + _fatal_excerpt(outcome.log)
+    return True, ""
 
 
 def _fatal_excerpt(log_path):
