@@ -92,7 +92,7 @@ def schema_errors(config):
 
 
 def semantic_errors(config):
-    """Checks a schema cannot express: smoke cases exist, particles fit the pipe."""
+    """Checks a schema cannot express: smoke cases exist, the chosen preset is defined."""
     messages = []
     cases = config.get("cases", {})
     for name in config.get("smoke_cases", []):

@@ -33,11 +33,6 @@ class Rheology:
     n: float = 1.0
     tau_y: float = 0.0
 
-    @property
-    def nu(self):
-        """Kinematic (plastic) viscosity K/rho, m2/s (n = 1 only)."""
-        return self.K / self.rho
-
 
 @dataclass(frozen=True)
 class Turbulence:
