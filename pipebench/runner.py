@@ -23,10 +23,6 @@ class RunOutcome:
     timed_out: bool
     log: Path
 
-    @property
-    def ok(self):
-        return self.returncode == 0 and not self.timed_out
-
 
 def check_name(value, what):
     """Refuse anything but plain names where a name ends up in a command or a solver input."""

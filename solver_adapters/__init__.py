@@ -1,7 +1,8 @@
 """Solver adapters: each subpackage offers the same three verbs.
 
 render(scene, case_dir)            -> writes the solver input (case directory / input script)
-run(scene, case_dir, budget_s)     -> runs it as a logged, timed subprocess; returns RunOutcome
+run(scene, case_dir, budget_s)     -> runs it as logged, timed subprocesses; returns a run record
+                                      (status, reason, wall_s, n_steps, solver_version, logs)
 read(scene, case_dir, outcome)     -> one normalized xarray Dataset (pipebench.result)
 """
 
