@@ -56,7 +56,90 @@ def radial_grading(scene, n_cells=None, span=None):
     `y_plus_kepsilon` (default 30, u_tau from Colebrook) and refines only the rest."""
     if scene.turbulence is not None and scene.turbulence.model == "kEpsilon":
         return kepsilon_grading(scene, n_cells or scene.resolution, span or scene.geometry.R)
+    if scene.turbulence is not None:
+        return sst_grading(scene, n_cells or scene.resolution, span or scene.geometry.R)
+    if scene.plug_radius and span is None:
+        return plug_edge_grading(scene.plug_radius, n_cells or scene.resolution,
+                                 scene.settings.get("sheared_layer_share", 0.6))
     return 1.0 / scene.settings.get("wall_grading", 1.0)
+
+
+PLUG_MARGIN = 0.2  # fine cells start this share of the sheared layer inside the plug
+MAX_GROWTH = 1.2  # largest size ratio of neighbouring cells in the graded plug
+
+
+def plug_edge_grading(r_p, n, share):
+    """blockMesh grading of n radial cells (axis to wall, lengths over R) for a yield-stress
+    flow with plug radius r_p: all the shear is in the layer r_p..1, so its cells are at most
+    (1 - r_p) / (share n), as fine relative to the layer as a uniform mesh is for a plug of
+    1 - share. Uniform cells from PLUG_MARGIN of the layer inside the plug to the wall, plug
+    cells growing by at most MAX_GROWTH towards the axis. Uniform (1.0) when uniform cells
+    already meet the size (r_p <= 1 - share) or the coarse level cannot grade smoothly."""
+    target = (1.0 - r_p) / (share * n)
+    if target * n >= 1.0 - 1e-9:
+        return 1.0
+    r_s = r_p - PLUG_MARGIN * (1.0 - r_p)
+    for n_fine in range(math.ceil((1.0 - r_s) / target), 0, -1):
+        fine = (1.0 - r_s) / n_fine
+        n_core = n - n_fine
+        growth = _core_growth(r_s, fine, n_core)
+        if growth is not None and growth <= MAX_GROWTH:
+            break
+    else:
+        return 1.0
+    return [[r_s, n_core / n, growth ** -(n_core - 1)], [1.0 - r_s, n_fine / n, 1.0]]
+
+
+def _core_growth(length, last, n):
+    """Ratio q of n cells filling length whose cell at the far end is `last` and each nearer
+    cell q times larger (q >= 1); None when n cells of size last already overfill it."""
+    if n < 1 or n * last > length:
+        return None
+    lo, hi = 1.0, 2.0
+    while last * (hi**n - 1) / (hi - 1) < length:
+        hi *= 2
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        total = n * last if mid == 1.0 else last * (mid**n - 1) / (mid - 1)
+        lo, hi = (mid, hi) if total < length else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def wall_cell_for(scene, y_plus):
+    """Height (m) of a wall cell whose centre sits at y_plus (u_tau from Colebrook)."""
+    nu = scene.rheology.K / scene.rheology.rho
+    return 2 * y_plus * nu / math.sqrt(scene.wall_shear_stress / scene.rheology.rho)
+
+
+SST_GROWTHS = (1.2, 1.3, 1.4, 1.5)  # tried in turn until the ladder's coarsest level fits
+
+
+def sst_grading(scene, n, span):
+    """k-omega SST is integrated to the wall: the wall cell centre must sit in the viscous
+    sublayer on every ladder level, or f jumps where a level puts it in the buffer layer
+    (Re 108000, wall_grading 10: y+ 16, 8, 4 and f +2.9, +8.1, +0.8 %). The `wall_grading`
+    ratio is kept where it already gives the first centre y+ <= `y_plus_sst` (default 1);
+    otherwise the wall cell is sized for that y+ with uniform interior cells and a geometric
+    transition (growth 1.2, or up to 1.5 where n is too small for 1.2)."""
+    ratio = scene.settings.get("wall_grading", 1.0)
+    coarsest = scene.settings.get("ladder", [scene.resolution])[0]
+    y_plus = scene.settings.get("y_plus_sst", 1.0) * coarsest / scene.resolution
+    wall_cell = wall_cell_for(scene, y_plus)
+    if geometric_wall_cell(span, n, ratio) <= wall_cell:
+        return 1.0 / ratio
+    for growth in SST_GROWTHS:
+        grading = transition_grading(wall_cell, n, span, growth)
+        if grading is not None:
+            return grading
+    return 1.0 / ratio
+
+
+def geometric_wall_cell(span, n, ratio):
+    """Wall cell of n cells over span graded geometrically, first (axis) over last = ratio."""
+    if ratio == 1.0:
+        return span / n
+    q = ratio ** (-1.0 / (n - 1))  # each cell q times its axis-side neighbour
+    return span * (q - 1) / (q**n - 1) * q ** (n - 1)
 
 
 def kepsilon_grading(scene, n, span, growth=1.2):
@@ -64,12 +147,17 @@ def kepsilon_grading(scene, n, span, growth=1.2):
     uniform interior cells as large as fit, then cells growing by at most `growth` to the wall
     cell (a multi-grading list). Uniform when uniform cells already put the first centre at or
     above the target y+, or when the wall cell would fill a quarter of the span."""
-    nu = scene.rheology.K / scene.rheology.rho
-    u_tau = math.sqrt(scene.wall_shear_stress / scene.rheology.rho)
-    wall_cell = 2 * scene.settings.get("y_plus_kepsilon", 30.0) * nu / u_tau
+    wall_cell = wall_cell_for(scene, scene.settings.get("y_plus_kepsilon", 30.0))
     if wall_cell <= span / n or wall_cell >= span / 4:
         return 1.0  # below Re ~5000 the log layer starts beyond a quarter radius: no sizing
-    lo, hi = 0.0, span / n  # interior cell size: too small at lo, too large at span / n
+    return transition_grading(wall_cell, n, span, growth)
+
+
+def transition_grading(wall_cell, n, span, growth):
+    """Multi-grading of n cells over span: uniform interior cells as large as fit, then cells
+    changing by at most `growth` per cell to wall_cell; None when that needs all n cells."""
+    # interior cell size: too small at lo, too large at hi (span / n when cells grow to the wall)
+    lo, hi = 0.0, span / n if wall_cell > span / n else span
     for _ in range(100):
         mid = 0.5 * (lo + hi)
         layout = _transition(mid, wall_cell, n, growth)
@@ -77,7 +165,10 @@ def kepsilon_grading(scene, n, span, growth=1.2):
             lo = mid
         else:
             hi = mid
-    m, ratio, total = _transition(lo, wall_cell, n, growth)
+    layout = _transition(lo, wall_cell, n, growth)
+    if layout is None or layout[2] < span * (1 - 1e-6):
+        return None  # n cells cannot fill the span at this growth
+    m, ratio, total = layout
     interior = (n - m) * lo
     return [[interior / span, (n - m) / n, 1.0], [1.0 - interior / span, m / n, ratio ** (m - 1)]]
 
@@ -87,7 +178,7 @@ def _transition(interior, wall_cell, n, growth):
     growing geometrically to wall_cell; None when that needs all n cells."""
     if interior <= 0:
         return None
-    m = max(1, math.ceil(math.log(wall_cell / interior) / math.log(growth)))
+    m = max(1, math.ceil(abs(math.log(wall_cell / interior)) / math.log(growth)))
     if m >= n:
         return None
     ratio = (wall_cell / interior) ** (1.0 / m)

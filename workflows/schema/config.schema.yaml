@@ -93,6 +93,8 @@ $defs:
       wedge_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 10}
       wall_grading: {description: "first/last radial cell size ratio (laminar, k-omega SST)", type: number, exclusiveMinimum: 0, maximum: 100}
       y_plus_kepsilon: {description: "first-cell y+ a k-epsilon mesh is sized for (log-law wall functions)", type: number, minimum: 11, maximum: 300}
+      y_plus_sst: {description: "largest first-cell y+ of a wall-integrated RAS mesh (k-omega SST) at the coarsest level; halved with each doubling of the resolution", type: number, exclusiveMinimum: 0, maximum: 5}
+      sheared_layer_share: {description: "yield-stress flows: the sheared layer R - r_p gets cells no larger than (R - r_p) / (share N); uniform cells while r_p <= (1 - share) R", type: number, exclusiveMinimum: 0, maximum: 1}
       iteration_tolerance: {description: "extrapolated remaining change at which SIMPLE is converged", type: number, exclusiveMinimum: 0, maximum: 0.01}
       relax_U: {description: "SIMPLEC under-relaxation of U", type: number, exclusiveMinimum: 0, maximum: 1}
       relax_turbulence: {description: "under-relaxation of k, omega, epsilon", type: number, exclusiveMinimum: 0, maximum: 1}
@@ -149,7 +151,7 @@ $defs:
         enum: [wedge, ogrid]
       turbulence_model:
         description: RAS model of a turbulent case; default k-omega SST below Re 10000, k-epsilon above (as the paper)
-        enum: [kOmegaSST, kEpsilon]
+        enum: [kOmegaSST, kEpsilon, kOmega, LaunderSharmaKE]
       solvers:
         type: array
         minItems: 1
