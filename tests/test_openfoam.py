@@ -163,3 +163,12 @@ def test_user_turbulent_case_friction_factor(config, tmp_path):
     assert ds.attrs["turbulence"] == "kEpsilon"
     f, f_cb = ds.attrs["friction_factor"], ds.attrs["friction_factor_colebrook"]
     assert abs(f / f_cb - 1) < 0.05, (f, f_cb)
+
+
+def test_low_re_model_walls_are_integrated(config, tmp_path):
+    # LaunderSharmaKE (tried at Re 4000-4500): k = nut = 0 at the wall, no wall functions
+    config["cases"]["user_ls"] = dict(config["cases"]["turb_re4500"], turbulence_model="LaunderSharmaKE")
+    case = openfoam.render(build_scene(config, "user_ls", "openfoam", "L0"), tmp_path / "case")
+    assert _case_files(case) == {"U", "p", "k", "epsilon", "nut"}
+    assert "WallFunction" not in (case / "0" / "nut").read_text()
+    assert "RASModel LaunderSharmaKE;" in (case / "constant" / "turbulenceProperties").read_text()

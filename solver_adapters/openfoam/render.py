@@ -189,9 +189,9 @@ def write_fields(case_dir, scene):
                  {"pipe_wall": {"type": "zeroGradient"}, **others})
     if scene.turbulence is None:
         return
-    for name, (dims, value, wall) in turbulence.field_entries(scene).items():
+    for name, (dims, value, wall, wall_value) in turbulence.field_entries(scene).items():
         _write_field(case_dir, name, "volScalarField", dims, value,
-                     {"pipe_wall": {"type": wall, "value": value}, **others})
+                     {"pipe_wall": {"type": wall, "value": wall_value}, **others})
 
 
 def _write_field(case_dir, name, cls, dims, value, boundary):

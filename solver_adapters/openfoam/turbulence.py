@@ -24,10 +24,17 @@ WALL = {
                   "nut": "nutUSpaldingWallFunction"},
     "kEpsilon": {"k": "kqRWallFunction", "epsilon": "epsilonWallFunction",
                  "nut": "nutkWallFunction"},
+    # low-Re models integrated to the wall (tried at Re 4000-4500, README)
+    "kOmega": {"k": "kqRWallFunction", "omega": "omegaWallFunction",
+               "nut": "nutUSpaldingWallFunction"},
+    "LaunderSharmaKE": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
+                        "nut": ("fixedValue", 0.0)},
 }
 WALL_TREATMENT = {
     "kOmegaSST": "Spalding wall law (nutUSpaldingWallFunction), valid at any first-cell y+",
     "kEpsilon": "standard log-law wall functions (nutkWallFunction), first cell meant at y+ > 11",
+    "kOmega": "Spalding wall law (nutUSpaldingWallFunction), valid at any first-cell y+",
+    "LaunderSharmaKE": "low-Re damping to the wall (k = epsilon-tilde = nut = 0 there), y+ < 1",
 }
 DIMENSIONS = {"k": (2, -2), "omega": (0, -1), "epsilon": (2, -3), "nut": (2, -1)}
 
@@ -55,8 +62,11 @@ def properties(scene):
 
 
 def field_entries(scene):
-    """{name: (dimensions (length, time), internal value, wall boundary type)} of the model."""
+    """{name: (dimensions (length, time), internal value, wall type, wall value)} of the model."""
     values = initial_values(scene)
-    return {name: (DIMENSIONS[name], values[name], wall)
-            for name, wall in WALL[scene.turbulence.model].items()}
+    out = {}
+    for name, wall in WALL[scene.turbulence.model].items():
+        kind, value = wall if isinstance(wall, tuple) else (wall, values[name])
+        out[name] = (DIMENSIONS[name], values[name], kind, value)
+    return out
 
