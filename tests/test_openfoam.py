@@ -139,7 +139,9 @@ def test_ogrid_mesh_is_3d_and_matches_the_parabola(config, tmp_path):
     ("user_pl_n05", {"family": "laminar_power_law", "fluid": {"rho": 1000, "K": 0.05, "n": 0.5},
                      "U": 0.2, "solvers": ["openfoam"]}, 0.005),
     ("user_hb_plug05", {"family": "laminar_hb", "fluid": {"rho": 1000, "K": 0.1, "n": 0.8, "tau_y": 2.0},
-                        "U": 0.05, "solvers": ["openfoam"]}, 0.02),  # plug 0.65 R: 1.4 % at 32 cells
+                        "U": 0.05, "solvers": ["openfoam"]}, 0.01),
+    # plug 0.65 R: 0.55 % at 32 cells (plug-edge grading, Papanastasiou); uniform cells and the
+    # plateau gave 1.4 %
 ])
 def test_user_laminar_cases_reach_the_analytical_profile(config, tmp_path, name, case, rms_max):
     config["cases"][name] = case
@@ -172,3 +174,26 @@ def test_low_re_model_walls_are_integrated(config, tmp_path):
     assert _case_files(case) == {"U", "p", "k", "epsilon", "nut"}
     assert "WallFunction" not in (case / "0" / "nut").read_text()
     assert "RASModel LaunderSharmaKE;" in (case / "constant" / "turbulenceProperties").read_text()
+
+
+@pytest.mark.parametrize("name, tau_w, model", [
+    ("bingham_ty7", None, "HerschelBulkley"),  # listed case, plug 0.40 R: plateau, as before
+    ("user_plug08", 3.75, "strainRateFunction"),  # plug 0.80 R
+])
+def test_large_plugs_get_the_papanastasiou_table(config, tmp_path, name, tau_w, model):
+    if tau_w:  # U of the Bingham fluid K 0.2 Pa s, tau_y 3 Pa at tau_w (r_p = tau_y / tau_w)
+        from references.laminar import hb_bulk_velocity
+        config["cases"][name] = {"family": "laminar_bingham", "solvers": ["openfoam"],
+                                 "fluid": {"rho": 1000, "K": 0.2, "n": 1, "tau_y": 3.0},
+                                 "U": float(hb_bulk_velocity(tau_w, 0.02, 0.2, 1, 3.0))}
+    scene = build_scene(config, name, "openfoam", "L2")
+    case = openfoam.render(scene, tmp_path / "case")
+    text = (case / "constant" / "transportProperties").read_text()
+    assert f"transportModel {model};" in text
+    if model == "strainRateFunction":
+        from solver_adapters.openfoam.render import papanastasiou_table, plateau_span
+        nu = np.array(papanastasiou_table(scene))[:, 1]
+        assert np.all(np.diff(nu) < 0)  # shear thinning everywhere, no plateau
+        # plug viscosity tau_y m / rho: the creep the plateau span was chosen for
+        g_w = (3.75 - 3.0) / 0.2
+        assert nu[0] == pytest.approx(3.0 * plateau_span(scene) / g_w / 1000, rel=1e-3)

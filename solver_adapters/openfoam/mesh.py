@@ -60,10 +60,11 @@ def radial_grading(scene, n_cells=None, span=None):
         return sst_grading(scene, n_cells or scene.resolution, span or scene.geometry.R)
     if scene.plug_radius and span is None:
         return plug_edge_grading(scene.plug_radius, n_cells or scene.resolution,
-                                 scene.settings.get("sheared_layer_share", 0.6))
+                                 scene.settings.get("sheared_layer_share", SHEARED_LAYER_SHARE))
     return 1.0 / scene.settings.get("wall_grading", 1.0)
 
 
+SHEARED_LAYER_SHARE = 0.6  # default: plugs up to 0.4 R keep uniform cells
 PLUG_MARGIN = 0.2  # fine cells start this share of the sheared layer inside the plug
 MAX_GROWTH = 1.2  # largest size ratio of neighbouring cells in the graded plug
 

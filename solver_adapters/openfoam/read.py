@@ -24,9 +24,14 @@ from references.turbulent import friction_factor, reichardt
 
 from . import turbulence
 from .mesh import mesh_kind
-from .render import plateau_span, viscosity_bounds
+from .render import plateau_span, viscosity_bounds, yield_regularisation
 
 WALL_POINTS = 720
+REGULARISATION = {
+    "plateau": "HerschelBulkley, nu capped at nu0 = nu(gamma_w / plateau_span)",
+    "papanastasiou": "strainRateFunction table of tau_y (1 - exp(-m gamma)) + K gamma^n, "
+                     "m = plateau_span / gamma_w",
+}
 MESH_DESCRIPTION = {"wedge": "axisymmetric 1-degree wedge, cyclic ends",
                     "ogrid": "3D O-grid (core block + 4 ring blocks), cyclic ends"}
 
@@ -111,6 +116,7 @@ def read(scene, case_dir, run):
         attrs["nu_min"], attrs["nu_max"] = viscosity_bounds(scene)
     if scene.rheology.tau_y:
         attrs["plateau_span"] = plateau_span(scene)
+        attrs["yield_regularisation"] = REGULARISATION[yield_regularisation(scene)]
     if run.gradient:
         G = run.gradient[-1]  # kinematic, m/s2
         attrs["pressure_gradient"] = G * scene.rheology.rho

@@ -17,11 +17,12 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 from foamlib import FoamFile
 
 from . import turbulence
 from .foamdict import write_dict
-from .mesh import mesh_kind, write_block_mesh
+from .mesh import SHEARED_LAYER_SHARE, mesh_kind, write_block_mesh
 
 
 def render(scene, case_dir):
@@ -121,9 +122,46 @@ def write_transport(case_dir, scene):
     if rheology.kind == "power_law":
         write_dict(path, {"transportModel": "powerLaw", "powerLawCoeffs": {
             "k": rheology.K / rho, "n": rheology.n, "nuMin": nu_min, "nuMax": nu_max}})
+    elif yield_regularisation(scene) == "papanastasiou":
+        write_dict(path, {"transportModel": "strainRateFunction", "strainRateFunctionCoeffs": {
+            "function": ("table", papanastasiou_table(scene))}})
     else:  # bingham and herschel_bulkley: nu = min(nu0, (tau0 + k gamma^n) / gamma)
         write_dict(path, {"transportModel": "HerschelBulkley", "HerschelBulkleyCoeffs": {
             "k": rheology.K / rho, "n": rheology.n, "tau0": rheology.tau_y / rho, "nu0": nu_max}})
+
+
+def yield_regularisation(scene):
+    """"plateau" (OpenFOAM's HerschelBulkley, nu capped at nu0) or "papanastasiou".
+
+    With the plateau, SIMPLE's Picard update of the viscosity contracts like tau_y / tau in
+    the cell just outside the plug, i.e. 1 - (tau_w - tau_y) / (tau_y span) for Bingham: large
+    plugs (tau_y near tau_w) need more than 50 000 iterations at 80 cells (Bingham r_p 0.6 and
+    0.8 R, HB n 1.6 r_p 0.8 R, measured). Papanastasiou's smooth stress,
+    tau_y (1 - exp(-m gamma)), with the same plug creep (m = span / gamma_w) contracts far
+    faster there (HB n 1.6 r_p 0.8 R: 29 500 iterations, RMS 0.37 % of U). For small plugs the
+    plateau is kept: it is the more accurate of the two at equal span (Bingham tau_y 7 Pa:
+    0.10 % against 0.18 % of U), so `auto` (the default) switches where the mesh starts
+    grading to the plug edge, r_p > (1 - sheared_layer_share) R."""
+    choice = scene.settings.get("yield_regularisation", "auto")
+    if choice != "auto":
+        return choice
+    return "papanastasiou" if scene.plug_radius > 1.0 - sheared_layer_share(scene) else "plateau"
+
+
+def sheared_layer_share(scene):
+    return scene.settings.get("sheared_layer_share", SHEARED_LAYER_SHARE)
+
+
+def papanastasiou_table(scene, points=600):
+    """(gamma, nu) pairs, log-spaced from 1e-8 to 1e3 gamma_w (strainRateFunction interpolates
+    linearly and clamps outside), of tau = tau_y (1 - exp(-m gamma)) + K gamma^n,
+    m = plateau_span / gamma_w."""
+    r = scene.rheology
+    g_w = wall_shear_rate(scene)
+    m = plateau_span(scene) / g_w
+    g = g_w * np.logspace(-8, 3, points)
+    nu = (r.tau_y * -np.expm1(-m * g) + r.K * g**r.n) / g / r.rho
+    return [[float(a), float(b)] for a, b in zip(g, nu)]
 
 
 def viscosity_bounds(scene, span=None):
@@ -131,6 +169,9 @@ def viscosity_bounds(scene, span=None):
     span*gamma_w, gamma_w the analytical wall shear rate; for yield-stress fluids nu_max is the
     plug plateau nu0 at gamma_w/span (span from plateau_span)."""
     r = scene.rheology
+    if r.tau_y and span is None and yield_regularisation(scene) == "papanastasiou":
+        nu = [row[1] for row in papanastasiou_table(scene)]
+        return min(nu), max(nu)
     span = span or (plateau_span(scene) if r.tau_y else 1e3)
     gamma_w = wall_shear_rate(scene)
     nu = lambda g: (r.tau_y + r.K * g**r.n) / g / r.rho  # noqa: E731

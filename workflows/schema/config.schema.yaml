@@ -94,6 +94,7 @@ $defs:
       wall_grading: {description: "first/last radial cell size ratio (laminar, k-omega SST)", type: number, exclusiveMinimum: 0, maximum: 100}
       y_plus_kepsilon: {description: "first-cell y+ a k-epsilon mesh is sized for (log-law wall functions)", type: number, minimum: 11, maximum: 300}
       y_plus_sst: {description: "largest first-cell y+ of a wall-integrated RAS mesh (k-omega SST) at the coarsest level; halved with each doubling of the resolution", type: number, exclusiveMinimum: 0, maximum: 5}
+      yield_regularisation: {description: "yield-stress viscosity: OpenFOAM's HerschelBulkley plateau, Papanastasiou's exponential (strainRateFunction table), or auto (plateau up to r_p = (1 - sheared_layer_share) R)", enum: [auto, plateau, papanastasiou]}
       sheared_layer_share: {description: "yield-stress flows: the sheared layer R - r_p gets cells no larger than (R - r_p) / (share N); uniform cells while r_p <= (1 - share) R", type: number, exclusiveMinimum: 0, maximum: 1}
       iteration_tolerance: {description: "extrapolated remaining change at which SIMPLE is converged", type: number, exclusiveMinimum: 0, maximum: 0.01}
       relax_U: {description: "SIMPLEC under-relaxation of U", type: number, exclusiveMinimum: 0, maximum: 1}
