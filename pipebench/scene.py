@@ -36,7 +36,7 @@ class Rheology:
 
 @dataclass(frozen=True)
 class Turbulence:
-    model: str  # kOmegaSST | kEpsilon
+    model: str  # LienLeschziner | kOmegaSST | kEpsilon | kOmega | LaunderSharmaKE | ...
 
 
 @dataclass(frozen=True)
@@ -115,12 +115,18 @@ def reynolds_numbers(rheology, U, D, tau_w):
     return out
 
 
+LOW_RE_MODEL = "LienLeschziner"
+
+
 def turbulence_of(case, Re):
-    """The case's RAS model; by default k-omega SST below Re 10000 and k-epsilon above, as the
-    paper. None when laminar."""
+    """The case's RAS model. None when laminar. Above Re 10000 k-epsilon, as the paper; below,
+    the low-Re k-epsilon of Lien & Leschziner instead of the paper's k-omega SST: SST's friction
+    factor runs 9-10 % above Colebrook at Re 4000-4500 and keeps rising as the wall cell shrinks,
+    Lien-Leschziner stays within 2 % from Re 4000 to 9500 (solver_adapters/openfoam/README.md).
+    SST stays selectable (`turbulence_model`)."""
     if case["family"] != "turbulent_newtonian":
         return None
-    return Turbulence(case.get("turbulence_model", "kOmegaSST" if Re < 10000 else "kEpsilon"))
+    return Turbulence(case.get("turbulence_model", LOW_RE_MODEL if Re < 10000 else "kEpsilon"))
 
 
 def build_scene(config, case_name, solver, level):

@@ -28,7 +28,7 @@ def test_builtin_matrix_covers_spec():
 def test_turbulence_model_and_mesh_choices():
     cfg = builtin_config()
     cfg["preset"] = "default"
-    assert build_scene(cfg, "turb_re4500", "openfoam", "L0").turbulence.model == "kOmegaSST"
+    assert build_scene(cfg, "turb_re4500", "openfoam", "L0").turbulence.model == "LienLeschziner"
     assert build_scene(cfg, "turb_re12000", "openfoam", "L0").turbulence.model == "kEpsilon"
     assert build_scene(cfg, "turb_re12000_sst", "openfoam", "L0").turbulence.model == "kOmegaSST"
     assert build_scene(cfg, "newt_re100_ogrid", "openfoam", "L0").settings["mesh"] == "ogrid"
@@ -37,7 +37,7 @@ def test_turbulence_model_and_mesh_choices():
     with pytest.raises(ConfigError, match="newt_re100"):
         validate_config(bad)
     bad = copy.deepcopy(cfg)
-    bad["cases"]["turb_re4500"]["turbulence_model"] = "SpalartAllmaras"
+    bad["cases"]["turb_re4500"]["turbulence_model"] = "kOmegaSSTLM"  # not offered
     with pytest.raises(ConfigError, match="turbulence_model"):
         validate_config(bad)
 
@@ -94,7 +94,7 @@ def test_scene_states_only_needed_physics(config):
     assert lam.turbulence is None and lam.particles is None and lam.resolution == 16
     turb = build_scene(config, "turb_re108000", "openfoam", "L0")
     assert turb.turbulence.model == "kEpsilon"
-    assert build_scene(config, "turb_re4500", "openfoam", "L0").turbulence.model == "kOmegaSST"
+    assert build_scene(config, "turb_re4500", "openfoam", "L0").turbulence.model == "LienLeschziner"
     hb = build_scene(config, "hb_n10", "openfoam", "L0")
     assert hb.wall_shear_stress == pytest.approx(10.0, rel=2e-3) and hb.plug_radius == pytest.approx(0.3, rel=2e-3)
     with pytest.raises(KeyError, match="beyond the ladder"):

@@ -93,7 +93,8 @@ def _case_files(case):
 
 @pytest.mark.parametrize("name, model, fields", [
     ("turb_re12000", "kEpsilon", {"U", "p", "k", "epsilon", "nut"}),
-    ("turb_re4500", "kOmegaSST", {"U", "p", "k", "omega", "nut"}),
+    ("turb_re4500", "LienLeschziner", {"U", "p", "k", "epsilon", "nut"}),
+    ("turb_re4500_sst", "kOmegaSST", {"U", "p", "k", "omega", "nut"}),
 ])
 def test_turbulent_case_holds_only_its_model(config, tmp_path, name, model, fields):
     scene = build_scene(config, name, "openfoam", "L0")
@@ -154,15 +155,19 @@ def test_user_laminar_cases_reach_the_analytical_profile(config, tmp_path, name,
     assert profile_errors(ds["u_liquid"].values, ref, scene.U)["rms_error"] < rms_max
 
 
-def test_user_turbulent_case_friction_factor(config, tmp_path):
-    config["cases"]["user_re50000"] = {"family": "turbulent_newtonian",
-                                       "fluid": {"rho": 1000, "mu": 1e-3}, "U": 1.25,
-                                       "solvers": ["openfoam"]}
+@pytest.mark.parametrize("name, fluid, U, model", [
+    ("user_re50000", {"rho": 1000, "mu": 1e-3}, 1.25, "kEpsilon"),
+    # the low end: SST gave +10 % here; Lien-Leschziner +1.0 % at 20 cells (default ladder)
+    ("user_re4000", {"rho": 1143, "mu": 4.3e-3}, 0.376203, "LienLeschziner"),
+])
+def test_user_turbulent_case_friction_factor(config, tmp_path, name, fluid, U, model):
+    config["cases"][name] = {"family": "turbulent_newtonian", "fluid": fluid, "U": U,
+                             "solvers": ["openfoam"]}
     out = tmp_path / "r" / "result.nc"
-    run_case(config, "openfoam", "user_re50000", "L0", out)
+    run_case(config, "openfoam", name, "L0", out)
     ds = read_result(out)
     assert ds.attrs["status"] == "ok", ds.attrs["reason"]
-    assert ds.attrs["turbulence"] == "kEpsilon"
+    assert ds.attrs["turbulence"] == model
     f, f_cb = ds.attrs["friction_factor"], ds.attrs["friction_factor_colebrook"]
     assert abs(f / f_cb - 1) < 0.05, (f, f_cb)
 

@@ -1,5 +1,5 @@
 """Radial gradings of the wedge (no solver): plug-edge cells for yield-stress flows, y+-aware
-wall cells for k-omega SST ladders."""
+wall cells for ladders of wall-integrated RAS models (SST, Lien-Leschziner)."""
 
 import math
 

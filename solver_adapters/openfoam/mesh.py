@@ -51,13 +51,13 @@ def radial_grading(scene, n_cells=None, span=None):
     """blockMesh expansion ratio (wall cell over axis-side cell) of the radial cells.
 
     `wall_grading` (axis-side over wall cell size) packs cells at the wall for models integrated
-    to it (laminar, k-omega SST). Standard k-epsilon wall functions want the first cell centre
+    to it (laminar, k-omega SST, the low-Re models). Standard k-epsilon wall functions want the first cell centre
     in the log layer instead, so a k-epsilon mesh sizes its wall cell for the first-cell y+
     `y_plus_kepsilon` (default 30, u_tau from Colebrook) and refines only the rest."""
     if scene.turbulence is not None and scene.turbulence.model == "kEpsilon":
         return kepsilon_grading(scene, n_cells or scene.resolution, span or scene.geometry.R)
     if scene.turbulence is not None:
-        return sst_grading(scene, n_cells or scene.resolution, span or scene.geometry.R)
+        return wall_resolved_grading(scene, n_cells or scene.resolution, span or scene.geometry.R)
     if scene.plug_radius and span is None:
         return plug_edge_grading(scene.plug_radius, n_cells or scene.resolution,
                                  scene.settings.get("sheared_layer_share", SHEARED_LAYER_SHARE))
@@ -112,23 +112,23 @@ def wall_cell_for(scene, y_plus):
     return 2 * y_plus * nu / math.sqrt(scene.wall_shear_stress / scene.rheology.rho)
 
 
-SST_GROWTHS = (1.2, 1.3, 1.4, 1.5)  # tried in turn until the ladder's coarsest level fits
+WALL_GROWTHS = (1.2, 1.3, 1.4, 1.5)  # tried in turn until the ladder's coarsest level fits
 
 
-def sst_grading(scene, n, span):
-    """k-omega SST is integrated to the wall: the wall cell centre must sit in the viscous
-    sublayer on every ladder level, or f jumps where a level puts it in the buffer layer
+def wall_resolved_grading(scene, n, span):
+    """Models integrated to the wall (k-omega SST, Lien-Leschziner and the other low-Re models):
+    the wall cell centre must sit in the viscous sublayer on every ladder level, or f jumps where a level puts it in the buffer layer
     (Re 108000, wall_grading 10: y+ 16, 8, 4 and f +2.9, +8.1, +0.8 %). The `wall_grading`
-    ratio is kept where it already gives the first centre y+ <= `y_plus_sst` (default 1);
+    ratio is kept where it already gives the first centre y+ <= `y_plus_resolved` (default 1);
     otherwise the wall cell is sized for that y+ with uniform interior cells and a geometric
     transition (growth 1.2, or up to 1.5 where n is too small for 1.2)."""
     ratio = scene.settings.get("wall_grading", 1.0)
     coarsest = scene.settings.get("ladder", [scene.resolution])[0]
-    y_plus = scene.settings.get("y_plus_sst", 1.0) * coarsest / scene.resolution
+    y_plus = scene.settings.get("y_plus_resolved", 1.0) * coarsest / scene.resolution
     wall_cell = wall_cell_for(scene, y_plus)
     if geometric_wall_cell(span, n, ratio) <= wall_cell:
         return 1.0 / ratio
-    for growth in SST_GROWTHS:
+    for growth in WALL_GROWTHS:
         grading = transition_grading(wall_cell, n, span, growth)
         if grading is not None:
             return grading

@@ -1,8 +1,12 @@
 """RAS content of a turbulent case: model dictionary, transported fields, inlet-free estimates.
 
+Lien-Leschziner (the default below Re 10000) and the other low-Re k-epsilon models damp the eddy
+viscosity towards the wall themselves: k = nut = 0 at the wall, zero-gradient epsilon, first
+cell in the viscous sublayer (mesh.wall_resolved_grading puts it at y+ <= 1).
 k-omega SST uses `nutUSpaldingWallFunction`, which follows Spalding's single wall law from the
-viscous sublayer to the log layer, so it is valid for any first-cell y+ (the ladder spans
-y+ from about 1 to 60); omegaWallFunction blends the sublayer and log-layer values.
+viscous sublayer to the log layer; omegaWallFunction blends the sublayer and log-layer values.
+Its f still depends on the wall-cell y+ inside the sublayer (README), so its meshes get the same
+y+ <= 1 sizing.
 k-epsilon (standard high-Re model) uses the standard wall functions (nutkWallFunction,
 epsilonWallFunction), which assume the first cell in the log layer (y+ > 11); the result records
 the first-cell y+ so a run outside that range is visible.
@@ -29,14 +33,23 @@ WALL = {
                "nut": "nutUSpaldingWallFunction"},
     "LaunderSharmaKE": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
                         "nut": ("fixedValue", 0.0)},
+    "LamBremhorstKE": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
+                       "nut": ("fixedValue", 0.0)},
+    "LienLeschziner": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
+                       "nut": ("fixedValue", 0.0)},
+    "SpalartAllmaras": {"nuTilda": ("fixedValue", 0.0), "nut": "nutUSpaldingWallFunction"},
 }
 WALL_TREATMENT = {
     "kOmegaSST": "Spalding wall law (nutUSpaldingWallFunction), valid at any first-cell y+",
     "kEpsilon": "standard log-law wall functions (nutkWallFunction), first cell meant at y+ > 11",
     "kOmega": "Spalding wall law (nutUSpaldingWallFunction), valid at any first-cell y+",
-    "LaunderSharmaKE": "low-Re damping to the wall (k = epsilon-tilde = nut = 0 there), y+ < 1",
+    "LaunderSharmaKE": "low-Re damping to the wall (k = nut = 0 there), y+ < 1",
+    "LamBremhorstKE": "low-Re damping to the wall (k = nut = 0 there), y+ < 1",
+    "LienLeschziner": "low-Re damping to the wall (k = nut = 0 there), y+ < 1",
+    "SpalartAllmaras": "integrated to the wall (nuTilda = 0), Spalding wall law for nut",
 }
-DIMENSIONS = {"k": (2, -2), "omega": (0, -1), "epsilon": (2, -3), "nut": (2, -1)}
+DIMENSIONS = {"k": (2, -2), "omega": (0, -1), "epsilon": (2, -3), "nut": (2, -1),
+              "nuTilda": (2, -1)}
 
 
 def transported(scene):
@@ -53,6 +66,7 @@ def initial_values(scene):
         "omega": math.sqrt(k) / (C_MU**0.25 * length),
         "epsilon": C_MU**0.75 * k**1.5 / length,
         "nut": 0.0,
+        "nuTilda": math.sqrt(k) * length,  # the usual estimate sqrt(3/2) I U l
     }
 
 

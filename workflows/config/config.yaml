@@ -64,7 +64,10 @@ cases:
   turb_re7800:   {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 0.73359, solvers: [openfoam, sph]}
   turb_re12000:  {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, solvers: [openfoam, sph]}
   turb_re108000: {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1000, mu: 1.0e-3}, U: 2.7, solvers: [openfoam, sph]}
-  # the other RAS model at the two k-epsilon Reynolds numbers (OpenFOAM only)
+  # k-omega SST at the two k-epsilon Reynolds numbers (OpenFOAM only)
+  # the paper's k-omega SST at Re 4500 and 7800, where the default is now Lien-Leschziner
+  turb_re4500_sst:   {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 0.42323, turbulence_model: kOmegaSST, solvers: [openfoam]}
+  turb_re7800_sst:   {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 0.73359, turbulence_model: kOmegaSST, solvers: [openfoam]}
   turb_re12000_sst:  {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, turbulence_model: kOmegaSST, solvers: [openfoam]}
   turb_re108000_sst: {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1000, mu: 1.0e-3}, U: 2.7, turbulence_model: kOmegaSST, solvers: [openfoam]}
   # wedge against the 3D O-grid (target mesh_agreement); no figure of their own

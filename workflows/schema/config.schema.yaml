@@ -91,9 +91,9 @@ $defs:
       max_iterations: {type: integer, minimum: 10, maximum: 10000000}
       axial_cells: {type: integer, minimum: 1, maximum: 10000}
       wedge_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 10}
-      wall_grading: {description: "first/last radial cell size ratio (laminar, k-omega SST)", type: number, exclusiveMinimum: 0, maximum: 100}
+      wall_grading: {description: "first/last radial cell size ratio (laminar, wall-integrated RAS models)", type: number, exclusiveMinimum: 0, maximum: 100}
       y_plus_kepsilon: {description: "first-cell y+ a k-epsilon mesh is sized for (log-law wall functions)", type: number, minimum: 11, maximum: 300}
-      y_plus_sst: {description: "largest first-cell y+ of a wall-integrated RAS mesh (k-omega SST) at the coarsest level; halved with each doubling of the resolution", type: number, exclusiveMinimum: 0, maximum: 5}
+      y_plus_resolved: {description: "largest first-cell y+ of a wall-integrated RAS mesh (every model but k-epsilon) at the coarsest level; halved with each doubling of the resolution", type: number, exclusiveMinimum: 0, maximum: 5}
       yield_regularisation: {description: "yield-stress viscosity: OpenFOAM's HerschelBulkley plateau, Papanastasiou's exponential (strainRateFunction table), or auto (plateau up to r_p = (1 - sheared_layer_share) R)", enum: [auto, plateau, papanastasiou]}
       sheared_layer_share: {description: "yield-stress flows: the sheared layer R - r_p gets cells no larger than (R - r_p) / (share N); uniform cells while r_p <= (1 - share) R", type: number, exclusiveMinimum: 0, maximum: 1}
       iteration_tolerance: {description: "extrapolated remaining change at which SIMPLE is converged", type: number, exclusiveMinimum: 0, maximum: 0.01}
@@ -151,8 +151,8 @@ $defs:
         description: OpenFOAM mesh of a single-phase case (axisymmetric wedge, or the 3D O-grid)
         enum: [wedge, ogrid]
       turbulence_model:
-        description: RAS model of a turbulent case; default k-omega SST below Re 10000, k-epsilon above (as the paper)
-        enum: [kOmegaSST, kEpsilon, kOmega, LaunderSharmaKE]
+        description: RAS model of a turbulent case; default Lien-Leschziner low-Re k-epsilon below Re 10000 (the paper has k-omega SST there; see the OpenFOAM README), k-epsilon above (as the paper)
+        enum: [LienLeschziner, kOmegaSST, kEpsilon, kOmega, LaunderSharmaKE, SpalartAllmaras, LamBremhorstKE]
       solvers:
         type: array
         minItems: 1
