@@ -38,6 +38,10 @@ def test_custom_case_from_configfile_runs_through_the_same_path(tmp_path):
     assert [r["level"] for r in sph] == ["L0", "L1"]
     assert all(r["status"] in ("ok", "over_budget") for r in sph), sph
     assert (tmp_path / "results" / "figures" / "custom.png").stat().st_size > 1000
+    # the added case gets its order of convergence and GCI like the built-in families
+    conv = {r["solver"]: r for r in csv.DictReader(open(tmp_path / "results" / "tables" / "convergence_custom.csv"))}
+    assert conv["openfoam"]["case"] == "water_re50" and conv["openfoam"]["n_levels"] == "3"
+    assert float(conv["openfoam"]["order_of_error"]) > 1.0
 
 
 def test_solvers_to_run_leaves_the_others_as_not_run_rows(tmp_path):

@@ -104,11 +104,14 @@ rule fig13:
 rule custom:
     input:
         figure_outputs("custom"),
+        "results/tables/convergence_custom.csv",
 
 
 def convergence_inputs(scope):
-    """One solver's runs of Figs 6-10 (scope openfoam | sph), or the OpenFOAM runs of the smoke
-    subset (scope smoke)."""
+    """One solver's runs of Figs 6-10 (scope openfoam | sph), the OpenFOAM runs of the smoke
+    subset (scope smoke), or every run of the cases a --configfile added (scope custom)."""
+    if scope == "custom":
+        return figure_runs("custom")
     if scope == "smoke":
         runs, solver = [p for case in config.get("smoke_cases", []) for p in case_runs(case)], "openfoam"
     else:
@@ -124,7 +127,7 @@ rule convergence:
         report("results/tables/convergence_{scope}.csv", caption="report/convergence.rst",
                category="Tables", labels={"table": "convergence_{scope}"}),
     wildcard_constraints:
-        scope="openfoam|sph|smoke",
+        scope="openfoam|sph|smoke|custom",
     threads: 1
     resources:
         mem_mb=1000,
