@@ -10,7 +10,7 @@ import pytest
 from scipy import integrate
 
 from solver_adapters.lammps import plugin, sph_verify
-from solver_adapters.lammps.sph_cases import SPHFluid, channel, kernel_table, lattice, particles, run_input
+from solver_adapters.lammps.sph_cases import SPHFluid, channel, kernel_table, lattice, particles, pipe, run_input
 
 pytestmark = pytest.mark.solver
 
@@ -227,6 +227,24 @@ def test_two_mpi_ranks_reproduce_serial(tmp_path):
         diff = np.abs(serial[key] - parallel[key]).max()
         assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
     assert np.abs(serial["vx"]).max() > 0.01  # the flow did develop
+
+
+def test_compact_lists_match_the_full_lists(tmp_path):
+    """The compact lists (pairs within 2h + skin, ghost nodes within 2h + skin, filtered once per
+    neighbour build) hold every pair the passes use: a pipe with mDBC walls in one type per
+    layer, 150 steps from the parabola with several neighbour builds, gives the `lists full`
+    answer to round-off (measured: identical)."""
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.2, mu=0.05, wall="mdbc")
+    text = pipe(fluid, 5, 4, 150, body_force=2.0)
+    full = text.replace("wall mdbc", "lists full wall mdbc", 1)
+    assert full != text
+    a = run_input(text, tmp_path / "compact")
+    b = run_input(full, tmp_path / "full")
+    assert int(a["log"].split("Neighbor list builds = ")[-1].split()[0]) >= 3
+    for key in ("x", "vx", "vy", "rho", "mu_eff"):
+        scale = np.abs(b[key]).max()
+        assert np.abs(a[key] - b[key]).max() <= 1e-12 * scale, key
+    assert np.abs(a["vx"]).max() > 0.1  # the flow moved
 
 
 def test_hybrid_sph_sphere_matches_sph(tmp_path):

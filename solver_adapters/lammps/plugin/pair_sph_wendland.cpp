@@ -65,7 +65,7 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
     gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr), grad(nullptr),
     tau(nullptr), node(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
-    rate_output(0), shepard_output(0)
+    rate_output(0), shepard_output(0), compact(1), lists_built(-1)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -166,6 +166,13 @@ void PairSPHWendland::settings(int narg, char **arg)
       need(iarg, 1, "wall_type");
       wall_types.push_back(utils::inumeric(FLERR, arg[iarg + 1], false, lmp));
       iarg += 2;
+    } else if (kw == "lists") {
+      need(iarg, 1, "lists");
+      const std::string v = arg[iarg + 1];
+      if (v == "compact") compact = 1;
+      else if (v == "full") compact = 0;
+      else error->all(FLERR, "Illegal pair_style sph/wendland lists {}: use compact or full", v);
+      iarg += 2;
     } else if (kw == "mdbc_det") { need(iarg, 1, "mdbc_det"); det_min = num(iarg + 1); iarg += 2; }
     else error->all(FLERR, "Illegal pair_style sph/wendland keyword {}", kw);
   }
@@ -264,6 +271,65 @@ double PairSPHWendland::init_one(int i, int j)
   return cut;
 }
 
+/* ----------------------------------------------------------------------
+   compact lists: LAMMPS rebuilds the lists before any atom has moved skin/2, so a pair (or a
+   fluid particle and a fixed ghost node) farther apart than 2h + skin at the build cannot come
+   within 2h before the next build. Filtering once per build leaves every pass only the pairs
+   it may use, instead of rejecting the long wall-fluid entries (cutoff 2h + |g|max) each step.
+------------------------------------------------------------------------- */
+
+void PairSPHWendland::compact_lists()
+{
+  double **x = atom->x;
+  const int *type = atom->type;
+  const int *ilist = list->ilist;
+  const int inum = list->inum;
+  const bool nodes = wall_model == WALL_MDBC && !wall_types.empty();
+  const double reachsq = (cut + neighbor->skin) * (cut + neighbor->skin);
+  near_first.assign(inum + 1, 0);
+  node_first.assign(inum + 1, 0);
+  near_j.clear();
+  node_j.clear();
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int iwall = is_wall[type[i]];
+    near_first[ii] = static_cast<int>(near_j.size());
+    node_first[ii] = static_cast<int>(node_j.size());
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int jwall = is_wall[type[j]];
+      if (iwall && jwall) continue;    // no pass uses wall-wall pairs
+      double rsq = 0.0;
+      for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[j][k]) * (x[i][k] - x[j][k]);
+      if (rsq < reachsq) near_j.push_back(j);
+      if (!nodes || iwall == jwall) continue;
+      const int w = iwall ? i : j, f = iwall ? j : i;
+      double ysq = 0.0;
+      for (int k = 0; k < 3; k++) {
+        const double y = x[f][k] - (x[w][k] + atom->dvector[ighost[k]][w]);
+        ysq += y * y;
+      }
+      if (ysq < reachsq) node_j.push_back(j);
+    }
+  }
+  near_first[inum] = static_cast<int>(near_j.size());
+  node_first[inum] = static_cast<int>(node_j.size());
+  lists_built = neighbor->ncalls;
+}
+
+PairSPHWendland::Span PairSPHWendland::near_pairs(int ii, int i) const
+{
+  if (!compact) return {list->firstneigh[i], list->numneigh[i]};
+  return {near_j.data() + near_first[ii], near_first[ii + 1] - near_first[ii]};
+}
+
+PairSPHWendland::Span PairSPHWendland::node_pairs(int ii, int i) const
+{
+  if (!compact) return {list->firstneigh[i], list->numneigh[i]};
+  return {node_j.data() + node_first[ii], node_first[ii + 1] - node_first[ii]};
+}
+
 double PairSPHWendland::kernel_w(double r) const
 {
   const double q = r / h;
@@ -327,6 +393,8 @@ void PairSPHWendland::compute(int eflag, int vflag)
   const int *type = atom->type;
   double **v = atom->v;
   ncapped = nfallback = 0.0;
+  if (compact && (lists_built != neighbor->ncalls || (int) near_first.size() != list->inum + 1))
+    compact_lists();
 
   if (wall_model == WALL_MDBC && !wall_types.empty()) wall_density_and_velocity();
   else
@@ -369,9 +437,9 @@ void PairSPHWendland::wall_density_and_velocity()
   for (int i = 0; i < nall; i++) std::memset(node[i], 0, NODE * sizeof(double));
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+    const Span js = node_pairs(ii, i);
+    for (int jj = 0; jj < js.n; jj++) {
+      const int j = js.j[jj] & NEIGHMASK;
       if (is_wall[type[i]] == is_wall[type[j]]) continue;
       const int w = is_wall[type[i]] ? i : j;
       const int f = (w == i) ? j : i;
@@ -508,10 +576,9 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
     const double voli = vol[i];
     double gi[NC + 1] = {};
     if (SHEP) gi[NC] = alpha * voli;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+    const Span js = near_pairs(ii, i);
+    for (int jj = 0; jj < js.n; jj++) {
+      const int j = js.j[jj] & NEIGHMASK;
       int jwall = 0;
       if (WALLS) {
         jwall = wall[type[j]];
@@ -688,10 +755,9 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void PairSPHWendland::pa
     const double mui = mu[i];
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+    const Span js = near_pairs(ii, i);
+    for (int jj = 0; jj < js.n; jj++) {
+      const int j = js.j[jj] & NEIGHMASK;
       int jwall = 0;
       if (WALLS) {
         jwall = wall[type[j]];
@@ -859,5 +925,6 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
 
 double PairSPHWendland::memory_usage()
 {
-  return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE) * sizeof(double);
+  const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
+  return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE) * sizeof(double) + lists * sizeof(int);
 }

@@ -66,6 +66,21 @@ class PairSPHWendland : public Pair {
   double ncapped, nfallback;
   int rate_output, shepard_output;
 
+  // compact lists (CSR over the half list's ilist order), rebuilt with each neighbour build:
+  // pairs within 2h + skin, and the wall-fluid pairs whose fluid particle lies within 2h +
+  // skin of the wall particle's ghost node; wall-wall pairs dropped. The wall-fluid cutoff
+  // 2h + |g|max keeps most list entries outside both.
+  int compact;
+  bigint lists_built;    // neighbor->ncalls at the last compaction
+  std::vector<int> near_first, near_j, node_first, node_j;
+  struct Span {
+    const int *j;
+    int n;
+  };
+  Span near_pairs(int ii, int i) const;
+  Span node_pairs(int ii, int i) const;
+  void compact_lists();
+
   void allocate();
   void grow_work();
   double mass_of(int) const;
