@@ -6,7 +6,7 @@ SNAKE    := $(VENV)/bin/snakemake
 STAMP    := $(VENV)/.pipebench-installed
 CORES    ?= 2
 
-.PHONY: setup system smoke test report clean sph-plugin bench-sph verify-sph
+.PHONY: setup system smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph
 
 setup: system $(STAMP) sph-plugin
 
@@ -25,6 +25,12 @@ sph-plugin: $(STAMP)
 
 bench-sph: setup
 	nice -n 10 $(PY) scripts/bench_sph.py
+
+bench-sph-pipe: setup
+	nice -n 10 $(PY) scripts/bench_sph_pipe.py
+
+sph-cost: $(STAMP)
+	$(PY) scripts/sph_cost.py --preset $(or $(PRESET),default)
 
 verify-sph: setup
 	nice -n 10 $(PY) scripts/verify_sph.py

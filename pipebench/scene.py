@@ -155,7 +155,7 @@ def section_length(settings, R, resolution, solver=""):
     """Axial length of the periodic section, m. Fully developed single-phase flow does not vary
     along x, so the section is `axial_cells` cells of the radial size R/resolution long; SPH
     (resolution D/dp) takes `axial_spacings` particle spacings (default 12, 3.5 kernel
-    supports, solver_adapters/lammps/pipe.py)."""
+    supports; the laminar presets set 4, solver_adapters/lammps/pipe.py)."""
     if solver == "sph":
         return settings.get("axial_spacings", 12) * 2 * R / resolution
     return settings.get("axial_cells", 1) * R / resolution

@@ -1,8 +1,9 @@
 """The LAMMPS SPH pipe adapter: rendered input text, stability bounds, and real runs at D/dp 10.
 
-The real runs are CI-sized (a 30 s budget at D/dp 10, 3 072 particles): Re 20 needs about 150
-s to reach steady state there (solver_adapters/lammps/README.md), so the smoke run may end
-`over_budget`; what is asserted is what must hold either way.
+The real runs are CI-sized (a 30 s budget at D/dp 10, 4 dp section, 1 024 particles): Re 20
+reaches steady state there in about 17 s on an idle core (solver_adapters/lammps/README.md),
+but on shared cores the smoke run may still end `over_budget`; what is asserted is what must
+hold either way.
 """
 
 import json
@@ -19,7 +20,7 @@ from pipebench.scene import build_scene
 from references.laminar import laminar_profile
 from solver_adapters.lammps import plugin, render, run
 from solver_adapters.lammps.drive import FIRST_CHUNK, FluxController, window_change
-from solver_adapters.lammps.pipe import CFL, lattice, pipe_numbers
+from solver_adapters.lammps.pipe import CFL, lattice, pipe_numbers, wall_layer_types
 from solver_adapters.lammps.sph_cases import SPHFluid, timestep
 
 
@@ -46,6 +47,26 @@ def test_input_holds_only_what_the_scene_needs(config, tmp_path):
     p = pipe_numbers(scene(config, "hb_n06"))
     assert f"viscosity hbp 0.2 0.6 3.0 10.0 {p.hbp[4]!r}" in hb and "sps" not in hb
     assert "gravity" not in newt.replace("fix drive fluid gravity", "")  # single phase: off
+    # one type per wall layer (own wall-fluid cutoff), per-type neighbour stencils
+    assert "wall mdbc wall_type 2 wall_type 3 wall_type 4 wall_type 5" in newt
+    assert "group wall type 2:5" in newt and " multi\n" in newt
+
+
+def test_wall_layers_get_their_own_types(config, tmp_path):
+    """Type 2 + k holds the walls k dp to (k + 1) dp beyond R, so its longest ghost vector (the
+    plugin's wall-fluid reach for that type) is 2 (k + 1) dp, not the deepest layer's."""
+    sc = scene(config, "newt_re20")
+    p = pipe_numbers(sc)
+    pos, types = lattice(p)
+    layered = wall_layer_types(p, pos, types)
+    assert ((layered == 1) == (types == 1)).all() and set(np.unique(layered)) == {1, 2, 3, 4, 5}
+    depth = np.hypot(pos[:, 1], pos[:, 2]) - p.R
+    for k in range(p.n_wall_layers):
+        d = depth[layered == 2 + k]
+        assert k * p.dp < d.min() and d.max() <= (k + 1) * p.dp
+    render(sc, tmp_path)
+    data = (tmp_path / "pipe.data").read_text()
+    assert "5 atom types" in data and "\n5 " in data.split("Masses")[1].split("Atoms")[0]
 
 
 def test_time_step_is_the_smallest_stability_bound(config):
@@ -77,8 +98,9 @@ def test_lattice_fills_the_kernel_support_beyond_the_wall(config, layout):
                                                                           & np.isclose(pos[types == 2, 0], pos[0, 0])])
         assert np.diff(ring).mean() * (p.R + 0.5 * p.dp) == pytest.approx(p.dp, rel=0.02)
     assert p.n_wall_layers * p.dp >= 2 * p.h  # a fluid particle at the wall sees a full support
-    # the section is a few kernel supports long and the lattice is the one of dp
-    assert p.length >= 3 * 2 * p.h and np.sum(types == 1) == pytest.approx(
+    # laminar section 4 dp: longer than the kernel support plus skin (no particle meets its own
+    # periodic image); the lattice is the one of dp
+    assert p.length == 4 * p.dp > 2 * p.h + 0.2 * p.dp and np.sum(types == 1) == pytest.approx(
         math.pi * p.R**2 * p.length / p.dp**3, rel=0.03)
 
 
@@ -89,7 +111,7 @@ def test_smoke_pipe_run_records_a_sensible_result(config, tmp_path):
     a = ds.attrs
     assert all(k in a for k in REQUIRED_ATTRS)
     assert a["status"] in ("ok", "over_budget"), a["reason"]
-    assert a["n_elements"] == 960 and a["n_steps"] > 100
+    assert a["n_elements"] == 320 and a["n_steps"] > 100  # 4 dp section
     assert a["dt_limit"] == "acoustic" and a["dt"] == pytest.approx(0.126, rel=0.01)
     assert a["c0"] == pytest.approx(10 * 2 * 0.0005)
     # weakly compressible: density variation far below the paper's 1 %

@@ -1,7 +1,9 @@
 """The SPH pipe scene: numbers only (lattice, sound speed, viscosity cap, drive, time step).
 
-A 3D axially periodic section along x, `axial_spacings` particle spacings long (default 12
-dp, 3.5 kernel supports at coefh 1), fluid particles on a simple cubic lattice inside R, wall
+A 3D axially periodic section along x, `axial_spacings` particle spacings long (the laminar
+presets 4 dp, just over one kernel support 2h = 3.46 dp plus the skin: a fully developed
+laminar flow is axially invariant, and the answer at D/dp 10 is the one of 12 dp to round-off;
+turbulent scenes keep the default 12 dp, 3.5 supports, for their axial structures), fluid particles on a simple cubic lattice inside R, wall
 particles on the same lattice in the ring R < r <= R + nw dp with nw = ceil(2h/dp) layers, so
 that a fluid particle touching the wall has its whole support filled. Walls are mDBC with the
 ghost node mirrored radially across r = R.
@@ -165,6 +167,15 @@ def lattice(numbers, wall_layout="cubic"):
                            for xi in x])
         pos, types = np.vstack([pos, walls]), np.append(types, np.full(len(walls), 2))
     return pos, types
+
+
+def wall_layer_types(numbers, pos, types):
+    """Types with each wall layer one dp deep as its own type 2, 3, ...: the plugin gives each
+    wall type the wall-fluid cutoff 2h + its own longest ghost vector (2 x its depth), instead of
+    the deepest layer's 2h + 7.7 dp for every wall particle."""
+    depth = np.hypot(pos[:, 1], pos[:, 2]) - numbers.R
+    layer = np.clip(np.floor(depth / numbers.dp), 0, numbers.n_wall_layers - 1).astype(int)
+    return np.where(types == 1, 1, 2 + layer)
 
 
 def box_half_width(numbers):

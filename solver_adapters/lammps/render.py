@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .pipe import box_half_width, lattice, pipe_numbers, reference_profile
+from .pipe import box_half_width, lattice, pipe_numbers, reference_profile, wall_layer_types
 from .plugin import plugin_path
 from .sph_cases import num
 
@@ -37,8 +37,9 @@ def render(scene, case_dir):
     case_dir.mkdir(parents=True)
     p = pipe_numbers(scene)
     pos, types = lattice(p, scene.settings.get("wall_layout", "cubic"))
+    types = wall_layer_types(p, pos, types)
     write_data(case_dir / DATA_NAME, p, pos, types, initial_velocity(scene, p, pos, types))
-    (case_dir / INPUT_NAME).write_text(input_text(p))
+    (case_dir / INPUT_NAME).write_text(input_text(p, int(types.max()) - 1))
     (case_dir / CONTROL_NAME).write_text(json.dumps(control(scene, p, types), indent=1))
     return case_dir
 
@@ -49,25 +50,27 @@ def initial_velocity(scene, p, pos, types):
 
 
 def write_data(path, p, pos, types, u):
-    """LAMMPS data file, atom_style sph: id type rho esph cv x y z; Velocities id vx vy vz."""
+    """LAMMPS data file, atom_style sph: id type rho esph cv x y z; Velocities id vx vy vz.
+    Type 1 is the fluid, types 2 .. max the wall layers."""
     half = box_half_width(p)
+    n_types = int(types.max())
     head = [f"LAMMPS data file: SPH pipe section, {len(types)} particles", "",
-            f"{len(types)} atoms", "2 atom types", "",
+            f"{len(types)} atoms", f"{n_types} atom types", "",
             f"0 {num(p.length)} xlo xhi", f"{num(-half)} {num(half)} ylo yhi",
-            f"{num(-half)} {num(half)} zlo zhi", "", "Masses", "",
-            f"1 {num(p.rho0 * p.dp ** 3)}", f"2 {num(p.rho0 * p.dp ** 3)}", "", "Atoms # sph", ""]
+            f"{num(-half)} {num(half)} zlo zhi", "", "Masses", ""]
+    head += [f"{t} {num(p.rho0 * p.dp ** 3)}" for t in range(1, n_types + 1)] + ["", "Atoms # sph", ""]
     ids = np.arange(1, len(types) + 1)
     atoms = [f"{i} {t} {p.rho0!r} 0 0 {x!r} {y!r} {z!r}" for i, t, (x, y, z) in zip(ids, types, pos.tolist())]
     vel = [f"{i} {v!r} 0 0" for i, v in zip(ids, u.tolist())]
     Path(path).write_text("\n".join(head + atoms + ["", "Velocities", ""] + vel) + "\n")
 
 
-def pair_style(p):
+def pair_style(p, n_wall_types=1):
     """The sph/wendland pair style of this scene, with only the keywords it needs."""
     visc = ("viscosity hbp " + " ".join(num(v) for v in p.hbp)) if p.hbp else f"viscosity newtonian {num(p.mu)}"
     words = [f"pair_style sph/wendland rho0 {num(p.rho0)} c0 {num(p.c0)} dp {num(p.dp)}",
              f"coefh {num(p.h / (3 ** 0.5 * p.dp))} diffusion fourtakas delta 0.1", visc,
-             "wall mdbc wall_type 2"]
+             "wall mdbc " + " ".join(f"wall_type {t}" for t in range(2, 2 + n_wall_types))]
     if p.gravity is not None:
         words.append("gravity " + " ".join(num(g) for g in p.gravity))
     if p.sps:
@@ -75,7 +78,7 @@ def pair_style(p):
     return " ".join(words)
 
 
-def input_text(p):
+def input_text(p, n_wall_types=1):
     lib = str(plugin_path())
     if not plugin_path().exists():  # built by `make setup`, not here: parallel jobs would race
         raise FileNotFoundError(f"SPH plugin {lib} is not built: run `make setup` (or make sph-plugin)")
@@ -84,14 +87,16 @@ def input_text(p):
     lines = [
         f"plugin load {lib}", "units si", "dimension 3", "atom_style sph", "boundary p f f",
         "atom_modify map array", "comm_modify vel yes",  # wall ghosts' velocities enter mDBC
-        f"read_data {DATA_NAME}", "group fluid type 1", "group wall type 2",
+        f"read_data {DATA_NAME}", "group fluid type 1", f"group wall type 2:{1 + n_wall_types}",
         # mDBC ghost node: the wall particle mirrored radially across r = R
         "fix mdbc all property/atom d_mdbc_gx d_mdbc_gy d_mdbc_gz ghost yes",
         f"variable R equal {num(p.R)}", "variable rw atom sqrt(y*y+z*z)",
         "variable gy atom 2*(v_R-v_rw)*y/v_rw", "variable gz atom 2*(v_R-v_rw)*z/v_rw",
         "set group wall d_mdbc_gy v_gy", "set group wall d_mdbc_gz v_gz",
-        pair_style(p), "pair_coeff * *",
-        f"neighbor {num(0.2 * p.dp)} bin", "neigh_modify every 1 delay 0 check yes one 10000 page 200000",
+        pair_style(p, n_wall_types), "pair_coeff * *",
+        # multi: per-type stencils, so the fluid-fluid pairs (2h) are not searched with the
+        # deepest wall layer's 2h + |g|max (scripts/bench_sph_pipe.py: 16 % faster at D/dp 10)
+        f"neighbor {num(0.2 * p.dp)} multi", "neigh_modify every 1 delay 0 check yes one 10000 page 200000",
         "fix integrate fluid sph/wendland/integrate",
         # the driver adjusts v_drive between chunks (flux controller, drive.py)
         f"variable drive equal {num(p.drive)}", "fix drive fluid gravity v_drive vector 1 0 0",
@@ -115,7 +120,7 @@ def control(scene, p, types):
         "U": scene.U, "u_max": p.u_max, "rho0": p.rho0, "drive": p.drive, "t_dev": p.t_dev,
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,
         "gravity": list(p.gravity) if p.gravity else None,
-        "n_fluid": int((types == 1).sum()), "n_wall": int((types == 2).sum()),
+        "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),
         "n_wall_layers": p.n_wall_layers, "n_axial": p.n_axial,
         "window_steps": window_steps, "chunks_per_window": 5,
         # flux controller: plant time constant of the slowest mode, R^2/(5.78 nu) laminar

@@ -17,14 +17,14 @@ presets:
       turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
     sph:
       # CI-sized: 30 s per run, so most runs end over_budget (measured costs: lammps/README.md)
-      laminar: {ladder: [10, 15], budget_s: 30}
+      laminar: {ladder: [10, 15], budget_s: 30, axial_spacings: 4}
       turbulent: {ladder: [10, 15], budget_s: 30}
   default:
     openfoam:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
       turbulent: {ladder: [20, 40, 80], budget_s: 900, max_iterations: 50000, axial_cells: 2, wall_grading: 10}
     sph:
-      laminar: {ladder: [10, 15, 20, 30], budget_s: 3600}
+      laminar: {ladder: [10, 15, 20, 30], budget_s: 3600, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
   paper:
     openfoam:
@@ -33,7 +33,7 @@ presets:
       turbulent: {ladder: [40, 80, 160], budget_s: 7200, max_iterations: 200000, axial_cells: 2, wall_grading: 10}
     sph:
       # paper spacing 0.6 mm: D/dp = 67 (a cost-model point)
-      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400}
+      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400, axial_spacings: 4}
       turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
 
 cases:
