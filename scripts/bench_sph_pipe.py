@@ -12,11 +12,10 @@ interleaved repeats, because the development machine's cores are shared):
   default_4dp        the default with the 4 dp section the laminar presets now use (a third of
                      the particles; the laminar answer is the same, see the README)
 The first four compute the same thing: their final fluid velocities are compared (max
-difference printed: 0 where the lists hold the same pairs in the same order, round-off where
-`multi` orders them differently). `neigh_modify exclude group wall wall` was measured too and
-is not kept: the exclusion test per candidate pair cost more (22 -> 32 ms per step at D/dp 10)
-than the wall-wall pairs it drops. Prints per variant the
-CPU ms per step and the ratio to one_type_full.
+difference printed; measured 0, the passes see the same pairs in the same order).
+`neigh_modify exclude group wall wall` was measured too and is not kept: the exclusion test per
+candidate pair cost more (24.2 -> 31.7 ms per step at D/dp 10) than the wall-wall pairs it
+drops. Prints per variant the CPU ms per step and the ratio to one_type_full.
 """
 
 from __future__ import annotations
