@@ -24,17 +24,19 @@ from solver_adapters.lammps.pipe import lattice, pipe_numbers  # noqa: E402
 
 FIGURES = ("fig06", "fig07", "fig08", "fig09", "fig10")
 # steps to the end of the sampling window over t_dev/dt, from the analytical start with the PI
-# flux controller (measured: README table; the largest laminar ratio seen)
-STEADY_FACTOR = 0.75
-# one rank, development machine, loaded: Newtonian; HBP adds the velocity-gradient pass
-US_PER_PARTICLE_STEP = {"newtonian": 6.5, "hbp": 9.0}
+# flux controller: measured 0.45-0.80 over the laminar runs of the README table (1.54 once, Re
+# 20 at D/dp 15, whose steady test took longer), so 0.8
+STEADY_FACTOR = 0.8
+# run wall time per particle and step, one rank, development machine under its usual load
+# (setup, chunk checks and sampling included): measured 5.8-9.8 us, Newtonian and HBP alike
+US_PER_PARTICLE_STEP = 8.0
 
 
 def estimate(scene):
     p = pipe_numbers(scene)
     n = len(lattice(p, scene.settings.get("wall_layout", "cubic"))[1])
     steps = STEADY_FACTOR * p.t_dev / p.dt
-    per_step = US_PER_PARTICLE_STEP["hbp" if p.hbp else "newtonian"] * 1e-6 * n
+    per_step = US_PER_PARTICLE_STEP * 1e-6 * n
     return {"particles": n, "dt": p.dt, "dt_limit": p.dt_limit, "steps": steps, "seconds": steps * per_step}
 
 

@@ -24,7 +24,12 @@ presets:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
       turbulent: {ladder: [20, 40, 80], budget_s: 900, max_iterations: 50000, axial_cells: 2, wall_grading: 10}
     sph:
-      laminar: {ladder: [10, 15, 20, 30], budget_s: 3600, axial_spacings: 4}
+      # estimated on one core of the 2-core development machine (`make sph-cost`; measured runs:
+      # lammps/README.md): laminar Figs 6-9, 72 runs, about 30 CPU hours (Re 20 at D/dp 30
+      # 5 min, measured 2; Re 1000 at D/dp 20 1.4 h); expected over_budget at 7200 s:
+      # newt_re1000 L3, pl_n06 L3, hb_n06 L2 and L3. Turbulent runs (12 dp sections) have ended
+      # unstable within a minute so far.
+      laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
   paper:
     openfoam:
