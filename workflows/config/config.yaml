@@ -17,14 +17,21 @@ presets:
       turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
     sph:
       # CI-sized: 30 s per run, so most runs end over_budget (measured costs: lammps/README.md)
-      laminar: {ladder: [10, 15], budget_s: 30}
+      laminar: {ladder: [10, 15], budget_s: 30, axial_spacings: 4}
       turbulent: {ladder: [10, 15], budget_s: 30}
   default:
     openfoam:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
       turbulent: {ladder: [20, 40, 80], budget_s: 900, max_iterations: 50000, axial_cells: 2, wall_grading: 10}
     sph:
-      laminar: {ladder: [10, 15, 20, 30], budget_s: 3600}
+      # estimated on one core of the 2-core development machine (`make sph-cost`; measured runs:
+      # lammps/README.md): laminar Figs 6-9, 72 runs, about 30 CPU hours (Re 20 at D/dp 30
+      # 5 min, measured 2; Re 1000 at D/dp 20 1.4 h); expected over_budget at 7200 s:
+      # newt_re1000 L3, pl_n06 L3, hb_n06 L2 and L3. The estimate assumes the steady test passes:
+      # at Re >= 100 the lattice breaks up after about 0.5 R^2/nu and the test may then not pass
+      # (Re 100 D/dp 15 used its whole budget), costing up to the budget. Turbulent runs (12 dp
+      # sections) have ended unstable within a minute so far.
+      laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
   paper:
     openfoam:
@@ -33,7 +40,7 @@ presets:
       turbulent: {ladder: [40, 80, 160], budget_s: 7200, max_iterations: 200000, axial_cells: 2, wall_grading: 10}
     sph:
       # paper spacing 0.6 mm: D/dp = 67 (a cost-model point)
-      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400}
+      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400, axial_spacings: 4}
       turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
 
 cases:
