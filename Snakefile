@@ -26,6 +26,7 @@ validate(config, "workflows/schema/config.schema.yaml")
 
 include: "workflows/common.smk"
 include: "workflows/openfoam.smk"
+include: "workflows/dpmfoam.smk"
 include: "workflows/lammps.smk"
 include: "workflows/analysis.smk"
 include: "workflows/report.smk"

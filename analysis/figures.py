@@ -21,8 +21,8 @@ import numpy as np  # noqa: E402
 
 from references.profiles import extra_profiles  # noqa: E402
 
-from .summary import (binned_measured, binned_reference, pending_row, result_row,  # noqa: E402
-                      write_csv_atomic)
+from .summary import (PARTICLE_FAMILIES, binned_measured, binned_reference,  # noqa: E402
+                      pending_row, result_row, write_csv_atomic)
 
 STATUS_MARKERS = {"ok": "o", "failed": "x", "unstable": "X", "timeout": "s", "over_budget": "D"}
 
@@ -83,6 +83,40 @@ def _profile_panel(ax, config, case, runs):
     ax.legend(fontsize=4.5, loc="lower center", framealpha=0.6)  # profiles leave it empty
 
 
+def _particle_panels(ax_u, ax_c, case, runs):
+    """Liquid and particle velocity over U, and c/C_s, against signed r/R: the lower half
+    (gravity side, r < 0) and the upper half are separate sections, never averaged together."""
+    for row, ds in runs:
+        a = ds.attrs
+        r = ds["r_signed"].values
+        tag = f"{a['solver']} {a['level']}"
+        if a["status"] != "ok":
+            why = str(a["reason"])[:90]
+            for ax in (ax_u, ax_c):
+                ax.text(0.02, 0.02, f"{tag}: {a['status']}: {why}", transform=ax.transAxes,
+                        fontsize=5, color="red", wrap=True)
+        if "u_particle" not in ds:
+            continue
+        style = "-" if a["status"] == "ok" else ":"
+        U = a["U_target"]
+        ax_u.plot(r, ds["u_liquid"].values / U, style + "o", ms=2, lw=1,
+                  label=f"{tag} liquid (U_m/U - 1 = {100 * (a['U_measured'] / U - 1):+.1f} %)")
+        ax_u.plot(r, ds["u_particle"].values / U, style + "s", ms=2, lw=1, mfc="none",
+                  label=f"{tag} particles, {a.get('n_particles', '?')} parcels")
+        ax_c.plot(r, ds["c_over_cs"].values, style + "o", ms=2, lw=1,
+                  label=f"{tag}: lower {a.get('c_over_cs_lower_mean', math.nan):.2f}, "
+                        f"upper {a.get('c_over_cs_upper_mean', math.nan):.2f}, "
+                        f"{a['wall_s']:.0f} s")
+    for ax, ylabel, what in ((ax_u, "u/U", "velocity"), (ax_c, "c/C_s", "concentration")):
+        ax.axvline(0.0, color="0.7", lw=0.5)
+        ax.set_title(f"{case}: {what} (r < 0: lower half, gravity side)", fontsize=8)
+        ax.set_xlabel("r/R (signed)", fontsize=7)
+        ax.set_ylabel(ylabel, fontsize=7)
+        ax.tick_params(labelsize=6)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=4.5, loc="lower center", framealpha=0.6)
+
+
 def _cost_panel(ax, rows):
     for solver in sorted({r["solver"] for r in rows if r["status"] == "ok"}):
         for case in sorted({r["case"] for r in rows}):
@@ -105,15 +139,19 @@ def make_figure(figure, config, cases, results, pending, png, svg, csv_path):
     rows, datasets = figure_table(figure, config, results, pending)
     runs_by_case = {c: [(r, d) for r, d in zip(rows, datasets) if r["case"] == c] for c in cases}
     drawn = [c for c in cases if runs_by_case[c]]
-    n = len(drawn) + 1
+    particles = bool(cases) and config["cases"][cases[0]]["family"] in PARTICLE_FAMILIES
+    n = (2 if particles else 1) * len(drawn) + 1
     ncol = min(n, 3)
     fig, axes = plt.subplots(math.ceil(n / ncol), ncol, figsize=(4.2 * ncol, 3.6 * math.ceil(n / ncol)),
                              squeeze=False, layout="constrained")
     flat = list(axes.ravel())
-    for ax, case in zip(flat, drawn):
-        _profile_panel(ax, config, case, runs_by_case[case])
-    _cost_panel(flat[len(drawn)], rows)
-    for ax in flat[len(drawn) + 1:]:
+    for k, case in enumerate(drawn):
+        if particles:
+            _particle_panels(flat[2 * k], flat[2 * k + 1], case, runs_by_case[case])
+        else:
+            _profile_panel(flat[k], config, case, runs_by_case[case])
+    _cost_panel(flat[n - 1], rows)
+    for ax in flat[n:]:
         ax.axis("off")
     notes = sorted({f"{s}: {why}" for _, s, why in pending})
     title = f"{figure}: " + ", ".join(cases)

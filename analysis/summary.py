@@ -17,11 +17,17 @@ from solver_adapters import available
 from .binning import bin_profile
 from .errors import profile_errors
 
+# particle-laden runs: no analytical reference; their key numbers instead (CFD-DEM read)
+PARTICLE_COLUMNS = ["n_particles", "C_s_measured", "jump_final", "u_liquid_centre", "u_liquid_wall",
+                    "u_particle_centre", "u_particle_wall", "c_over_cs_area_mean",
+                    "c_over_cs_bottom", "c_over_cs_top", "c_over_cs_lower_mean",
+                    "c_over_cs_upper_mean"]
 COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_elements", "wall_s",
            "cores", "n_steps", "status", "rms_error", "wall_error", "max_error", "flow_rate_error",
            "turbulence", "friction_factor", "friction_factor_colebrook", "friction_factor_blasius",
            "friction_error", "y_plus_first_cell", "rms_error_measured", "measured_reference",
-           "reason"]
+           ] + PARTICLE_COLUMNS + ["reason"]
+PARTICLE_FAMILIES = ("particle_laden_laminar", "particle_laden_turbulent")
 
 
 def binned_reference(config, case, solver, level):
@@ -42,7 +48,11 @@ def result_row(figure, config, path):
     errors = {"rms_error": math.nan, "wall_error": math.nan, "max_error": math.nan}
     row["n_steps"] = a.get("n_steps", "")
     row["turbulence"] = a.get("turbulence", "")
-    if a["status"] == "ok":
+    if a["family"] in PARTICLE_FAMILIES:
+        row.update({k: a.get(k, math.nan) for k in PARTICLE_COLUMNS})
+        if math.isfinite(a.get("U_measured", math.nan)):
+            row["flow_rate_error"] = a["U_measured"] / a["U_target"] - 1
+    elif a["status"] == "ok":
         scene, _, _, ref = binned_reference(config, a["case"], a["solver"], a["level"])
         errors = profile_errors(ds["u_liquid"].values, ref, a["U_target"])
         row["flow_rate_error"] = a["U_measured"] / a["U_target"] - 1

@@ -118,7 +118,7 @@ def reynolds_numbers(rheology, U, D, tau_w):
 def turbulence_of(case, Re):
     """The case's RAS model; by default k-omega SST below Re 10000 and k-epsilon above, as the
     paper. None when laminar."""
-    if case["family"] != "turbulent_newtonian":
+    if case["family"] not in ("turbulent_newtonian", "particle_laden_turbulent"):
         return None
     return Turbulence(case.get("turbulence_model", "kOmegaSST" if Re < 10000 else "kEpsilon"))
 
@@ -155,7 +155,10 @@ def section_length(settings, R, resolution, solver=""):
     """Axial length of the periodic section, m. Fully developed single-phase flow does not vary
     along x, so the section is `axial_cells` cells of the radial size R/resolution long; SPH
     (resolution D/dp) takes `axial_spacings` particle spacings (default 12, 3.5 kernel
-    supports, solver_adapters/lammps/pipe.py)."""
+    supports, solver_adapters/lammps/pipe.py); CFD-DEM takes `section_length_R` radii (default 1),
+    since the particles, not the cells, set the length a periodic section needs."""
     if solver == "sph":
         return settings.get("axial_spacings", 12) * 2 * R / resolution
+    if solver == "cfd_dem":
+        return settings.get("section_length_R", 1.0) * R
     return settings.get("axial_cells", 1) * R / resolution

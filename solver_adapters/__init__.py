@@ -8,9 +8,9 @@ read(scene, case_dir, outcome)     -> one normalized xarray Dataset (pipebench.r
 
 from importlib import import_module
 
-ADAPTERS = {"openfoam": "solver_adapters.openfoam", "sph": "solver_adapters.lammps"}
+ADAPTERS = {"openfoam": "solver_adapters.openfoam", "sph": "solver_adapters.lammps",
+            "cfd_dem": "solver_adapters.dpmfoam"}
 PENDING = {
-    "cfd_dem": "CFD-DEM with DPMFoam (issue 7)",
     "sph_dem": "SPH-DEM coupling in LAMMPS (after issues 4-6)",
 }
 

@@ -49,7 +49,9 @@ def figure_outputs(fig):
 
 
 def smoke_outputs():
-    return figure_outputs("fig06") + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv"]
+    # Figs 11-13 at smoke size: the CFD-DEM runs are CI's check of the DPMFoam adapter
+    figures = [out for fig in ("fig06", "fig11", "fig12", "fig13") for out in figure_outputs(fig)]
+    return figures + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv"]
 
 
 def run_settings(wildcards):

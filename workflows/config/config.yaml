@@ -19,6 +19,10 @@ presets:
       # CI-sized: 30 s per run, so most runs end over_budget (measured costs: lammps/README.md)
       laminar: {ladder: [10, 15], budget_s: 30}
       turbulent: {ladder: [10, 15], budget_s: 30}
+    cfd_dem:
+      particle_laden: {ladder: [4], budget_s: 120, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
+                       chunk_s: 0.1, max_chunks: 4, flux_tolerance: 0.02, window_s: 0.1, sample_every: 10,
+                       max_overlap_dp: 0.05, packing_seed: 1}
   default:
     openfoam:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
@@ -26,6 +30,10 @@ presets:
     sph:
       laminar: {ladder: [10, 15, 20, 30], budget_s: 3600}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
+    cfd_dem:
+      particle_laden: {ladder: [6], budget_s: 1800, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.0,
+                       dt: 1.0e-3, chunk_s: 0.3, max_chunks: 12, flux_tolerance: 0.02, window_s: 2.0,
+                       sample_every: 20, max_overlap_dp: 0.05, packing_seed: 1}
   paper:
     openfoam:
       # paper mesh 1-4 mm: 5-20 cells across R; the finer levels are the harness's own
@@ -35,6 +43,10 @@ presets:
       # paper spacing 0.6 mm: D/dp = 67 (a cost-model point)
       laminar: {ladder: [15, 20, 30, 67], budget_s: 86400}
       turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
+    cfd_dem:
+      particle_laden: {ladder: [6, 8], budget_s: 86400, wall_grading: 4, section_length_R: 4.0, axial_cell_dp: 2.0,
+                       dt: 1.0e-3, chunk_s: 0.5, max_chunks: 40, flux_tolerance: 0.02, window_s: 10.0,
+                       sample_every: 20, max_overlap_dp: 0.05, packing_seed: 1}
 
 cases:
   # Fig 6: laminar Newtonian, water, U = Re mu / (rho D)

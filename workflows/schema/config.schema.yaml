@@ -103,6 +103,16 @@ $defs:
       steady_tolerance: {description: "SPH steady state: window-to-window change over U", type: number, exclusiveMinimum: 0, maximum: 0.5}
       gravity: {description: "SPH single phase: apply gravity across the pipe (c0 >= 10 sqrt(g D))", type: boolean}
       wall_layout: {description: "SPH wall particles: cubic lattice (staircase) or rings at R + (j + 1/2) dp", enum: [cubic, rings]}
+      section_length_R: {description: "CFD-DEM periodic section length in pipe radii", type: number, minimum: 0.5, maximum: 100}
+      axial_cell_dp: {description: "CFD-DEM axial cell length in particle diameters", type: number, minimum: 0.5, maximum: 20}
+      dt: {description: "CFD-DEM fluid time step, s (DPMFoam subcycles the collisions within it)", type: number, exclusiveMinimum: 0, maximum: 0.01}
+      chunk_s: {description: "CFD-DEM controller: simulated time per restart chunk, s", type: number, exclusiveMinimum: 0, maximum: 100}
+      max_chunks: {description: "CFD-DEM controller: most chunks before sampling starts", type: integer, minimum: 1, maximum: 1000}
+      flux_tolerance: {description: "CFD-DEM controller: allowed |U_measured/U - 1| at steady state", type: number, exclusiveMinimum: 0, maximum: 0.5}
+      window_s: {description: "CFD-DEM sampling window, s of simulated time", type: number, exclusiveMinimum: 0, maximum: 1000}
+      sample_every: {description: "CFD-DEM sampling: fluid steps between parcel samples", type: integer, minimum: 1, maximum: 100000}
+      max_overlap_dp: {description: "CFD-DEM check: largest allowed particle overlap, fraction of d_p", type: number, exclusiveMinimum: 0, maximum: 0.5}
+      packing_seed: {description: "CFD-DEM: seed of the YADE packing used as initial positions", type: integer, minimum: 0, maximum: 1000000}
   preset:
     type: object
     description: per solver, per regime (laminar | turbulent | particle_laden) ladders and budgets

@@ -1,0 +1,286 @@
+"""Render a particle-laden Scene into a DPMFoam (OpenFOAM v1912) case: the four-way coupled
+CFD-DEM of paper section 3.1.
+
+Geometry: the 3D O-grid of solver_adapters.openfoam.mesh with cyclic ends (parcels cross cyclic
+patches; they fail on wedge patches). The section is `section_length_R` radii long and its cells
+are sized from the ladder resolution N (radial cells axis to wall of the wedge-equivalent mesh),
+axially `axial_cell_dp` particle diameters; the cell-to-particle size ratios are recorded.
+
+Particles: the YADE packing of the section at the case's C_s (solver_adapters.yade.packing),
+1 parcel = 1 particle, injected at t = 0 with the bulk velocity.
+
+Forces (paper eq. 7): sphereDrag (the isolated-sphere drag of Fluent's spherical law, the
+paper's drag; no voidage correction, as the paper), pressureGradient, virtualMass (Cvm 0.5),
+SaffmanMeiLiftForce (shear lift; the paper's Magnus lift of particle spin has no v1912 model),
+gravity (with buoyancy), Hertz pair and wall contact with the paper's E, nu, e (alpha =
+sqrt(5) beta(e), verified in the DEM issue) and friction 0.4. Turbulent cases add
+stochasticDispersionRAS (the DRW analogue) and k-omega SST; laminar cases have neither.
+
+Driving: DPMFoam ignores fvOptions, so the flow is driven by a fixedJump of the kinematic
+pressure on the cyclic pair; run.py corrects the jump between restart chunks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+from foamlib import FoamFile
+
+from references import laminar
+from references.hertz import zeta_for_restitution
+from solver_adapters.openfoam import turbulence
+from solver_adapters.openfoam.dem_contact import collision_model, write_positions
+from solver_adapters.openfoam.foamdict import write_dict
+from solver_adapters.openfoam.mesh import CORE_CORNER_RADIUS, ogrid_cells, write_ogrid_block_mesh
+from solver_adapters.openfoam.render import viscosity_bounds
+
+PHASE = "liquid"
+CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}  # paper Table 2
+VIRTUAL_MASS_COEFF = 0.5
+COLLISION_STEPS = 12  # collisionResolutionSteps: DEM subcycles per estimated collision time
+ALPHA_MAX = 0.9  # DPMFoam clips the particle fraction of a cell at this (alpha_c >= 0.1)
+
+
+def field(name):
+    return f"{name}.{PHASE}"
+
+
+def cell_layout(scene):
+    """Cells and their sizes over d_p: {n_t, n_r, n_x, core, ring_radial, ring_tangential_wall,
+    axial} (sizes as multiples of d_p)."""
+    R, d = scene.geometry.R, scene.particles.d_p
+    n_t, n_r = ogrid_cells(scene.resolution)
+    L = scene.geometry.length
+    n_x = max(1, round(L / (scene.settings.get("axial_cell_dp", 2.0) * d)))
+    return {"n_t": n_t, "n_r": n_r, "n_x": n_x,
+            "core_over_dp": math.sqrt(2) * CORE_CORNER_RADIUS * R / n_t / d,
+            "ring_radial_over_dp": (1 - CORE_CORNER_RADIUS) * R / n_r / d,
+            "ring_tangential_wall_over_dp": 0.5 * math.pi * R / n_t / d,
+            "axial_over_dp": L / n_x / d}
+
+
+def render(scene, case_dir, packing):
+    """Write the DPMFoam case for scene with the parcels of packing (neutral packing Dataset)."""
+    if scene.particles is None:
+        raise ValueError(f"case {scene.case!r}: cfd_dem needs a particle-laden case")
+    case_dir = Path(case_dir)
+    if case_dir.exists():
+        shutil.rmtree(case_dir)
+    for sub in ("system", "constant", "0"):
+        (case_dir / sub).mkdir(parents=True)
+    layout = cell_layout(scene)
+    mesh_scene = dataclasses.replace(scene, settings=dict(scene.settings, axial_cells=layout["n_x"]))
+    write_ogrid_block_mesh(case_dir / "system" / "blockMeshDict", mesh_scene)
+    dt = scene.settings.get("dt", 1e-3)
+    write_control(case_dir, dt, 0.0, dt, 1)  # replaced per chunk by run.py
+    write_schemes(case_dir, scene)
+    write_solution(case_dir, scene)
+    write_transport(case_dir, scene)
+    write_turbulence(case_dir, scene)
+    write_dict(case_dir / "constant" / "g", {
+        "FoamFile": _header("uniformDimensionedVectorField", "g"),
+        "dimensions": FoamFile.DimensionSet(length=1, time=-2), "value": list(scene.gravity)})
+    L = scene.geometry.length
+    pts = np.column_stack([packing["x"].values % L, packing["y"].values, packing["z"].values])
+    write_positions(case_dir / "constant" / "kinematicCloudPositions", pts)
+    write_cloud(case_dir, scene)
+    (case_dir / "case.foam").touch()
+    return layout
+
+
+def _header(cls, obj):
+    return {"version": 2.0, "format": "ascii", "class": cls, "object": obj}
+
+
+def write_control(case_dir, dt, start, end, write_every, sampling=False):
+    """controlDict of one chunk; the sampling chunk also averages the liquid velocity."""
+    entries = {
+        "application": "DPMFoam", "startFrom": "latestTime", "startTime": 0, "stopAt": "endTime",
+        "endTime": end, "deltaT": dt, "writeControl": "timeStep", "writeInterval": write_every,
+        "purgeWrite": 0, "writeFormat": "ascii", "writePrecision": 10,
+        "writeCompression": False, "timeFormat": "general", "timePrecision": 10,
+        "runTimeModifiable": False, "adjustTimeStep": False,
+    }
+    if sampling:
+        entries["functions"] = {"liquidMean": {
+            "type": "fieldAverage", "libs": ["libfieldFunctionObjects.so"],
+            "writeControl": "writeTime", "timeStart": start, "restartOnRestart": True,
+            "fields": [(field("U"), {"mean": True, "prime2Mean": False, "base": "time"}),
+                       (field("alpha"), {"mean": True, "prime2Mean": False, "base": "time"})]}}
+    write_dict(Path(case_dir) / "system" / "controlDict", entries)
+
+
+def write_schemes(case_dir, scene):
+    div = {"default": ("Gauss", "linear"),
+           f"div(alphaPhi.{PHASE},U.{PHASE})": ("Gauss", "linearUpwind", "unlimited"),
+           f"div(((alpha.{PHASE}*nuEff.{PHASE})*dev2(T(grad(U.{PHASE})))))": ("Gauss", "linear"),
+           f"div(phiGByA,kinematicCloud:alpha)": ("Gauss", "linear")}
+    if scene.turbulence is not None:
+        for name in turbulence.transported(scene):
+            div[f"div(alphaPhi.{PHASE},{field(name)})"] = ("bounded", "Gauss", "upwind")
+    write_dict(Path(case_dir) / "system" / "fvSchemes", {
+        "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": ("Gauss", "linear")},
+        "divSchemes": div, "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
+        "interpolationSchemes": {"default": "linear"}, "snGradSchemes": {"default": "corrected"},
+        "wallDist": {"method": "meshWave"},
+    })
+
+
+def write_solution(case_dir, scene):
+    smooth = {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-8,
+              "relTol": 0}
+    pcg = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-8, "relTol": 0}
+    solvers = {"p": dict(pcg, relTol=0.01), "pFinal": pcg, f"{field('U')}": smooth,
+               f"{field('U')}Final": smooth, "kinematicCloud:alpha": pcg}
+    if scene.turbulence is not None:
+        for name in turbulence.transported(scene):
+            solvers[field(name)] = smooth
+            solvers[field(name) + "Final"] = smooth
+    write_dict(Path(case_dir) / "system" / "fvSolution", {
+        "solvers": solvers,
+        "PIMPLE": {"nOuterCorrectors": 1, "nCorrectors": 2, "momentumPredictor": True,
+                   "nNonOrthogonalCorrectors": 0, "pRefCell": 0, "pRefValue": 0},
+        "relaxationFactors": {},
+    })
+
+
+def write_transport(case_dir, scene):
+    """Kinematic rheology of the continuous phase; DPMFoam's singlePhaseTransportModel takes
+    the same viscosity models as simpleFoam (powerLaw for the CMC, bounded like the single-phase
+    runs)."""
+    r = scene.rheology
+    entries = {"continuousPhase": PHASE, f"rho.{PHASE}": r.rho}
+    if r.kind == "newtonian":
+        entries.update({"transportModel": "Newtonian", "nu": r.K / r.rho})
+    elif r.kind == "power_law":
+        nu_min, nu_max = viscosity_bounds(scene)
+        entries.update({"transportModel": "powerLaw", "powerLawCoeffs": {
+            "k": r.K / r.rho, "n": r.n, "nuMin": nu_min, "nuMax": nu_max}})
+    else:
+        raise ValueError(f"case {scene.case!r}: cfd_dem takes newtonian or power_law liquids, "
+                         f"not {r.kind}")
+    write_dict(Path(case_dir) / "constant" / "transportProperties", entries)
+
+
+def write_turbulence(case_dir, scene):
+    entries = ({"simulationType": "laminar"} if scene.turbulence is None
+               else turbulence.properties(scene))
+    write_dict(Path(case_dir) / "constant" / f"turbulenceProperties.{PHASE}", entries)
+
+
+def initial_velocity(scene, C):
+    """Axial liquid velocity at cell centres C: the single-phase developed profile at U (power
+    law, or the 1/7 law when turbulent), so the first chunk starts near the developed flow."""
+    xi = np.clip(np.hypot(C[:, 1], C[:, 2]) / scene.geometry.R, 0.0, 1.0)
+    if scene.turbulence is not None:
+        u = scene.U * 60 / 49 * (1 - xi) ** (1 / 7)
+    else:
+        n = scene.rheology.n
+        u = scene.U * (3 * n + 1) / (n + 1) * (1 - xi ** ((n + 1) / n))
+    return np.column_stack([u, np.zeros_like(u), np.zeros_like(u)])
+
+
+def write_fields(case_dir, scene, C, jump):
+    """0/ fields: velocity from initial_velocity, p with the fixedJump pair, turbulence fields."""
+    case_dir = Path(case_dir)
+    periodic = {"inlet": {"type": "cyclic"}, "outlet": {"type": "cyclic"}}
+    _write_field(case_dir, field("U"), "volVectorField", (1, -1), initial_velocity(scene, C),
+                 {"pipe_wall": {"type": "noSlip"}, **periodic})
+    write_jump(case_dir / "0" / "p", jump, new=True)
+    if scene.turbulence is None:
+        return
+    for name, (dims, value, wall) in turbulence.field_entries(scene).items():
+        if name == "nut":
+            wall = "nutkWallFunction"  # first cells sit at y+ ~ 20: the log-law wall function
+        _write_field(case_dir, field(name), "volScalarField", dims, value,
+                     {"pipe_wall": {"type": wall, "value": value}, **periodic})
+
+
+def write_jump(path, jump, new=False):
+    """p (kinematic, m2/s2) with the driving jump across the cyclic pair, written in place.
+    uniformJump (a constant Function1) rather than fixedJump, whose `jump` is a field entry
+    foamlib will not write."""
+    boundary = {
+        "pipe_wall": {"type": "fixedFluxPressure", "value": 0.0},
+        "inlet": {"type": "uniformJump", "patchType": "cyclic",
+                  "jumpTable": ("constant", -float(jump)), "value": 0.0},
+        "outlet": {"type": "uniformJump", "patchType": "cyclic", "value": 0.0},
+    }
+    if new:
+        write_dict(path, {"FoamFile": _header("volScalarField", "p"),
+                          "dimensions": FoamFile.DimensionSet(length=2, time=-2),
+                          "internalField": 0.0, "boundaryField": boundary})
+        return
+    f = FoamFile(path)
+    with f:
+        f["boundaryField"]["inlet"]["jumpTable"] = ("constant", -float(jump))
+
+
+def _write_field(case_dir, name, cls, dims, value, boundary):
+    write_dict(case_dir / "0" / name, {
+        "FoamFile": _header(cls, name),
+        "dimensions": FoamFile.DimensionSet(length=dims[0], time=dims[1]),
+        "internalField": value, "boundaryField": boundary})
+
+
+def particle_forces(scene):
+    U = field("U")
+    return {"sphereDrag": {}, "gravity": {}, "pressureGradient": {"U": U},
+            "virtualMass": {"U": U, "Cvm": VIRTUAL_MASS_COEFF},
+            "SaffmanMeiLiftForce": {"U": U}}
+
+
+def write_cloud(case_dir, scene):
+    p = scene.particles
+    contact = dict(CONTACT, d=p.d_p)
+    collision = collision_model(contact, zeta_for_restitution(CONTACT["e"]), COLLISION_STEPS)
+    collision["U"] = field("U")
+    sub = {
+        "particleForces": particle_forces(scene),
+        "injectionModels": {"packing": {
+            "type": "manualInjection", "massTotal": 0, "parcelBasisType": "fixed",
+            "nParticle": 1, "SOI": 0, "positionsFile": '"kinematicCloudPositions"',
+            "U0": [scene.U, 0.0, 0.0],
+            "sizeDistribution": {"type": "fixedValue",
+                                 "fixedValueDistribution": {"value": p.d_p}}}},
+        "dispersionModel": "none" if scene.turbulence is None else "stochasticDispersionRAS",
+        # the pair/wall contact model handles the wall; this only bounces strays
+        "patchInteractionModel": "standardWallInteraction",
+        "standardWallInteractionCoeffs": {"type": "rebound", "e": CONTACT["e"], "mu": 0},
+        "heatTransferModel": "none", "surfaceFilmModel": "none",
+        "stochasticCollisionModel": "none", "radiation": False,
+        "collisionModel": "pairCollision", "pairCollisionCoeffs": collision,
+    }
+    interp = {f"rho.{PHASE}": "cell", field("U"): "cellPoint", f"mu.{PHASE}": "cell",
+              f"curlUcDt": "cell", "DUcDt": "cell"}
+    if scene.turbulence is not None:
+        interp.update({field("k"): "cell", field("epsilon"): "cell", field("omega"): "cell"})
+    write_dict(Path(case_dir) / "constant" / "kinematicCloudProperties", {
+        "solution": {"active": True, "coupled": True, "transient": True,
+                     "cellValueSourceCorrection": False, "maxCo": 0.3,
+                     "interpolationSchemes": interp, "averagingMethod": "dual",
+                     "integrationSchemes": {"U": "Euler"},
+                     "sourceTerms": {"schemes": {"U": ("semiImplicit", 1)}}},
+        "constantProperties": {"parcelTypeId": 1, "rhoMin": 1e-15, "minParcelMass": 1e-15,
+                               "rho0": p.rho_s, "youngsModulus": CONTACT["E"],
+                               "poissonsRatio": CONTACT["nu"], "constantVolume": False,
+                               "alphaMax": ALPHA_MAX},
+        "subModels": sub, "cloudFunctions": {},
+    })
+
+
+def initial_jump(scene):
+    """Kinematic pressure jump (m2/s2) over the section: (1 - C_s) times the one that drives
+    the single-phase liquid at U, 2 tau_w L / (R rho) with tau_w from laminar theory or
+    Colebrook. DPMFoam's liquid stress is alpha_c nu_eff grad u while the liquid takes the whole
+    pressure gradient, so a particle-laden section flows faster than the liquid alone at the
+    same jump: measured with drag only, the single-phase jump gave U_m/U = 1.43 at C_s = 0.3,
+    about 1/(1 - C_s)."""
+    r, L, R = scene.rheology, scene.geometry.length, scene.geometry.R
+    tau_w = scene.wall_shear_stress if scene.turbulence is not None else \
+        laminar.hb_wall_shear_stress(scene.U, R, r.K, r.n, r.tau_y)
+    return (1 - scene.particles.C_s) * 2 * tau_w * L / (R * r.rho)

@@ -1,0 +1,212 @@
+"""Run a DPMFoam case in restart chunks: a flux controller on the pressure jump, then a
+sampling window.
+
+DPMFoam ignores fvOptions and v1912 has no flux-controlled jump condition (coded conditions
+need compiling), so the controller lives here: run a chunk of `chunk_s`, measure the mixture
+bulk velocity U_m(t) = (sum alpha_c u_c V + sum V_p u_p) / sum V at the chunk's writes, predict
+the value it is relaxing to (Aitken's delta-squared on three equally spaced writes, the last
+write when they are not converging geometrically), and scale the jump by (U / U_pred)^m, with
+m = n for the laminar power law (tau_w ~ U^n) and m = 1.75 turbulent (Blasius). The flow is
+steady when the predicted and the last measured U are both within `flux_tolerance` of U and
+the mean particle height moved less than 1 % of R over the chunk; then a sampling window of
+`window_s` runs with the jump fixed, writing the parcels every `sample_every` steps and
+averaging the liquid velocity (fieldAverage).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from foamlib import FoamCase
+
+from pipebench.runner import RunRecord, run_logged
+from solver_adapters.openfoam.dem_contact import read_parcels
+from solver_adapters.openfoam.run import FOAM_ENV, _fatal_excerpt, _version
+
+from . import case_files as rd
+
+WRITES_PER_CHUNK = 6  # the predictor takes every second write: three equally spaced points
+NICE = ["nice", "-n", "5"]  # the project's niceness for solver runs on the shared machine
+SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
+
+
+@dataclass
+class CfdDemRun(RunRecord):
+    jumps: list = field(default_factory=list)        # kinematic jump per chunk, m2/s2
+    U_chunk: list = field(default_factory=list)      # last measured U_m per chunk, m/s
+    U_predicted: list = field(default_factory=list)  # controller's predicted U_m per chunk
+    steady: bool = False
+    t_window: tuple = (math.nan, math.nan)
+    dt: float = math.nan
+    max_subcycles: int = 0
+    n_injected: int = 0
+    layout: dict = field(default_factory=dict)
+
+
+def foam(argv, case_dir, budget_s):
+    """An OpenFOAM program under nice; (ok, message, outcome)."""
+    log = Path(case_dir) / f"log.{argv[0]}"
+    outcome = run_logged(NICE + argv, case_dir, log, budget_s, FOAM_ENV)
+    if outcome.timed_out:
+        return False, f"{argv[0]} exceeded the budget", outcome
+    if outcome.returncode != 0:
+        return False, f"{argv[0]} exited {outcome.returncode}: {_fatal_excerpt(log)}", outcome
+    return True, "", outcome
+
+
+def time_dirs(case_dir, after=-1.0):
+    out = []
+    for p in Path(case_dir).iterdir():
+        try:
+            t = float(p.name)
+        except ValueError:
+            continue
+        if t > after and p.is_dir():
+            out.append((t, p))
+    return sorted(out)
+
+
+def cell_geometry(case_dir):
+    """Cell centres (n, 3) and volumes (n,) written at time 0."""
+    zero = FoamCase(case_dir)[0]
+    C = np.asarray(zero["C"].internal_field, dtype=float)
+    V = np.asarray(zero["V"].internal_field, dtype=float)
+    return C, V
+
+
+def mixture_velocity(time_dir, V, d_p):
+    """(U_m, mean particle height y, parcel count) at one written time."""
+    case = FoamCase(time_dir.parent)
+    t = case[time_dir.name]
+    U = np.asarray(t[rd.field("U")].internal_field, dtype=float)
+    alpha = np.asarray(t[rd.field("alpha")].internal_field, dtype=float)
+    _, X, Up = read_parcels(time_dir)
+    Vp = math.pi * d_p**3 / 6
+    Um = (np.sum(alpha * U[:, 0] * V) + Vp * np.sum(Up[:, 0])) / np.sum(V)
+    return float(Um), float(X[:, 1].mean()), len(X)
+
+
+def predicted_limit(series):
+    """The value a geometrically relaxing series tends to (Aitken on three equally spaced
+    points: the 2nd, 4th and 6th write of a chunk), else its last value."""
+    if len(series) < 5:
+        return series[-1]
+    a, b, c = series[-5], series[-3], series[-1]
+    d1, d2 = b - a, c - b
+    if d1 == 0 or d2 == 0 or d2 / d1 <= 0 or d2 / d1 >= 0.9:
+        return c
+    return c - d2 * d2 / (d2 - d1)
+
+
+def next_jump(jumps, predicted, U, exponent):
+    """Secant step on (jump, predicted U_m) once two chunks exist, else the power-law scaling
+    (U / U_pred)^m; the step is kept within a factor 2 either way."""
+    j, u = jumps[-1], max(predicted[-1], 1e-3 * U)
+    new = j * (U / u) ** exponent
+    if len(jumps) >= 2 and predicted[-2] != predicted[-1]:
+        slope = (predicted[-1] - predicted[-2]) / (jumps[-1] - jumps[-2])
+        if slope > 0:
+            new = j + (U - predicted[-1]) / slope
+    return min(max(new, 0.5 * j), 2.0 * j)
+
+
+def jump_exponent(scene):
+    return 1.75 if scene.turbulence is not None else scene.rheology.n
+
+
+def run(scene, case_dir, budget_s, packing=None):
+    """blockMesh, cell geometry, warm-started fields, controller chunks, sampling window."""
+    case_dir = Path(case_dir)
+    start = time.perf_counter()
+    s = scene.settings
+    out = CfdDemRun(logs=["log.blockMesh", "log.DPMFoam"], dt=float(s.get("dt", 1e-3)))
+    left = lambda: budget_s - (time.perf_counter() - start)  # noqa: E731
+    ok, msg, _ = foam(["blockMesh"], case_dir, left())
+    if ok:
+        ok, msg, _ = foam(["postProcess", "-funcs", "(writeCellCentres writeCellVolumes)",
+                           "-time", "0"], case_dir, left())
+    if not ok:
+        out.reason, out.wall_s = msg, time.perf_counter() - start
+        return out
+    C, V = cell_geometry(case_dir)
+    jump = rd.initial_jump(scene)
+    rd.write_fields(case_dir, scene, C, jump)
+    d_p, U = scene.particles.d_p, scene.U
+    chunk_steps = max(WRITES_PER_CHUNK, round(s.get("chunk_s", 0.2) / out.dt / WRITES_PER_CHUNK)
+                      * WRITES_PER_CHUNK)
+    tol, t = s.get("flux_tolerance", 0.02), 0.0
+    y_prev = None
+    for _ in range(int(s.get("max_chunks", 10))):
+        out.jumps.append(jump)
+        ok, msg = _chunk(case_dir, out, t, chunk_steps, chunk_steps // WRITES_PER_CHUNK, left())
+        if not ok:
+            return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+        written = time_dirs(case_dir, after=t + 0.5 * out.dt)
+        samples = [mixture_velocity(p, V, d_p) for _, p in written]
+        t = written[-1][0]
+        series = [u for u, _, _ in samples]
+        y_now = np.mean([y for _, y, _ in samples])
+        if not all(math.isfinite(u) for u in series):
+            return _end(out, "NaN in the mixture velocity", start, "unstable")
+        predicted = predicted_limit(series)
+        out.U_chunk.append(series[-1])
+        out.U_predicted.append(predicted)
+        settled = y_prev is not None and abs(y_now - y_prev) < 0.01 * scene.geometry.R
+        y_prev = y_now
+        _keep_latest(case_dir)
+        if abs(predicted / U - 1) < tol and abs(series[-1] / U - 1) < tol and settled:
+            out.steady = True
+            break
+        jump = next_jump(out.jumps, out.U_predicted, U, jump_exponent(scene))
+        rd.write_jump(time_dirs(case_dir)[-1][1] / "p", jump)
+    out.jumps.append(jump)
+    window_steps = max(1, round(s.get("window_s", 0.5) / out.dt))
+    every = int(s.get("sample_every", 10))
+    window_steps = max(every, window_steps // every * every)
+    out.t_window = (t, t + window_steps * out.dt)
+    ok, msg = _chunk(case_dir, out, t, window_steps, every, left(), sampling=True)
+    if not ok:
+        return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+    out.status = "ok"
+    return _end(out, "", start, "ok")
+
+
+def _chunk(case_dir, out, t, steps, write_every, budget_s, sampling=False):
+    if budget_s <= 0:
+        return False, "no budget left for the next chunk"
+    rd.write_control(case_dir, out.dt, t, t + steps * out.dt, write_every, sampling)
+    log = Path(case_dir) / "log.DPMFoam"
+    mark = log.stat().st_size if log.exists() else 0
+    ok, msg, _ = foam(["DPMFoam"], case_dir, budget_s)
+    text = log.read_text(errors="replace")
+    if out.solver_version == "unknown":
+        out.solver_version = _version(log)
+    new = text[mark:]
+    out.n_steps += new.count("\nTime = ")
+    out.max_subcycles = max([out.max_subcycles] + [int(n) for n in SUBCYCLES.findall(new)])
+    if not out.n_injected:
+        m = re.search(r"parcels added\s*=\s*(\d+)", new)
+        out.n_injected = int(m.group(1)) if m else 0
+    if ok and ("FOAM FATAL" in new or "sigFpe" in new):
+        return False, "DPMFoam reported a fatal error: " + _fatal_excerpt(log)
+    return ok, msg
+
+
+def _keep_latest(case_dir):
+    """Controller chunks need only the latest time to restart from."""
+    dirs = time_dirs(case_dir, after=0.0)
+    for _, p in dirs[:-1]:
+        shutil.rmtree(p)
+
+
+def _end(out, reason, start, status):
+    out.status, out.reason = status, reason
+    out.wall_s = time.perf_counter() - start
+    return out
