@@ -117,6 +117,23 @@ def _particle_panels(ax_u, ax_c, case, runs):
             ax.legend(fontsize=4.5, loc="lower center", framealpha=0.6)
 
 
+def _flux_panel(ax, rows):
+    """Particle-laden runs have no analytical profile: their flux error against run time, every
+    run drawn with its status marker (a run that is not ok is shown, not hidden)."""
+    for row in rows:
+        err = row.get("flow_rate_error", math.nan)
+        if isinstance(err, float) and math.isfinite(err) and row.get("wall_s", "") != "":
+            ax.semilogx(row["wall_s"], 100 * abs(err), STATUS_MARKERS.get(row["status"], "o"),
+                        label=f"{row['solver']} {row['case']} {row['level']}: {row['status']}")
+    ax.axhline(2.0, color="0.6", lw=0.5, ls="--")
+    ax.set_xlabel("wall time (s)", fontsize=7)
+    ax.set_ylabel("|U_m/U - 1| (%)", fontsize=7)
+    ax.set_title("flux error against run time (2 % line)", fontsize=8)
+    ax.tick_params(labelsize=6, which="both")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=5)
+
+
 def _cost_panel(ax, rows):
     for solver in sorted({r["solver"] for r in rows if r["status"] == "ok"}):
         for case in sorted({r["case"] for r in rows}):
@@ -141,7 +158,7 @@ def make_figure(figure, config, cases, results, pending, png, svg, csv_path):
     drawn = [c for c in cases if runs_by_case[c]]
     particles = bool(cases) and config["cases"][cases[0]]["family"] in PARTICLE_FAMILIES
     n = (2 if particles else 1) * len(drawn) + 1
-    ncol = min(n, 3)
+    ncol = 2 if particles else min(n, 3)
     fig, axes = plt.subplots(math.ceil(n / ncol), ncol, figsize=(4.2 * ncol, 3.6 * math.ceil(n / ncol)),
                              squeeze=False, layout="constrained")
     flat = list(axes.ravel())
@@ -150,7 +167,7 @@ def make_figure(figure, config, cases, results, pending, png, svg, csv_path):
             _particle_panels(flat[2 * k], flat[2 * k + 1], case, runs_by_case[case])
         else:
             _profile_panel(flat[k], config, case, runs_by_case[case])
-    _cost_panel(flat[n - 1], rows)
+    (_flux_panel if particles else _cost_panel)(flat[n - 1], rows)
     for ax in flat[n:]:
         ax.axis("off")
     notes = sorted({f"{s}: {why}" for _, s, why in pending})

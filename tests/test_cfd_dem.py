@@ -28,11 +28,10 @@ def test_cfd_dem_is_registered():
     assert available("cfd_dem") and not available("sph_dem")
 
 
-def test_next_jump_secant_hits_a_linear_response():
-    # U_pred = 20 J: the secant step lands on the jump for U = 0.083 at once
-    jumps, pred = [0.004, 0.005], [0.08, 0.1]
-    assert chunks.next_jump(jumps, pred, 0.083, 1.0) == pytest.approx(0.00415)
-    assert chunks.next_jump([0.004], [0.4], 0.083, 1.0) == pytest.approx(0.002)  # halving cap
+def test_next_jump_scales_by_the_power_law_within_its_cap():
+    assert chunks.next_jump(0.004, 0.1, 0.095, 1.0) == pytest.approx(0.0038)
+    assert chunks.next_jump(0.004, 0.4, 0.083, 1.0) == pytest.approx(0.004 * 2 / 3)
+    assert chunks.next_jump(0.004, 0.05, 0.083, 1.75) == pytest.approx(0.006)
 
 
 def test_predicted_limit_of_a_geometric_series():

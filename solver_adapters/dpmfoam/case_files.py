@@ -274,13 +274,16 @@ def write_cloud(case_dir, scene):
 
 
 def initial_jump(scene):
-    """Kinematic pressure jump (m2/s2) over the section: (1 - C_s) times the one that drives
-    the single-phase liquid at U, 2 tau_w L / (R rho) with tau_w from laminar theory or
-    Colebrook. DPMFoam's liquid stress is alpha_c nu_eff grad u while the liquid takes the whole
-    pressure gradient, so a particle-laden section flows faster than the liquid alone at the
-    same jump: measured with drag only, the single-phase jump gave U_m/U = 1.43 at C_s = 0.3,
-    about 1/(1 - C_s)."""
+    """First guess of the kinematic pressure jump (m2/s2) over the section, from the one that
+    drives the liquid alone at U, J_1 = 2 tau_w L / (R rho) (laminar theory or Colebrook).
+
+    Laminar: (1 - C_s) J_1. DPMFoam's liquid stress is alpha_c nu grad u while the liquid takes
+    the whole pressure gradient, so a laden section flows faster than the liquid alone at the
+    same jump (measured: drag only, J_1 gave U_m/U = 1.43 at C_s = 0.3; the controller ended
+    at 0.49 J_1 for C_s = 0.1). Turbulent: J_1 (the controller ended at 1.8 J_1 for C_s = 0.3,
+    Re 7800: the particles add drag there)."""
     r, L, R = scene.rheology, scene.geometry.length, scene.geometry.R
-    tau_w = scene.wall_shear_stress if scene.turbulence is not None else \
-        laminar.hb_wall_shear_stress(scene.U, R, r.K, r.n, r.tau_y)
+    if scene.turbulence is not None:
+        return 2 * scene.wall_shear_stress * L / (R * r.rho)
+    tau_w = laminar.hb_wall_shear_stress(scene.U, R, r.K, r.n, r.tau_y)
     return (1 - scene.particles.C_s) * 2 * tau_w * L / (R * r.rho)

@@ -5,10 +5,13 @@ DPMFoam ignores fvOptions and v1912 has no flux-controlled jump condition (coded
 need compiling), so the controller lives here: run a chunk of `chunk_s`, measure the mixture
 bulk velocity U_m(t) = (sum alpha_c u_c V + sum V_p u_p) / sum V at the chunk's writes, predict
 the value it is relaxing to (Aitken's delta-squared on three equally spaced writes, the last
-write when they are not converging geometrically), and scale the jump by (U / U_pred)^m, with
+write when they are not converging geometrically), and scale the jump by (U / U_pred)^m (the
+factor capped to [2/3, 3/2]), with
 m = n for the laminar power law (tau_w ~ U^n) and m = 1.75 turbulent (Blasius). The flow is
 steady when the predicted and the last measured U are both within `flux_tolerance` of U and
-the mean particle height moved less than 1 % of R over the chunk; then a sampling window of
+the mean particle height moved less than 2 % of R over the chunk (laminar sedimentation at
+v_s ~ 1e-3 m/s takes R / v_s ~ 25 s, so the concentration may still drift; the result records
+the height history); then a sampling window of
 `window_s` runs with the jump fixed, writing the parcels every `sample_every` steps and
 averaging the liquid velocity (fieldAverage).
 """
@@ -34,6 +37,8 @@ from . import case_files as rd
 
 WRITES_PER_CHUNK = 6  # the predictor takes every second write: three equally spaced points
 NICE = ["nice", "-n", "5"]  # the project's niceness for solver runs on the shared machine
+SETTLE_FRACTION = 0.02  # steady: mean particle height moved less than this times R in a chunk
+MAX_RATIO = 0.95  # slower relaxation than this over a third of a chunk: too noisy to extrapolate
 SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
 
 
@@ -42,6 +47,8 @@ class CfdDemRun(RunRecord):
     jumps: list = field(default_factory=list)        # kinematic jump per chunk, m2/s2
     U_chunk: list = field(default_factory=list)      # last measured U_m per chunk, m/s
     U_predicted: list = field(default_factory=list)  # controller's predicted U_m per chunk
+    y_mean: list = field(default_factory=list)       # mean particle height per chunk, m
+    stop_reason: str = ""                            # why the controller stopped unsteady
     steady: bool = False
     t_window: tuple = (math.nan, math.nan)
     dt: float = math.nan
@@ -100,21 +107,17 @@ def predicted_limit(series):
         return series[-1]
     a, b, c = series[-5], series[-3], series[-1]
     d1, d2 = b - a, c - b
-    if d1 == 0 or d2 == 0 or d2 / d1 <= 0 or d2 / d1 >= 0.9:
+    if d1 == 0 or d2 == 0 or d2 / d1 <= 0 or d2 / d1 >= MAX_RATIO:
         return c
     return c - d2 * d2 / (d2 - d1)
 
 
-def next_jump(jumps, predicted, U, exponent):
-    """Secant step on (jump, predicted U_m) once two chunks exist, else the power-law scaling
-    (U / U_pred)^m; the step is kept within a factor 2 either way."""
-    j, u = jumps[-1], max(predicted[-1], 1e-3 * U)
-    new = j * (U / u) ** exponent
-    if len(jumps) >= 2 and predicted[-2] != predicted[-1]:
-        slope = (predicted[-1] - predicted[-2]) / (jumps[-1] - jumps[-2])
-        if slope > 0:
-            new = j + (U - predicted[-1]) / slope
-    return min(max(new, 0.5 * j), 2.0 * j)
+def next_jump(jump, predicted, U, exponent):
+    """(U / U_pred)^m times the jump, the factor kept within [2/3, 3/2]: a secant on
+    (jump, U_pred) pairs chased the chunk-to-chunk noise of the turbulent runs (measured: it
+    doubled the jump while U_m moved 0.1 %)."""
+    factor = (U / max(predicted, 1e-3 * U)) ** exponent
+    return jump * min(max(factor, 2.0 / 3.0), 1.5)
 
 
 def jump_exponent(scene):
@@ -143,9 +146,20 @@ def run(scene, case_dir, budget_s, packing=None):
                       * WRITES_PER_CHUNK)
     tol, t = s.get("flux_tolerance", 0.02), 0.0
     y_prev = None
+    window_steps = max(1, round(s.get("window_s", 0.5) / out.dt))
+    every = int(s.get("sample_every", 10))
+    window_steps = max(every, window_steps // every * every)
+    step_s = math.nan  # measured wall time per fluid step
+    out.stop_reason = f"max_chunks ({int(s.get('max_chunks', 10))}) reached"
     for _ in range(int(s.get("max_chunks", 10))):
+        # keep what the sampling window needs: a run out of budget still samples and says so
+        if math.isfinite(step_s) and left() < 1.2 * step_s * (chunk_steps + window_steps):
+            out.stop_reason = f"budget_s ({budget_s:g} s) would not hold another chunk"
+            break
         out.jumps.append(jump)
+        began, steps_before = time.perf_counter(), out.n_steps
         ok, msg = _chunk(case_dir, out, t, chunk_steps, chunk_steps // WRITES_PER_CHUNK, left())
+        step_s = (time.perf_counter() - began) / max(1, out.n_steps - steps_before)
         if not ok:
             return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
         written = time_dirs(case_dir, after=t + 0.5 * out.dt)
@@ -158,18 +172,18 @@ def run(scene, case_dir, budget_s, packing=None):
         predicted = predicted_limit(series)
         out.U_chunk.append(series[-1])
         out.U_predicted.append(predicted)
-        settled = y_prev is not None and abs(y_now - y_prev) < 0.01 * scene.geometry.R
+        out.y_mean.append(float(y_now))
+        settled = y_prev is not None and abs(y_now - y_prev) < SETTLE_FRACTION * scene.geometry.R
         y_prev = y_now
         _keep_latest(case_dir)
         if abs(predicted / U - 1) < tol and abs(series[-1] / U - 1) < tol and settled:
-            out.steady = True
+            out.steady, out.stop_reason = True, ""
             break
-        jump = next_jump(out.jumps, out.U_predicted, U, jump_exponent(scene))
+        jump = next_jump(jump, predicted, U, jump_exponent(scene))
         rd.write_jump(time_dirs(case_dir)[-1][1] / "p", jump)
+    if not out.jumps:
+        return _end(out, "budget_s too small for one chunk", start, "over_budget")
     out.jumps.append(jump)
-    window_steps = max(1, round(s.get("window_s", 0.5) / out.dt))
-    every = int(s.get("sample_every", 10))
-    window_steps = max(every, window_steps // every * every)
     out.t_window = (t, t + window_steps * out.dt)
     ok, msg = _chunk(case_dir, out, t, window_steps, every, left(), sampling=True)
     if not ok:

@@ -145,6 +145,7 @@ def read(scene, case_dir, run):
         "steady": int(run.steady), "chunks": len(run.U_chunk),
         "jump_history": ", ".join(f"{j:.5g}" for j in run.jumps),
         "U_chunk_history": ", ".join(f"{u:.5g}" for u in run.U_chunk),
+        "y_mean_history_over_R": ", ".join(f"{y / scene.geometry.R:.4f}" for y in run.y_mean),
         "jump_final": run.jumps[-1] if run.jumps else np.nan,
         "pressure_gradient": (run.jumps[-1] * scene.rheology.rho / L) if run.jumps else np.nan,
         "window_start": run.t_window[0], "window_end": run.t_window[1],
@@ -189,8 +190,8 @@ def read(scene, case_dir, run):
     found = checks(scene, run, window, attrs["C_s_measured"], overlap, alpha)
     attrs.update(found)
     if not run.steady:
-        found["check_steady"] = (f"failed: no steady state within {len(run.U_chunk)} chunks "
-                                 f"(U_m {run.U_chunk[-1]:.4g} m/s, predicted "
+        found["check_steady"] = (f"failed: no steady state after {len(run.U_chunk)} chunks, "
+                                 f"{run.stop_reason} (U_m {run.U_chunk[-1]:.4g} m/s, predicted "
                                  f"{run.U_predicted[-1]:.4g})")
         attrs["check_steady"] = found["check_steady"]
     if abs(attrs["flux_error"]) > scene.settings.get("flux_tolerance", 0.02):
@@ -198,7 +199,9 @@ def read(scene, case_dir, run):
         attrs["check_flux"] = found["check_flux"]
     failed = [f"{k[6:]}: {v[8:]}" for k, v in found.items() if v != "ok"]
     if failed:
-        attrs["status"] = "failed"
+        # unsteady only: the run was cut by its budget or chunk count, not broken
+        only_time = set(k for k, v in found.items() if v != "ok") <= {"check_steady", "check_flux"}
+        attrs["status"] = "over_budget" if only_time and not run.steady else "failed"
         attrs["reason"] = "; ".join(failed)
     return make_result(attrs, u_liquid=u_l, u_liquid_std=u_l_std, u_particle=u_p,
                        u_particle_std=u_p_std, c_over_cs=c)

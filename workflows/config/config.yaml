@@ -20,8 +20,9 @@ presets:
       laminar: {ladder: [10, 15], budget_s: 30}
       turbulent: {ladder: [10, 15], budget_s: 30}
     cfd_dem:
-      particle_laden: {ladder: [4], budget_s: 120, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
-                       chunk_s: 0.1, max_chunks: 4, flux_tolerance: 0.02, window_s: 0.1, sample_every: 10,
+      # CI-sized: 30 s per run, so the runs that need more chunks end over_budget (cfd_dem README)
+      particle_laden: {ladder: [4], budget_s: 30, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
+                       chunk_s: 0.3, max_chunks: 20, flux_tolerance: 0.02, window_s: 0.2, sample_every: 10,
                        max_overlap_dp: 0.05, packing_seed: 1}
   default:
     openfoam:
@@ -32,7 +33,7 @@ presets:
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
     cfd_dem:
       particle_laden: {ladder: [6], budget_s: 1800, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.0,
-                       dt: 1.0e-3, chunk_s: 0.3, max_chunks: 12, flux_tolerance: 0.02, window_s: 2.0,
+                       dt: 1.0e-3, chunk_s: 0.3, max_chunks: 20, flux_tolerance: 0.02, window_s: 2.0,
                        sample_every: 20, max_overlap_dp: 0.05, packing_seed: 1}
   paper:
     openfoam:
