@@ -21,6 +21,8 @@ import numpy as np  # noqa: E402
 
 from references.profiles import extra_profiles  # noqa: E402
 
+from pipebench.result import read_result  # noqa: E402
+
 from .summary import (PARTICLE_FAMILIES, binned_measured, binned_reference,  # noqa: E402
                       pending_row, result_row, write_csv_atomic)
 
@@ -49,6 +51,11 @@ def _save_atomic(fig, path):
 
 
 def _profile_panel(ax, config, case, runs):
+    data = [ds for _, ds in runs if ds.attrs["solver"] == "pept"]
+    runs = [(row, ds) for row, ds in runs if ds.attrs["solver"] != "pept"]
+    if not runs:
+        ax.set_title(f"{case}: PEPT data only (no solver run to reference)", fontsize=8)
+        return
     scene, ref_name, profile, ref_binned = binned_reference(config, case, runs[0][1].attrs["solver"],
                                                             runs[0][1].attrs["level"])
     xi = np.linspace(-1, 1, 401)
@@ -70,6 +77,10 @@ def _profile_panel(ax, config, case, runs):
         if scene.turbulence is not None:
             label += f", f/f_Colebrook-1 {100 * row['friction_error']:+.1f} %"
         ax.plot(r, ds["u_liquid"].values / scene.U, "-o", ms=2, lw=1, alpha=shade, label=label)
+    for ds in data:
+        if "u_liquid" in ds:
+            ax.plot(r, ds["u_liquid"].values / scene.U, "ks", ms=3, mfc="none",
+                    label=f"PEPT (user data, {ds.attrs.get('n_tracers_liquid', '?')} tracers)")
     failed = [row for row, ds in runs if ds.attrs["status"] != "ok"]
     for k, row in enumerate(failed):  # one line each, stacked upwards
         ax.text(0.02, 0.02 + 0.05 * k, f"{row['solver']} {row['level']}: {row['status']}",
@@ -81,6 +92,19 @@ def _profile_panel(ax, config, case, runs):
     ax.set_ylabel("u/U", fontsize=7)
     ax.tick_params(labelsize=6)
     ax.legend(fontsize=4.5, loc="lower center", framealpha=0.6)  # profiles leave it empty
+
+
+def _pept_markers(ax_u, ax_c, ds):
+    """User PEPT profiles (analysis.pept) as black markers: same sections, same binning."""
+    r, U = ds["r_signed"].values, ds.attrs.get("U_target", math.nan)
+    if not (isinstance(U, float) and math.isfinite(U) and U > 0):
+        U = 1.0  # the data came without a target velocity: drawn in m/s
+    for name, marker in (("u_liquid", "k^"), ("u_particle", "kv")):
+        if name in ds and np.isfinite(ds[name].values).any():
+            ax_u.plot(r, ds[name].values / U, marker, ms=3, mfc="none",
+                      label=f"PEPT {name[2:]} (user data)")
+    if "c_over_cs" in ds:
+        ax_c.plot(r, ds["c_over_cs"].values, "kD", ms=3, mfc="none", label="PEPT (user data)")
 
 
 def _particle_panels(ax_u, ax_c, case, runs):
@@ -95,6 +119,9 @@ def _particle_panels(ax_u, ax_c, case, runs):
             for ax in (ax_u, ax_c):
                 ax.text(0.02, 0.02, f"{tag}: {a['status']}: {why}", transform=ax.transAxes,
                         fontsize=5, color="red", wrap=True)
+        if a["solver"] == "pept":
+            _pept_markers(ax_u, ax_c, ds)
+            continue
         if "u_particle" not in ds:
             continue
         style = "-" if a["status"] == "ok" else ":"
@@ -151,9 +178,26 @@ def _cost_panel(ax, rows):
         ax.legend(fontsize=5)
 
 
-def make_figure(figure, config, cases, results, pending, png, svg, csv_path):
-    """Draw figure (png + svg) and write its table; returns the rows."""
+def pept_runs(figure, paths):
+    """(row, Dataset) of user PEPT results (analysis.pept): drawn as data, not as a solver."""
+    out = []
+    for path in paths:
+        ds = read_result(path)
+        a = ds.attrs
+        out.append(({"figure": figure, "family": a.get("family", ""), "case": a["case"],
+                     "solver": "pept", "level": "data", "status": a["status"],
+                     "n_elements": a.get("n_elements", ""), "wall_s": math.nan,
+                     "rms_error": math.nan, "reason": f"user data {path}"}, ds))
+    return out
+
+
+def make_figure(figure, config, cases, results, pending, png, svg, csv_path, pept=()):
+    """Draw figure (png + svg) and write its table; returns the rows. pept: result files of
+    user PEPT data (analysis.pept), overlaid on the panels of their case."""
     rows, datasets = figure_table(figure, config, results, pending)
+    for row, ds in pept_runs(figure, pept):
+        rows.append(row)
+        datasets.append(ds)
     runs_by_case = {c: [(r, d) for r, d in zip(rows, datasets) if r["case"] == c] for c in cases}
     drawn = [c for c in cases if runs_by_case[c]]
     particles = bool(cases) and config["cases"][cases[0]]["family"] in PARTICLE_FAMILIES

@@ -98,6 +98,9 @@ def semantic_errors(config):
     for name in config.get("smoke_cases", []):
         if name not in cases:
             messages.append(f"config: smoke_cases names '{name}', which is not a case")
+    for name in config.get("pept", {}):
+        if name not in cases:
+            messages.append(f"config: pept names '{name}', which is not a case")
     if config.get("preset", "default") not in config.get("presets", {}):
         messages.append(f"config: preset '{config.get('preset')}' is not defined under presets")
     return messages

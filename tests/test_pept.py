@@ -16,7 +16,7 @@ import pytest
 
 from analysis import pept
 from analysis.binning import bin_profile, concentration_profile
-from pipebench.result import REQUIRED_ATTRS, read_result
+from pipebench.result import REQUIRED_ATTRS, read_result, write_atomic
 
 R, U, L = 0.02, 0.1, 0.1  # pipe radius (m), bulk velocity (m/s), periodic section (m)
 
@@ -217,3 +217,32 @@ def test_ingest_csv_netcdf_and_cli(tmp_path):
     with pytest.raises(SystemExit, match="error: missing column"):
         df.drop(columns="t").to_csv(tmp_path / "bad.csv", index=False)
         pept.main([str(tmp_path / "bad.csv"), "-o", str(out), "--R", "0.02", "--length", "0.1"])
+
+
+def test_pept_result_is_overlaid_in_its_figure(config, tmp_path):
+    """A user PEPT result (config `pept`) is drawn in the case's Fig 11 panels and listed in the
+    figure table as data, beside the solvers of the case."""
+    from analysis.figures import make_figure
+
+    rng = np.random.default_rng(5)
+    particle, _ = synthetic(2000, 0.05, rng, lower_share=0.75, stratified=True, step=1e-6,
+                            noise=2e-5, phase="particle")
+    ds = pept.trajectories_to_result(particle, R, L, periodic=True, window=0.02,
+                                     wall_tolerance=0.05, case="cs10_cmc", U_target=0.056)
+    path = tmp_path / "pept_cs10.nc"
+    write_atomic(ds, path)
+    out = tmp_path / "fig"
+    rows = make_figure("fig11", config, ["cs10_cmc", "cs30_cmc"], [], [], out / "f.png",
+                       out / "f.svg", out / "f.csv", pept=[path])
+    data = [r for r in rows if r["solver"] == "pept"]
+    assert len(data) == 1 and data[0]["case"] == "cs10_cmc" and data[0]["status"] == "ok"
+    assert (out / "f.png").stat().st_size > 1000
+    assert "pept" in (out / "f.csv").read_text()
+
+
+def test_pept_config_must_name_a_case(config):
+    from pipebench.config import ConfigError, validate_config
+
+    config["pept"] = {"no_such_case": "data/p.nc"}
+    with pytest.raises(ConfigError, match="pept names 'no_such_case'"):
+        validate_config(config)

@@ -3,7 +3,8 @@
 
 rule figure:
     input:
-        lambda w: figure_runs(w.fig),
+        runs=lambda w: figure_runs(w.fig),
+        pept=lambda w: figure_pept(w.fig),
     output:
         png=report("results/figures/{fig}.png", caption="report/figure.rst", category="Figures",
                    labels={"figure": "{fig}", "kind": "profiles"}),
@@ -24,8 +25,8 @@ rule figure:
         pending = [p for case in params.cases for p in case_pending(case)]
         for case, solver, why in pending:
             print(f"{wildcards.fig}: {case} lists solver {solver!r}, {why}")
-        make_figure(wildcards.fig, config, params.cases, list(input), pending,
-                    output.png, output.svg, output.csv)
+        make_figure(wildcards.fig, config, params.cases, list(input.runs), pending,
+                    output.png, output.svg, output.csv, pept=list(input.pept))
 
 
 rule table3:

@@ -44,6 +44,12 @@ def figure_runs(fig):
     return [p for case in figure_cases(fig) for p in case_runs(case)]
 
 
+def figure_pept(fig):
+    """User PEPT results (config `pept`) of the figure's cases, overlaid on its panels."""
+    pept = config.get("pept", {})
+    return [pept[case] for case in figure_cases(fig) if case in pept]
+
+
 def figure_outputs(fig):
     return [f"results/figures/{fig}.png", f"results/figures/{fig}.svg", f"results/tables/{fig}.csv"]
 

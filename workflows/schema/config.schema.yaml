@@ -20,6 +20,11 @@ properties:
     minItems: 1
     uniqueItems: true
     items: {enum: [openfoam, sph, cfd_dem, sph_dem]}
+  pept:
+    description: "user PEPT (or tracer) results per case, overlaid in its figure: result.nc files written by `python -m analysis.pept`"
+    type: object
+    propertyNames: {pattern: "^[a-z0-9_]+$"}
+    additionalProperties: {type: string, pattern: "^[A-Za-z0-9_./-]+[.]nc$"}
   smoke_cases:
     description: cases the CI smoke target runs (every solver of theirs that exists)
     type: array
