@@ -8,7 +8,9 @@ the value it is relaxing to (Aitken's delta-squared on three equally spaced writ
 write when they are not converging geometrically), and scale the jump by (U / U_pred)^m (the
 factor capped to [2/3, 3/2]), with
 m = n for the laminar power law (tau_w ~ U^n) and m = 1.75 turbulent (Blasius). The flow is
-steady when the predicted and the last measured U are both within `flux_tolerance` of U and
+steady when the predicted and the last measured U are both within `flux_tolerance` of U, U_m
+changed by less than that over the chunk (a slow laminar relaxation passes U mid-way: measured
+C_s 0.3, U_m fell another 9 % in the window after a chunk that ended at U), and
 the mean particle height moved less than 2 % of R over the chunk (laminar sedimentation at
 v_s ~ 1e-3 m/s takes R / v_s ~ 25 s, so the concentration may still drift; the result records
 the height history); then a sampling window of
@@ -176,7 +178,9 @@ def run(scene, case_dir, budget_s, packing=None):
         settled = y_prev is not None and abs(y_now - y_prev) < SETTLE_FRACTION * scene.geometry.R
         y_prev = y_now
         _keep_latest(case_dir)
-        if abs(predicted / U - 1) < tol and abs(series[-1] / U - 1) < tol and settled:
+        drift = abs(series[-1] - series[0]) / U  # a slow laminar relaxation can pass U mid-way
+        if abs(predicted / U - 1) < tol and abs(series[-1] / U - 1) < tol and drift < tol \
+                and settled:
             out.steady, out.stop_reason = True, ""
             break
         jump = next_jump(jump, predicted, U, jump_exponent(scene))
