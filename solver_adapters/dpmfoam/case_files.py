@@ -117,8 +117,7 @@ def write_control(case_dir, dt, start, end, write_every, sampling=False):
 def write_schemes(case_dir, scene):
     div = {"default": ("Gauss", "linear"),
            f"div(alphaPhi.{PHASE},U.{PHASE})": ("Gauss", "linearUpwind", "unlimited"),
-           f"div(((alpha.{PHASE}*nuEff.{PHASE})*dev2(T(grad(U.{PHASE})))))": ("Gauss", "linear"),
-           f"div(phiGByA,kinematicCloud:alpha)": ("Gauss", "linear")}
+           f"div(((alpha.{PHASE}*nuEff.{PHASE})*dev2(T(grad(U.{PHASE})))))": ("Gauss", "linear")}
     if scene.turbulence is not None:
         for name in turbulence.transported(scene):
             div[f"div(alphaPhi.{PHASE},{field(name)})"] = ("bounded", "Gauss", "upwind")
@@ -135,7 +134,7 @@ def write_solution(case_dir, scene):
               "relTol": 0}
     pcg = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-8, "relTol": 0}
     solvers = {"p": dict(pcg, relTol=0.01), "pFinal": pcg, f"{field('U')}": smooth,
-               f"{field('U')}Final": smooth, "kinematicCloud:alpha": pcg}
+               f"{field('U')}Final": smooth}
     if scene.turbulence is not None:
         for name in turbulence.transported(scene):
             solvers[field(name)] = smooth
@@ -256,13 +255,13 @@ def write_cloud(case_dir, scene):
         "collisionModel": "pairCollision", "pairCollisionCoeffs": collision,
     }
     interp = {f"rho.{PHASE}": "cell", field("U"): "cellPoint", f"mu.{PHASE}": "cell",
-              f"curlUcDt": "cell", "DUcDt": "cell"}
+              "curlUcDt": "cell", "DUcDt": "cell"}
     if scene.turbulence is not None:
         interp.update({field("k"): "cell", field("epsilon"): "cell", field("omega"): "cell"})
     write_dict(Path(case_dir) / "constant" / "kinematicCloudProperties", {
         "solution": {"active": True, "coupled": True, "transient": True,
-                     "cellValueSourceCorrection": False, "maxCo": 0.3,
-                     "interpolationSchemes": interp, "averagingMethod": "dual",
+                     "cellValueSourceCorrection": False,
+                     "interpolationSchemes": interp,
                      "integrationSchemes": {"U": "Euler"},
                      "sourceTerms": {"schemes": {"U": ("semiImplicit", 1)}}},
         "constantProperties": {"parcelTypeId": 1, "rhoMin": 1e-15, "minParcelMass": 1e-15,
@@ -280,8 +279,8 @@ def initial_jump(scene):
     Laminar: (1 - C_s) J_1. DPMFoam's liquid stress is alpha_c nu grad u while the liquid takes
     the whole pressure gradient, so a laden section flows faster than the liquid alone at the
     same jump (measured: drag only, J_1 gave U_m/U = 1.43 at C_s = 0.3; the controller ended
-    at 0.49 J_1 for C_s = 0.1). Turbulent: J_1 (the controller ended at 1.8 J_1 for C_s = 0.3,
-    Re 7800: the particles add drag there)."""
+    at 0.47 J_1 for C_s = 0.1). Turbulent: J_1 (the controller ended at 2.0 J_1 for C_s = 0.3,
+    Re 7800, and 1.23 J_1 at Re 4500: the particles add drag there)."""
     r, L, R = scene.rheology, scene.geometry.length, scene.geometry.R
     if scene.turbulence is not None:
         return 2 * scene.wall_shear_stress * L / (R * r.rho)

@@ -21,7 +21,6 @@ averaging the liquid velocity (fieldAverage).
 from __future__ import annotations
 
 import math
-import os
 import re
 import shutil
 import time
@@ -126,7 +125,7 @@ def jump_exponent(scene):
     return 1.75 if scene.turbulence is not None else scene.rheology.n
 
 
-def run(scene, case_dir, budget_s, packing=None):
+def run(scene, case_dir, budget_s):
     """blockMesh, cell geometry, warm-started fields, controller chunks, sampling window."""
     case_dir = Path(case_dir)
     start = time.perf_counter()
@@ -188,6 +187,9 @@ def run(scene, case_dir, budget_s, packing=None):
     if not out.jumps:
         return _end(out, "budget_s too small for one chunk", start, "over_budget")
     out.jumps.append(jump)
+    if math.isfinite(step_s) and left() < 1.3 * step_s * window_steps:
+        # a short window with samples beats a full one killed by the budget (no profiles)
+        window_steps = max(every, int(left() / (1.3 * step_s)) // every * every)
     out.t_window = (t, t + window_steps * out.dt)
     ok, msg = _chunk(case_dir, out, t, window_steps, every, left(), sampling=True)
     if not ok:

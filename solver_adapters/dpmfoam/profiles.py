@@ -158,6 +158,8 @@ def read(scene, case_dir, run):
         "jump_final": run.jumps[-1] if run.jumps else np.nan,
         "pressure_gradient": (run.jumps[-1] * scene.rheology.rho / L) if run.jumps else np.nan,
         "window_start": run.t_window[0], "window_end": run.t_window[1],
+        # shorter than the preset's window_s when the budget cut it
+        "window_s_sampled": run.t_window[1] - run.t_window[0],
     })
     attrs.update({f"cells_{k}": v for k, v in run.layout.items()})
     if scene.rheology.kind == "power_law":
