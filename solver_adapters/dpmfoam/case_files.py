@@ -16,8 +16,16 @@ gravity (with buoyancy), Hertz pair and wall contact with the paper's E, nu, e (
 sqrt(5) beta(e), verified in the DEM issue) and friction 0.4. Turbulent cases add
 stochasticDispersionRAS (the DRW analogue) and k-omega SST; laminar cases have neither.
 
-Driving: DPMFoam ignores fvOptions, so the flow is driven by a fixedJump of the kinematic
-pressure on the cyclic pair; run.py corrects the jump between restart chunks.
+Driving: DPMFoam ignores fvOptions, so the flow is driven by a jump of the kinematic pressure
+on the cyclic pair; chunks.py corrects the jump between restart chunks.
+
+Coupling: the particle momentum source enters the liquid explicitly. With v1912's semiImplicit
+source the laden section ran away: laminar C_s 0.3 at the liquid-alone jump reached 1.3 U after
+0.2 s (collisions off: 1.8 U after 0.3 s), still rising, and the default-preset C_s 0.1 run held
+2.3 U for seconds with the jump cut a thousandfold; explicit, the first case holds 0.99 U
+(0.0823 m/s at 0.25 and 0.30 s).
+The particle response time, rho_s d_p^2 / (18 mu) = 7 ms (CMC) and 0.24 s (sugar), is longer than
+the 1 ms step, which an explicit source needs.
 """
 
 from __future__ import annotations
@@ -263,7 +271,8 @@ def write_cloud(case_dir, scene):
                      "cellValueSourceCorrection": False,
                      "interpolationSchemes": interp,
                      "integrationSchemes": {"U": "Euler"},
-                     "sourceTerms": {"schemes": {"U": ("semiImplicit", 1)}}},
+                     # explicit: with semiImplicit the laden section ran away (module notes)
+                     "sourceTerms": {"schemes": {"U": ("explicit", 1)}}},
         "constantProperties": {"parcelTypeId": 1, "rhoMin": 1e-15, "minParcelMass": 1e-15,
                                "rho0": p.rho_s, "youngsModulus": CONTACT["E"],
                                "poissonsRatio": CONTACT["nu"], "constantVolume": False,
@@ -273,16 +282,10 @@ def write_cloud(case_dir, scene):
 
 
 def initial_jump(scene):
-    """First guess of the kinematic pressure jump (m2/s2) over the section, from the one that
-    drives the liquid alone at U, J_1 = 2 tau_w L / (R rho) (laminar theory or Colebrook).
-
-    Laminar: (1 - C_s) J_1. DPMFoam's liquid stress is alpha_c nu grad u while the liquid takes
-    the whole pressure gradient, so a laden section flows faster than the liquid alone at the
-    same jump (measured: drag only, J_1 gave U_m/U = 1.43 at C_s = 0.3; the controller ended
-    at 0.47 J_1 for C_s = 0.1). Turbulent: J_1 (the controller ended at 2.0 J_1 for C_s = 0.3,
-    Re 7800, and 1.23 J_1 at Re 4500: the particles add drag there)."""
+    """First guess of the kinematic pressure jump (m2/s2) over the section: the one that drives
+    the liquid alone at U, 2 tau_w L / (R rho), tau_w from laminar theory or Colebrook."""
     r, L, R = scene.rheology, scene.geometry.length, scene.geometry.R
     if scene.turbulence is not None:
         return 2 * scene.wall_shear_stress * L / (R * r.rho)
     tau_w = laminar.hb_wall_shear_stress(scene.U, R, r.K, r.n, r.tau_y)
-    return (1 - scene.particles.C_s) * 2 * tau_w * L / (R * r.rho)
+    return 2 * tau_w * L / (R * r.rho)

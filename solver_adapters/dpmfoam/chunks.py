@@ -8,8 +8,8 @@ the value it is relaxing to (Aitken's delta-squared on three equally spaced writ
 write when they are not converging geometrically), and scale the jump by (U / U_pred)^m (the
 factor capped to [2/3, 3/2]), with
 m = n for the laminar power law (tau_w ~ U^n) and m = 1.75 turbulent (Blasius). The flow is
-steady when the predicted and the last measured U are both within `flux_tolerance` of U, U_m
-changed by less than that over the chunk (a slow laminar relaxation passes U mid-way: measured
+steady when the predicted and the last measured U are both within half of `flux_tolerance`
+of U, U_m changed by less than that over the chunk (a slow laminar relaxation passes U mid-way: measured
 C_s 0.3, U_m fell another 9 % in the window after a chunk that ended at U), and
 the mean particle height moved less than 2 % of R over the chunk (laminar sedimentation at
 v_s ~ 1e-3 m/s takes R / v_s ~ 25 s, so the concentration may still drift; the result records
@@ -177,8 +177,11 @@ def run(scene, case_dir, budget_s):
         settled = y_prev is not None and abs(y_now - y_prev) < SETTLE_FRACTION * scene.geometry.R
         y_prev = y_now
         _keep_latest(case_dir)
+        # half the tolerance here leaves the window room to wander (measured: C_s 0.3 CMC,
+        # steady at -1.9 % on the whole band, -3.3 % over the window)
+        band = 0.5 * tol
         drift = abs(series[-1] - series[0]) / U  # a slow laminar relaxation can pass U mid-way
-        if abs(predicted / U - 1) < tol and abs(series[-1] / U - 1) < tol and drift < tol \
+        if abs(predicted / U - 1) < band and abs(series[-1] / U - 1) < band and drift < band \
                 and settled:
             out.steady, out.stop_reason = True, ""
             break
