@@ -28,8 +28,8 @@ def test_cfd_dem_is_registered():
     assert available("cfd_dem") and not available("sph_dem")
 
 
-def test_next_jump_scales_by_the_power_law_within_its_cap():
-    assert chunks.next_jump(0.004, 0.1, 0.095, 1.0) == pytest.approx(0.0038)
+def test_next_jump_scales_by_the_damped_power_law_within_its_cap():
+    assert chunks.next_jump(0.004, 0.1, 0.095, 2.0) == pytest.approx(0.0038)  # gain 1/2
     assert chunks.next_jump(0.004, 0.4, 0.083, 1.0) == pytest.approx(0.004 * 2 / 3)
     assert chunks.next_jump(0.004, 0.05, 0.083, 1.75) == pytest.approx(0.006)
 

@@ -2,20 +2,18 @@
 sampling window.
 
 DPMFoam ignores fvOptions and v1912 has no flux-controlled jump condition (coded conditions
-need compiling), so the controller lives here: run a chunk of `chunk_s`, measure the mixture
-bulk velocity U_m(t) = (sum alpha_c u_c V + sum V_p u_p) / sum V at the chunk's writes, predict
-the value it is relaxing to (Aitken's delta-squared on three equally spaced writes, the last
-write when they are not converging geometrically), and scale the jump by (U / U_pred)^m (the
-factor capped to [2/3, 3/2]), with
-m = n for the laminar power law (tau_w ~ U^n) and m = 1.75 turbulent (Blasius). The flow is
-steady when the predicted and the last measured U are both within half of `flux_tolerance`
-of U, U_m changed by less than that over the chunk (a slow laminar relaxation passes U mid-way: measured
-C_s 0.3, U_m fell another 9 % in the window after a chunk that ended at U), and
-the mean particle height moved less than 2 % of R over the chunk (laminar sedimentation at
-v_s ~ 1e-3 m/s takes R / v_s ~ 25 s, so the concentration may still drift; the result records
-the height history); then a sampling window of
-`window_s` runs with the jump fixed, writing the parcels every `sample_every` steps and
-averaging the liquid velocity (fieldAverage).
+need compiling), so the controller lives here. Each chunk of `chunk_s` writes six times; the
+mixture bulk velocity U_m = (sum alpha_c u_c V + sum V_p u_p) / sum V at the 2nd, 4th and 6th
+write gives, by Aitken's delta-squared, the value it is relaxing to (the last write when they do
+not relax geometrically), and the jump is scaled by (U / U_pred)^(m/2), the factor capped to
+[2/3, 3/2], m = n for the laminar power law (tau_w ~ U^n) and 1.75 turbulent (Blasius).
+
+Steady: the chunk's mean U_m within half of `flux_tolerance` of U, the predicted U_m within
+`flux_tolerance`, and the mean particle height moved
+less than 2 % of R (laminar sedimentation, v_s ~ 5e-4 m/s, takes R / v_s ~ 40 s: the height
+history is recorded). Then a sampling window of `window_s` runs at the final jump, writing the
+parcels every `sample_every` steps and averaging the liquid velocity (fieldAverage). The budget
+stops the controller early (and shortens the window) rather than kill a run with no samples.
 """
 
 from __future__ import annotations
@@ -113,11 +111,15 @@ def predicted_limit(series):
     return c - d2 * d2 / (d2 - d1)
 
 
+GAIN = 0.5  # half the correction per chunk: the full one overshot by 6 % in the turbulent runs
+
+
 def next_jump(jump, predicted, U, exponent):
-    """(U / U_pred)^m times the jump, the factor kept within [2/3, 3/2]: a secant on
-    (jump, U_pred) pairs chased the chunk-to-chunk noise of the turbulent runs (measured: it
-    doubled the jump while U_m moved 0.1 %)."""
-    factor = (U / max(predicted, 1e-3 * U)) ** exponent
+    """(U / U_pred)^(GAIN m) times the jump, the factor kept within [2/3, 3/2]. The turbulent
+    section answers a jump change over about 1 s, three chunks, so the full correction
+    overshot (Re 7800: U_m to 1.06 U, window -2.2 %); a secant on (jump, U_pred) pairs chased
+    the chunk-to-chunk noise (it doubled the jump while U_m moved 0.1 %)."""
+    factor = (U / max(predicted, 1e-3 * U)) ** (GAIN * exponent)
     return jump * min(max(factor, 2.0 / 3.0), 1.5)
 
 
@@ -177,12 +179,11 @@ def run(scene, case_dir, budget_s):
         settled = y_prev is not None and abs(y_now - y_prev) < SETTLE_FRACTION * scene.geometry.R
         y_prev = y_now
         _keep_latest(case_dir)
-        # half the tolerance here leaves the window room to wander (measured: C_s 0.3 CMC,
-        # steady at -1.9 % on the whole band, -3.3 % over the window)
-        band = 0.5 * tol
-        drift = abs(series[-1] - series[0]) / U  # a slow laminar relaxation can pass U mid-way
-        if abs(predicted / U - 1) < band and abs(series[-1] / U - 1) < band and drift < band \
-                and settled:
+        # the chunk mean within half the tolerance leaves the window room to wander (measured,
+        # C_s 0.3 CMC: U_m swings +-3 % from chunk to chunk; last value within the whole band:
+        # steady at -1.9 %, -3.3 % over the window)
+        chunk_mean = float(np.mean(series))
+        if abs(chunk_mean / U - 1) < 0.5 * tol and abs(predicted / U - 1) < tol and settled:
             out.steady, out.stop_reason = True, ""
             break
         jump = next_jump(jump, predicted, U, jump_exponent(scene))
