@@ -8,8 +8,8 @@ write gives, by Aitken's delta-squared, the value it is relaxing to (the last wr
 not relax geometrically), and the jump is scaled by (U / U_pred)^(m/2), the factor capped to
 [2/3, 3/2], m = n for the laminar power law (tau_w ~ U^n) and 1.75 turbulent (Blasius).
 
-Steady: the chunk's mean U_m within half of `flux_tolerance` of U, the predicted U_m within
-`flux_tolerance`, and the mean particle height moved
+Steady: the chunk's mean U_m within half of `flux_tolerance` of U, the predicted U_m and the
+change over the chunk within `flux_tolerance`, and the mean particle height moved
 less than 2 % of R (laminar sedimentation, v_s ~ 5e-4 m/s, takes R / v_s ~ 40 s: the height
 history is recorded). Then a sampling window of `window_s` runs at the final jump, writing the
 parcels every `sample_every` steps and averaging the liquid velocity (fieldAverage). The budget
@@ -183,7 +183,9 @@ def run(scene, case_dir, budget_s):
         # C_s 0.3 CMC: U_m swings +-3 % from chunk to chunk; last value within the whole band:
         # steady at -1.9 %, -3.3 % over the window)
         chunk_mean = float(np.mean(series))
-        if abs(chunk_mean / U - 1) < 0.5 * tol and abs(predicted / U - 1) < tol and settled:
+        drift = abs(series[-1] - series[0]) / U  # a trend inside the chunk is not steady yet
+        if abs(chunk_mean / U - 1) < 0.5 * tol and abs(predicted / U - 1) < tol \
+                and drift < tol and settled:
             out.steady, out.stop_reason = True, ""
             break
         jump = next_jump(jump, predicted, U, jump_exponent(scene))
