@@ -81,11 +81,13 @@ def test_tiny_laminar_pipe_run_conserves_particles(config, tmp_path):
     assert a["check_overlap"] == "ok" and a["check_alpha"] == "ok", a["reason"]
     assert a["n_particles"] == 75 and a["n_samples"] >= 6
     assert a["C_s_measured"] == pytest.approx(0.10, rel=0.01)
-    # only steadiness may be missing after 0.15 s: the run is over_budget, not failed
-    assert a["status"] == "over_budget" and "steady" in a["reason"], a["reason"]
-    # warm start at U and the first-guess jump: within 15 % (measured +7.7 %)
-    assert abs(a["flux_error"]) < 0.15 and len(a["jump_history"].split(",")) == 3
-    assert a["n_steps"] == 2 * 60 + 30
+    # warm start at U and the liquid-alone jump: the C_s 0.1 section starts within 5 %
+    assert abs(a["flux_error"]) < 0.05 and len(a["jump_history"].split(",")) in (2, 3)
+    if a["status"] != "ok":  # then only steadiness may be missing: over_budget, not failed
+        assert a["status"] == "over_budget" and "steady" in a["reason"], a["reason"]
+    else:
+        assert abs(a["flux_error"]) <= 0.02
+    assert a["n_steps"] in (60 + 30, 2 * 60 + 30)  # steady after one chunk, or two
     c = ds["c_over_cs"].values
     assert np.mean(c) == pytest.approx(1.0, abs=0.02)  # equal-area sections
     assert c[0] == 0 and c[-1] == 0  # no centre within d_p/2 of the wall: outermost rings empty
