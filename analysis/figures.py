@@ -21,8 +21,10 @@ import numpy as np  # noqa: E402
 
 from references.profiles import extra_profiles  # noqa: E402
 
-from .summary import (binned_measured, binned_reference, pending_row, result_row,  # noqa: E402
-                      write_csv_atomic)
+from pipebench.result import read_result  # noqa: E402
+
+from .summary import (PARTICLE_FAMILIES, binned_measured, binned_reference,  # noqa: E402
+                      pending_row, result_row, write_csv_atomic)
 
 STATUS_MARKERS = {"ok": "o", "failed": "x", "unstable": "X", "timeout": "s", "over_budget": "D"}
 
@@ -49,6 +51,11 @@ def _save_atomic(fig, path):
 
 
 def _profile_panel(ax, config, case, runs):
+    data = [ds for _, ds in runs if ds.attrs["solver"] == "pept"]
+    runs = [(row, ds) for row, ds in runs if ds.attrs["solver"] != "pept"]
+    if not runs:
+        ax.set_title(f"{case}: PEPT data only (no solver run to reference)", fontsize=8)
+        return
     scene, ref_name, profile, ref_binned = binned_reference(config, case, runs[0][1].attrs["solver"],
                                                             runs[0][1].attrs["level"])
     xi = np.linspace(-1, 1, 401)
@@ -70,6 +77,10 @@ def _profile_panel(ax, config, case, runs):
         if scene.turbulence is not None:
             label += f", f/f_Colebrook-1 {100 * row['friction_error']:+.1f} %"
         ax.plot(r, ds["u_liquid"].values / scene.U, "-o", ms=2, lw=1, alpha=shade, label=label)
+    for ds in data:
+        if "u_liquid" in ds:
+            ax.plot(r, ds["u_liquid"].values / scene.U, "ks", ms=3, mfc="none",
+                    label=f"PEPT (user data, {ds.attrs.get('n_tracers_liquid', '?')} tracers)")
     failed = [row for row, ds in runs if ds.attrs["status"] != "ok"]
     for k, row in enumerate(failed):  # one line each, stacked upwards
         ax.text(0.02, 0.02 + 0.05 * k, f"{row['solver']} {row['level']}: {row['status']}",
@@ -81,6 +92,73 @@ def _profile_panel(ax, config, case, runs):
     ax.set_ylabel("u/U", fontsize=7)
     ax.tick_params(labelsize=6)
     ax.legend(fontsize=4.5, loc="lower center", framealpha=0.6)  # profiles leave it empty
+
+
+def _pept_markers(ax_u, ax_c, ds):
+    """User PEPT profiles (analysis.pept) as black markers: same sections, same binning."""
+    r, U = ds["r_signed"].values, ds.attrs.get("U_target", math.nan)
+    if not (isinstance(U, float) and math.isfinite(U) and U > 0):
+        U = 1.0  # the data came without a target velocity: drawn in m/s
+    for name, marker in (("u_liquid", "k^"), ("u_particle", "kv")):
+        if name in ds and np.isfinite(ds[name].values).any():
+            ax_u.plot(r, ds[name].values / U, marker, ms=3, mfc="none",
+                      label=f"PEPT {name[2:]} (user data)")
+    if "c_over_cs" in ds:
+        ax_c.plot(r, ds["c_over_cs"].values, "kD", ms=3, mfc="none", label="PEPT (user data)")
+
+
+def _particle_panels(ax_u, ax_c, case, runs):
+    """Liquid and particle velocity over U, and c/C_s, against signed r/R: the lower half
+    (gravity side, r < 0) and the upper half are separate sections, never averaged together."""
+    for row, ds in runs:
+        a = ds.attrs
+        r = ds["r_signed"].values
+        tag = f"{a['solver']} {a['level']}"
+        if a["status"] != "ok":
+            why = str(a["reason"])[:90]
+            for ax in (ax_u, ax_c):
+                ax.text(0.02, 0.02, f"{tag}: {a['status']}: {why}", transform=ax.transAxes,
+                        fontsize=5, color="red", wrap=True)
+        if a["solver"] == "pept":
+            _pept_markers(ax_u, ax_c, ds)
+            continue
+        if "u_particle" not in ds:
+            continue
+        style = "-" if a["status"] == "ok" else ":"
+        U = a["U_target"]
+        ax_u.plot(r, ds["u_liquid"].values / U, style + "o", ms=2, lw=1,
+                  label=f"{tag} liquid (U_m/U - 1 = {100 * (a['U_measured'] / U - 1):+.1f} %)")
+        ax_u.plot(r, ds["u_particle"].values / U, style + "s", ms=2, lw=1, mfc="none",
+                  label=f"{tag} particles, {a.get('n_particles', '?')} parcels")
+        ax_c.plot(r, ds["c_over_cs"].values, style + "o", ms=2, lw=1,
+                  label=f"{tag}: lower {a.get('c_over_cs_lower_mean', math.nan):.2f}, "
+                        f"upper {a.get('c_over_cs_upper_mean', math.nan):.2f}, "
+                        f"{a['wall_s']:.0f} s")
+    for ax, ylabel, what in ((ax_u, "u/U", "velocity"), (ax_c, "c/C_s", "concentration")):
+        ax.axvline(0.0, color="0.7", lw=0.5)
+        ax.set_title(f"{case}: {what} (r < 0: lower half, gravity side)", fontsize=8)
+        ax.set_xlabel("r/R (signed)", fontsize=7)
+        ax.set_ylabel(ylabel, fontsize=7)
+        ax.tick_params(labelsize=6)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=4.5, loc="lower center", framealpha=0.6)
+
+
+def _flux_panel(ax, rows):
+    """Particle-laden runs have no analytical profile: their flux error against run time, every
+    run drawn with its status marker (a run that is not ok is shown, not hidden)."""
+    for row in rows:
+        err = row.get("flow_rate_error", math.nan)
+        if isinstance(err, float) and math.isfinite(err) and row.get("wall_s", "") != "":
+            ax.semilogx(row["wall_s"], 100 * abs(err), STATUS_MARKERS.get(row["status"], "o"),
+                        label=f"{row['solver']} {row['case']} {row['level']}: {row['status']}")
+    ax.axhline(2.0, color="0.6", lw=0.5, ls="--")
+    ax.set_xlabel("wall time (s)", fontsize=7)
+    ax.set_ylabel("|U_m/U - 1| (%)", fontsize=7)
+    ax.set_title("flux error against run time (2 % line)", fontsize=8)
+    ax.tick_params(labelsize=6, which="both")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=5)
 
 
 def _cost_panel(ax, rows):
@@ -100,20 +178,41 @@ def _cost_panel(ax, rows):
         ax.legend(fontsize=5)
 
 
-def make_figure(figure, config, cases, results, pending, png, svg, csv_path):
-    """Draw figure (png + svg) and write its table; returns the rows."""
+def pept_runs(figure, paths):
+    """(row, Dataset) of user PEPT results (analysis.pept): drawn as data, not as a solver."""
+    out = []
+    for path in paths:
+        ds = read_result(path)
+        a = ds.attrs
+        out.append(({"figure": figure, "family": a.get("family", ""), "case": a["case"],
+                     "solver": "pept", "level": "data", "status": a["status"],
+                     "n_elements": a.get("n_elements", ""), "wall_s": math.nan,
+                     "rms_error": math.nan, "reason": f"user data {path}"}, ds))
+    return out
+
+
+def make_figure(figure, config, cases, results, pending, png, svg, csv_path, pept=()):
+    """Draw figure (png + svg) and write its table; returns the rows. pept: result files of
+    user PEPT data (analysis.pept), overlaid on the panels of their case."""
     rows, datasets = figure_table(figure, config, results, pending)
+    for row, ds in pept_runs(figure, pept):
+        rows.append(row)
+        datasets.append(ds)
     runs_by_case = {c: [(r, d) for r, d in zip(rows, datasets) if r["case"] == c] for c in cases}
     drawn = [c for c in cases if runs_by_case[c]]
-    n = len(drawn) + 1
-    ncol = min(n, 3)
+    particles = bool(cases) and config["cases"][cases[0]]["family"] in PARTICLE_FAMILIES
+    n = (2 if particles else 1) * len(drawn) + 1
+    ncol = 2 if particles else min(n, 3)
     fig, axes = plt.subplots(math.ceil(n / ncol), ncol, figsize=(4.2 * ncol, 3.6 * math.ceil(n / ncol)),
                              squeeze=False, layout="constrained")
     flat = list(axes.ravel())
-    for ax, case in zip(flat, drawn):
-        _profile_panel(ax, config, case, runs_by_case[case])
-    _cost_panel(flat[len(drawn)], rows)
-    for ax in flat[len(drawn) + 1:]:
+    for k, case in enumerate(drawn):
+        if particles:
+            _particle_panels(flat[2 * k], flat[2 * k + 1], case, runs_by_case[case])
+        else:
+            _profile_panel(flat[k], config, case, runs_by_case[case])
+    (_flux_panel if particles else _cost_panel)(flat[n - 1], rows)
+    for ax in flat[n:]:
         ax.axis("off")
     notes = sorted({f"{s}: {why}" for _, s, why in pending})
     title = f"{figure}: " + ", ".join(cases)

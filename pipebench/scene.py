@@ -119,12 +119,17 @@ LOW_RE_MODEL = "LienLeschziner"
 
 
 def turbulence_of(case, Re):
-    """The case's RAS model. None when laminar. Above Re 10000 k-epsilon, as the paper; below,
-    the low-Re k-epsilon of Lien & Leschziner instead of the paper's k-omega SST: SST's friction
-    factor runs 9-10 % above Colebrook at Re 4000-4500 and keeps rising as the wall cell shrinks,
-    Lien-Leschziner stays within 2 % from Re 4000 to 9500 (solver_adapters/openfoam/README.md).
-    SST stays selectable (`turbulence_model`)."""
-    if case["family"] != "turbulent_newtonian":
+    """The case's RAS model. None when laminar. Single phase above Re 10000: k-epsilon, as the
+    paper; below, the low-Re k-epsilon of Lien & Leschziner instead of the paper's k-omega SST:
+    SST's friction factor runs 9-10 % above Colebrook at Re 4000-4500 and keeps rising as the
+    wall cell shrinks, Lien-Leschziner stays within 2 % from Re 4000 to 9500
+    (solver_adapters/openfoam/README.md). SST stays selectable (`turbulence_model`).
+    Particle-laden (CFD-DEM): k-omega SST, the paper's model; its cells are about d_p, so the
+    wall cell sits at y+ ~ 20, where a low-Re model does not belong."""
+    family = case["family"]
+    if family == "particle_laden_turbulent":
+        return Turbulence(case.get("turbulence_model", "kOmegaSST"))
+    if family != "turbulent_newtonian":
         return None
     return Turbulence(case.get("turbulence_model", LOW_RE_MODEL if Re < 10000 else "kEpsilon"))
 
@@ -161,7 +166,11 @@ def section_length(settings, R, resolution, solver=""):
     """Axial length of the periodic section, m. Fully developed single-phase flow does not vary
     along x, so the section is `axial_cells` cells of the radial size R/resolution long; SPH
     (resolution D/dp) takes `axial_spacings` particle spacings (default 12, 3.5 kernel
-    supports; the laminar presets set 4, solver_adapters/lammps/pipe.py)."""
+    supports; the laminar presets set 4, solver_adapters/lammps/pipe.py); CFD-DEM takes
+    `section_length_R` radii (default 1), since the particles, not the cells, set the length a
+    periodic section needs."""
     if solver == "sph":
         return settings.get("axial_spacings", 12) * 2 * R / resolution
+    if solver == "cfd_dem":
+        return settings.get("section_length_R", 1.0) * R
     return settings.get("axial_cells", 1) * R / resolution

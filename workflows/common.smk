@@ -44,12 +44,20 @@ def figure_runs(fig):
     return [p for case in figure_cases(fig) for p in case_runs(case)]
 
 
+def figure_pept(fig):
+    """User PEPT results (config `pept`) of the figure's cases, overlaid on its panels."""
+    pept = config.get("pept", {})
+    return [pept[case] for case in figure_cases(fig) if case in pept]
+
+
 def figure_outputs(fig):
     return [f"results/figures/{fig}.png", f"results/figures/{fig}.svg", f"results/tables/{fig}.csv"]
 
 
 def smoke_outputs():
-    return figure_outputs("fig06") + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv"]
+    # Figs 11-13 at smoke size: the CFD-DEM runs are CI's check of the DPMFoam adapter
+    figures = [out for fig in ("fig06", "fig11", "fig12", "fig13") for out in figure_outputs(fig)]
+    return figures + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv"]
 
 
 def run_settings(wildcards):
