@@ -31,6 +31,8 @@ def test_turbulence_model_and_mesh_choices():
     assert build_scene(cfg, "turb_re4500", "openfoam", "L0").turbulence.model == "LienLeschziner"
     assert build_scene(cfg, "turb_re12000", "openfoam", "L0").turbulence.model == "kEpsilon"
     assert build_scene(cfg, "turb_re12000_sst", "openfoam", "L0").turbulence.model == "kOmegaSST"
+    # CFD-DEM keeps the paper's SST at Re 4500: its d_p-sized cells put the wall cell at y+ ~ 20
+    assert build_scene(cfg, "cs30_re4500", "cfd_dem", "L0").turbulence.model == "kOmegaSST"
     assert build_scene(cfg, "newt_re100_ogrid", "openfoam", "L0").settings["mesh"] == "ogrid"
     bad = copy.deepcopy(cfg)
     bad["cases"]["newt_re100"]["turbulence_model"] = "kEpsilon"  # laminar case: refused
