@@ -64,6 +64,12 @@ def test_turbulent_case_has_sst_and_dispersion(config, tmp_path):
     turb = _body(case / "constant" / "turbulenceProperties.liquid")
     assert "RASModel kOmegaSST;" in turb
     assert "transportModel Newtonian;" in _body(case / "constant" / "transportProperties")
+    # the initial fields of the SST scene: k and omega with their wall functions, nut log law
+    C = np.zeros((4, 3))
+    case_files.write_fields(case, scene, C, case_files.initial_jump(scene))
+    assert "omegaWallFunction" in _body(case / "0" / "omega.liquid")
+    assert "kqRWallFunction" in _body(case / "0" / "k.liquid")
+    assert "nutkWallFunction" in _body(case / "0" / "nut.liquid")
 
 
 @pytest.mark.solver

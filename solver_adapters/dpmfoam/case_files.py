@@ -200,11 +200,11 @@ def write_fields(case_dir, scene, C, jump):
     write_jump(case_dir / "0" / "p", jump, new=True)
     if scene.turbulence is None:
         return
-    for name, (dims, value, wall) in turbulence.field_entries(scene).items():
+    for name, (dims, value, wall, wall_value) in turbulence.field_entries(scene).items():
         if name == "nut":
             wall = "nutkWallFunction"  # first cells sit at y+ ~ 20: the log-law wall function
         _write_field(case_dir, field(name), "volScalarField", dims, value,
-                     {"pipe_wall": {"type": wall, "value": value}, **periodic})
+                     {"pipe_wall": {"type": wall, "value": wall_value}, **periodic})
 
 
 def write_jump(path, jump, new=False):
