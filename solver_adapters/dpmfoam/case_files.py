@@ -38,16 +38,18 @@ from pathlib import Path
 import numpy as np
 from foamlib import FoamFile
 
-from references import laminar
+from references import laminar, paper_tables, turbulent
 from references.hertz import zeta_for_restitution
 from solver_adapters.openfoam import turbulence
 from solver_adapters.openfoam.dem_contact import collision_model, write_positions
-from solver_adapters.openfoam.foamdict import write_dict
+from solver_adapters.openfoam.foamdict import header, write_dict, write_field
 from solver_adapters.openfoam.mesh import CORE_CORNER_RADIUS, ogrid_cells, write_ogrid_block_mesh
 from solver_adapters.openfoam.render import viscosity_bounds
 
 PHASE = "liquid"
-CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}  # paper Table 2
+_TABLE2 = paper_tables()["table2"]
+CONTACT = {"E": _TABLE2["youngs_modulus_kPa"]["cfd_dem"] * 1e3, "nu": _TABLE2["poisson_ratio"]["cfd_dem"],
+           "e": _TABLE2["restitution"]["cfd_dem"], "mu": _TABLE2["friction"]["cfd_dem"]}
 VIRTUAL_MASS_COEFF = 0.5
 COLLISION_STEPS = 12  # collisionResolutionSteps: DEM subcycles per estimated collision time
 ALPHA_MAX = 0.9  # DPMFoam clips the particle fraction of a cell at this (alpha_c >= 0.1)
@@ -90,7 +92,7 @@ def render(scene, case_dir, packing):
     write_transport(case_dir, scene)
     write_turbulence(case_dir, scene)
     write_dict(case_dir / "constant" / "g", {
-        "FoamFile": _header("uniformDimensionedVectorField", "g"),
+        "FoamFile": header("uniformDimensionedVectorField", "g"),
         "dimensions": FoamFile.DimensionSet(length=1, time=-2), "value": list(scene.gravity)})
     L = scene.geometry.length
     pts = np.column_stack([packing["x"].values % L, packing["y"].values, packing["z"].values])
@@ -98,10 +100,6 @@ def render(scene, case_dir, packing):
     write_cloud(case_dir, scene)
     (case_dir / "case.foam").touch()
     return layout
-
-
-def _header(cls, obj):
-    return {"version": 2.0, "format": "ascii", "class": cls, "object": obj}
 
 
 def write_control(case_dir, dt, start, end, write_every, sampling=False):
@@ -184,10 +182,9 @@ def initial_velocity(scene, C):
     law, or the 1/7 law when turbulent), so the first chunk starts near the developed flow."""
     xi = np.clip(np.hypot(C[:, 1], C[:, 2]) / scene.geometry.R, 0.0, 1.0)
     if scene.turbulence is not None:
-        u = scene.U * 60 / 49 * (1 - xi) ** (1 / 7)
+        u = turbulent.seventh_power_profile(xi, scene.U)
     else:
-        n = scene.rheology.n
-        u = scene.U * (3 * n + 1) / (n + 1) * (1 - xi ** ((n + 1) / n))
+        u = laminar.laminar_profile(xi, scene.rheology, scene.U, scene.geometry.R)
     return np.column_stack([u, np.zeros_like(u), np.zeros_like(u)])
 
 
@@ -195,7 +192,7 @@ def write_fields(case_dir, scene, C, jump):
     """0/ fields: velocity from initial_velocity, p with the fixedJump pair, turbulence fields."""
     case_dir = Path(case_dir)
     periodic = {"inlet": {"type": "cyclic"}, "outlet": {"type": "cyclic"}}
-    _write_field(case_dir, field("U"), "volVectorField", (1, -1), initial_velocity(scene, C),
+    write_field(case_dir, field("U"), "volVectorField", (1, -1), initial_velocity(scene, C),
                  {"pipe_wall": {"type": "noSlip"}, **periodic})
     write_jump(case_dir / "0" / "p", jump, new=True)
     if scene.turbulence is None:
@@ -203,7 +200,7 @@ def write_fields(case_dir, scene, C, jump):
     for name, (dims, value, wall, wall_value) in turbulence.field_entries(scene).items():
         if name == "nut":
             wall = "nutkWallFunction"  # first cells sit at y+ ~ 20: the log-law wall function
-        _write_field(case_dir, field(name), "volScalarField", dims, value,
+        write_field(case_dir, field(name), "volScalarField", dims, value,
                      {"pipe_wall": {"type": wall, "value": wall_value}, **periodic})
 
 
@@ -218,20 +215,13 @@ def write_jump(path, jump, new=False):
         "outlet": {"type": "uniformJump", "patchType": "cyclic", "value": 0.0},
     }
     if new:
-        write_dict(path, {"FoamFile": _header("volScalarField", "p"),
+        write_dict(path, {"FoamFile": header("volScalarField", "p"),
                           "dimensions": FoamFile.DimensionSet(length=2, time=-2),
                           "internalField": 0.0, "boundaryField": boundary})
         return
     f = FoamFile(path)
     with f:
         f["boundaryField"]["inlet"]["jumpTable"] = ("constant", -float(jump))
-
-
-def _write_field(case_dir, name, cls, dims, value, boundary):
-    write_dict(case_dir / "0" / name, {
-        "FoamFile": _header(cls, name),
-        "dimensions": FoamFile.DimensionSet(length=dims[0], time=dims[1]),
-        "internalField": value, "boundaryField": boundary})
 
 
 def particle_forces(scene):
@@ -284,8 +274,4 @@ def write_cloud(case_dir, scene):
 def initial_jump(scene):
     """First guess of the kinematic pressure jump (m2/s2) over the section: the one that drives
     the liquid alone at U, 2 tau_w L / (R rho), tau_w from laminar theory or Colebrook."""
-    r, L, R = scene.rheology, scene.geometry.length, scene.geometry.R
-    if scene.turbulence is not None:
-        return 2 * scene.wall_shear_stress * L / (R * r.rho)
-    tau_w = laminar.hb_wall_shear_stress(scene.U, R, r.K, r.n, r.tau_y)
-    return 2 * tau_w * L / (R * r.rho)
+    return 2 * scene.wall_shear_stress * scene.geometry.length / (scene.geometry.R * scene.rheology.rho)

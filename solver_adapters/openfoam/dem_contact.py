@@ -28,7 +28,7 @@ from analysis import dem_contact as dc
 from pipebench.runner import run_logged
 from references import hertz
 
-from .foamdict import write_dict
+from .foamdict import header, write_dict, write_field
 from .run import FOAM_ENV
 
 CODE = "openfoam"
@@ -38,10 +38,6 @@ NUMBER = r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
 VECTOR = re.compile(r"\(\s*" + NUMBER + r"\s+" + NUMBER + r"\s+" + NUMBER + r"\s*\)")
 SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
 PARCELS = re.compile(r"Current number of parcels\s*=\s*(\d+)")
-
-
-def _header(cls, obj):
-    return {"version": 2.0, "format": "ascii", "class": cls, "object": obj}
 
 
 def write_box_mesh(case_dir, lo, hi, cells):
@@ -99,19 +95,14 @@ def write_common(case_dir, dt, end_time, write_every):
         "relaxationFactors": {},
     })
     write_dict(case_dir / "constant" / "g", {
-        "FoamFile": _header("uniformDimensionedVectorField", "g"),
+        "FoamFile": header("uniformDimensionedVectorField", "g"),
         "dimensions": FoamFile.DimensionSet(length=1, time=-2), "value": [0.0, 0.0, 0.0]})
     write_dict(case_dir / "constant" / "transportProperties", {
         "continuousPhase": "air", "rho.air": 1.0, "transportModel": "Newtonian", "nu": 1e-5})
     write_dict(case_dir / "constant" / "turbulenceProperties.air", {"simulationType": "laminar"})
-    write_dict(case_dir / "0" / "U.air", {
-        "FoamFile": _header("volVectorField", "U.air"),
-        "dimensions": FoamFile.DimensionSet(length=1, time=-1), "internalField": [0.0, 0.0, 0.0],
-        "boundaryField": {"walls": {"type": "noSlip"}}})
-    write_dict(case_dir / "0" / "p", {
-        "FoamFile": _header("volScalarField", "p"),
-        "dimensions": FoamFile.DimensionSet(length=2, time=-2), "internalField": 0.0,
-        "boundaryField": {"walls": {"type": "zeroGradient"}}})
+    write_field(case_dir, "U.air", "volVectorField", (1, -1), [0.0, 0.0, 0.0],
+                {"walls": {"type": "noSlip"}})
+    write_field(case_dir, "p", "volScalarField", (2, -2), 0.0, {"walls": {"type": "zeroGradient"}})
 
 
 def injection(positions_file, d, U0):

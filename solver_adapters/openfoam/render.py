@@ -18,10 +18,9 @@ import shutil
 from pathlib import Path
 
 import numpy as np
-from foamlib import FoamFile
 
 from . import turbulence
-from .foamdict import write_dict
+from .foamdict import write_dict, write_field
 from .mesh import SHEARED_LAYER_SHARE, mesh_kind, write_block_mesh
 
 
@@ -224,21 +223,12 @@ def periodic_patches(scene):
 
 def write_fields(case_dir, scene):
     others = periodic_patches(scene)
-    _write_field(case_dir, "U", "volVectorField", (1, -1), [scene.U, 0.0, 0.0],
+    write_field(case_dir, "U", "volVectorField", (1, -1), [scene.U, 0.0, 0.0],
                  {"pipe_wall": {"type": "noSlip"}, **others})
-    _write_field(case_dir, "p", "volScalarField", (2, -2), 0.0,
+    write_field(case_dir, "p", "volScalarField", (2, -2), 0.0,
                  {"pipe_wall": {"type": "zeroGradient"}, **others})
     if scene.turbulence is None:
         return
     for name, (dims, value, wall, wall_value) in turbulence.field_entries(scene).items():
-        _write_field(case_dir, name, "volScalarField", dims, value,
+        write_field(case_dir, name, "volScalarField", dims, value,
                      {"pipe_wall": {"type": wall, "value": wall_value}, **others})
-
-
-def _write_field(case_dir, name, cls, dims, value, boundary):
-    write_dict(case_dir / "0" / name, {
-        "FoamFile": {"version": 2.0, "format": "ascii", "class": cls, "object": name},
-        "dimensions": FoamFile.DimensionSet(length=dims[0], time=dims[1]),
-        "internalField": value,
-        "boundaryField": boundary,
-    })
