@@ -28,14 +28,13 @@ from pathlib import Path
 import numpy as np
 from foamlib import FoamCase
 
-from pipebench.runner import RunRecord, run_logged
+from pipebench.runner import RunRecord
 from solver_adapters.openfoam.dem_contact import read_parcels
-from solver_adapters.openfoam.run import FOAM_ENV, _fatal_excerpt, _version
+from solver_adapters.openfoam.run import _fatal_excerpt, _version, run_utility
 
 from . import case_files as rd
 
 WRITES_PER_CHUNK = 6  # the predictor takes every second write: three equally spaced points
-NICE = ["nice", "-n", "5"]  # the project's niceness for solver runs on the shared machine
 SETTLE_FRACTION = 0.02  # steady: mean particle height moved less than this times R in a chunk
 MAX_RATIO = 0.95  # slower relaxation than this over a third of a chunk: too noisy to extrapolate
 SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
@@ -54,17 +53,6 @@ class CfdDemRun(RunRecord):
     max_subcycles: int = 0
     n_injected: int = 0
     layout: dict = field(default_factory=dict)
-
-
-def foam(argv, case_dir, budget_s):
-    """An OpenFOAM program under nice; (ok, message, outcome)."""
-    log = Path(case_dir) / f"log.{argv[0]}"
-    outcome = run_logged(NICE + argv, case_dir, log, budget_s, FOAM_ENV)
-    if outcome.timed_out:
-        return False, f"{argv[0]} exceeded the budget", outcome
-    if outcome.returncode != 0:
-        return False, f"{argv[0]} exited {outcome.returncode}: {_fatal_excerpt(log)}", outcome
-    return True, "", outcome
 
 
 def time_dirs(case_dir, after=-1.0):
@@ -134,9 +122,9 @@ def run(scene, case_dir, budget_s):
     s = scene.settings
     out = CfdDemRun(logs=["log.blockMesh", "log.DPMFoam"], dt=float(s.get("dt", 1e-3)))
     left = lambda: budget_s - (time.perf_counter() - start)  # noqa: E731
-    ok, msg, _ = foam(["blockMesh"], case_dir, left())
+    ok, msg = run_utility(["blockMesh"], case_dir, left())
     if ok:
-        ok, msg, _ = foam(["postProcess", "-funcs", "(writeCellCentres writeCellVolumes)",
+        ok, msg = run_utility(["postProcess", "-funcs", "(writeCellCentres writeCellVolumes)",
                            "-time", "0"], case_dir, left())
     if not ok:
         out.reason, out.wall_s = msg, time.perf_counter() - start
@@ -210,7 +198,7 @@ def _chunk(case_dir, out, t, steps, write_every, budget_s, sampling=False):
     rd.write_control(case_dir, out.dt, t, t + steps * out.dt, write_every, sampling)
     log = Path(case_dir) / "log.DPMFoam"
     mark = log.stat().st_size if log.exists() else 0
-    ok, msg, _ = foam(["DPMFoam"], case_dir, budget_s)
+    ok, msg = run_utility(["DPMFoam"], case_dir, budget_s)
     text = log.read_text(errors="replace")
     if out.solver_version == "unknown":
         out.solver_version = _version(log)
