@@ -193,7 +193,7 @@ def write_fields(case_dir, scene, C, jump):
     case_dir = Path(case_dir)
     periodic = {"inlet": {"type": "cyclic"}, "outlet": {"type": "cyclic"}}
     write_field(case_dir, field("U"), "volVectorField", (1, -1), initial_velocity(scene, C),
-                 {"pipe_wall": {"type": "noSlip"}, **periodic})
+                {"pipe_wall": {"type": "noSlip"}, **periodic})
     write_jump(case_dir / "0" / "p", jump, new=True)
     if scene.turbulence is None:
         return
@@ -201,7 +201,7 @@ def write_fields(case_dir, scene, C, jump):
         if name == "nut":
             wall = "nutkWallFunction"  # first cells sit at y+ ~ 20: the log-law wall function
         write_field(case_dir, field(name), "volScalarField", dims, value,
-                     {"pipe_wall": {"type": wall, "value": wall_value}, **periodic})
+                    {"pipe_wall": {"type": wall, "value": wall_value}, **periodic})
 
 
 def write_jump(path, jump, new=False):

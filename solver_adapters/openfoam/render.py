@@ -224,11 +224,11 @@ def periodic_patches(scene):
 def write_fields(case_dir, scene):
     others = periodic_patches(scene)
     write_field(case_dir, "U", "volVectorField", (1, -1), [scene.U, 0.0, 0.0],
-                 {"pipe_wall": {"type": "noSlip"}, **others})
+                {"pipe_wall": {"type": "noSlip"}, **others})
     write_field(case_dir, "p", "volScalarField", (2, -2), 0.0,
-                 {"pipe_wall": {"type": "zeroGradient"}, **others})
+                {"pipe_wall": {"type": "zeroGradient"}, **others})
     if scene.turbulence is None:
         return
     for name, (dims, value, wall, wall_value) in turbulence.field_entries(scene).items():
         write_field(case_dir, name, "volScalarField", dims, value,
-                     {"pipe_wall": {"type": wall, "value": wall_value}, **others})
+                    {"pipe_wall": {"type": wall, "value": wall_value}, **others})
