@@ -18,10 +18,10 @@ from .binning import bin_profile
 from .errors import profile_errors
 
 # particle-laden runs: no analytical reference; their key numbers instead (CFD-DEM read)
-PARTICLE_COLUMNS = ["n_particles", "C_s_measured", "jump_final", "u_liquid_centre", "u_liquid_wall",
-                    "u_particle_centre", "u_particle_wall", "c_over_cs_area_mean",
+PARTICLE_COLUMNS = ["n_particles", "C_s_measured", "jump_window_mean", "window_s_sampled",
+                    "u_liquid_centre", "u_liquid_wall", "u_particle_centre", "u_particle_wall", "c_over_cs_area_mean",
                     "c_over_cs_bottom", "c_over_cs_top", "c_over_cs_lower_mean",
-                    "c_over_cs_upper_mean"]
+                    "c_over_cs_upper_mean", "window_50_rms_dc", "window_25_rms_dc"]
 COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_elements", "wall_s",
            "cores", "n_steps", "status", "rms_error", "wall_error", "max_error", "flow_rate_error",
            "turbulence", "friction_factor", "friction_factor_colebrook", "friction_factor_blasius",

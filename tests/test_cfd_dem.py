@@ -28,16 +28,53 @@ def test_cfd_dem_is_registered():
     assert available("cfd_dem") and not available("sph_dem")
 
 
-def test_next_jump_scales_by_the_damped_power_law_within_its_cap():
-    assert chunks.next_jump(0.004, 0.1, 0.095, 2.0) == pytest.approx(0.0038)  # gain 1/2
-    assert chunks.next_jump(0.004, 0.4, 0.083, 1.0) == pytest.approx(0.004 * 2 / 3)
-    assert chunks.next_jump(0.004, 0.05, 0.083, 1.75) == pytest.approx(0.006)
+def test_next_jump_moves_half_way_to_the_momentum_balance():
+    # steady at U: the jump holds
+    assert chunks.next_jump(0.004, 0.083, 0.0, 0.083, 0.02, 0.89) == (pytest.approx(0.004),
+                                                                      pytest.approx(0.004))
+    # decelerating at U: friction J - L dU/dt = 0.004 + 0.02 * 0.01 = 0.0042, half way: 0.0041
+    new, friction = chunks.next_jump(0.004, 0.083, -0.01, 0.083, 0.02, 1.0)
+    assert friction == pytest.approx(0.0042) and new == pytest.approx(0.0041)
+    # steady at 0.98 U, m = 2: a small correction, half way
+    new, _ = chunks.next_jump(0.004, 0.98, 0.0, 1.0, 0.02, 2.0)
+    assert new == pytest.approx(0.004 + 0.5 * (0.004 / 0.98**2 - 0.004))
+    # steady at 0.9 U: a large one (23 %), taken whole
+    new, _ = chunks.next_jump(0.004, 0.9, 0.0, 1.0, 0.02, 2.0)
+    assert new == pytest.approx(0.004 / 0.81)
+    # capped to [1/2, 2] of the last jump
+    assert chunks.next_jump(0.004, 0.1, 0.0, 1.0, 0.02, 1.75)[0] == pytest.approx(0.008)
+    assert chunks.next_jump(0.004, 10.0, 0.0, 1.0, 0.02, 1.75)[0] == pytest.approx(0.002)
 
 
-def test_predicted_limit_of_a_geometric_series():
-    series = [1 - 0.5 ** k for k in range(1, 7)]
-    assert chunks.predicted_limit(series) == pytest.approx(1.0)
-    assert chunks.predicted_limit([1.0, 2.0, 1.0, 2.0, 1.0]) == 1.0  # oscillating: last value
+def test_chunk_fit_gives_mean_and_slope():
+    t = np.linspace(0.1, 0.6, 6)
+    mean, slope = chunks.chunk_fit(t, 0.08 + 0.01 * t)
+    assert mean == pytest.approx(0.08 + 0.01 * 0.35) and slope == pytest.approx(0.01)
+
+
+def test_developed_needs_flux_jump_and_settled_particles():
+    run = chunks.CfdDemRun(jumps=[1.0, 1.01, 1.0], U_chunk=[0.083, 0.0832, 0.0829],
+                           y_mean=[0.0, 1e-5, 2e-5], t_chunk=[0.3, 0.6, 0.9])
+    assert chunks.developed(run, 0.083, 0.02, 0.89, 0.02)
+    run.y_mean = [0.0, -0.0005, -0.001]  # sinking 0.083 R/s, above the 0.07 R/s allowed
+    assert not chunks.developed(run, 0.083, 0.02, 0.89, 0.02)
+    assert chunks.developed(run, 0.083, 0.02, 0.89, 0.02, settle_rate=0.1)
+    run.y_mean, run.jumps = [0.0] * 3, [1.0, 1.05, 1.0]  # jump still moving
+    assert not chunks.developed(run, 0.083, 0.02, 0.89, 0.02)
+    run.jumps, run.U_chunk = [1.0] * 3, [0.083, 0.0855, 0.083]  # one chunk 3 % off
+    assert not chunks.developed(run, 0.083, 0.02, 0.89, 0.02)
+
+
+def test_settled_allows_scatter_but_not_a_trend():
+    rng = np.random.default_rng(1)
+    t = 0.3 * np.arange(1, 11)
+    R = 0.02
+    noise = 0.02 * R * rng.standard_normal(10)
+    assert chunks.settled(t, noise, R, 0.01, 3.0)  # scatter of 0.02 R, no trend
+    assert not chunks.settled(t, -0.04 * R * t + 0.002 * R * rng.standard_normal(10), R, 0.01, 3.0)
+    # only the last `window` seconds count: an early transient is forgotten
+    y = np.where(t < 1.5, -0.05 * R * t, -0.075 * R)
+    assert chunks.settled(t, y, R, 0.01, 1.2) and not chunks.settled(t, y, R, 0.01, 3.0)
 
 
 @pytest.mark.solver

@@ -102,8 +102,9 @@ def render(scene, case_dir, packing):
     return layout
 
 
-def write_control(case_dir, dt, start, end, write_every, sampling=False):
-    """controlDict of one chunk; the sampling chunk also averages the liquid velocity."""
+def write_control(case_dir, dt, start, end, write_every):
+    """controlDict of one chunk (no function objects: the reader averages the written fields,
+    which a restart per sampling chunk would reset in fieldAverage)."""
     entries = {
         "application": "DPMFoam", "startFrom": "latestTime", "startTime": 0, "stopAt": "endTime",
         "endTime": end, "deltaT": dt, "writeControl": "timeStep", "writeInterval": write_every,
@@ -111,12 +112,6 @@ def write_control(case_dir, dt, start, end, write_every, sampling=False):
         "writeCompression": False, "timeFormat": "general", "timePrecision": 10,
         "runTimeModifiable": False, "adjustTimeStep": False,
     }
-    if sampling:
-        entries["functions"] = {"liquidMean": {
-            "type": "fieldAverage", "libs": ["libfieldFunctionObjects.so"],
-            "writeControl": "writeTime", "timeStart": start, "restartOnRestart": True,
-            "fields": [(field("U"), {"mean": True, "prime2Mean": False, "base": "time"}),
-                       (field("alpha"), {"mean": True, "prime2Mean": False, "base": "time"})]}}
     write_dict(Path(case_dir) / "system" / "controlDict", entries)
 
 

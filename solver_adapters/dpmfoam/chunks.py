@@ -1,19 +1,27 @@
-"""Run a DPMFoam case in restart chunks: a flux controller on the pressure jump, then a
-sampling window.
+"""Run a DPMFoam case in restart chunks under a flux controller on the pressure jump: the
+constant-flow-rate driving of pipe DNS (and of OpenFOAM's meanVelocityForce), done between
+chunks because DPMFoam ignores fvOptions and v1912 has no flux-controlled jump condition (coded
+conditions need compiling).
 
-DPMFoam ignores fvOptions and v1912 has no flux-controlled jump condition (coded conditions
-need compiling), so the controller lives here. Each chunk of `chunk_s` writes six times; the
-mixture bulk velocity U_m = (sum alpha_c u_c V + sum V_p u_p) / sum V at the 2nd, 4th and 6th
-write gives, by Aitken's delta-squared, the value it is relaxing to (the last write when they do
-not relax geometrically), and the jump is scaled by (U / U_pred)^(m/2), the factor capped to
-[2/3, 3/2], m = n for the laminar power law (tau_w ~ U^n) and 1.75 turbulent (Blasius).
+Each chunk of `chunk_s` writes six times (the sampling chunks every `sample_every` steps); the
+mixture bulk velocity U_m = (sum alpha_c u_c V + sum V_p u_p) / sum V at each write gives the
+chunk's mean and, by least squares, its rate of change. The section's momentum balance,
+L dU_m/dt = J - F, then says which friction F held the chunk; F scaled to the target,
+F (U / U_mean)^m (m = n laminar, tau_w ~ U^n; 1.75 turbulent, Blasius), is the jump that holds
+U, and the next jump moves half way to it (all the way when the step is over 10 %;
+capped to [1/2, 2] of the last). The friction
+term is what the earlier ratio-only controllers lacked: at a fixed jump a turbulent C_s 0.3
+section slows for seconds while its friction still grows (README, "Driving").
 
-Steady: the chunk's mean U_m within half of `flux_tolerance` of U, the predicted U_m and the
-change over the chunk within `flux_tolerance`, and the mean particle height moved
-less than 2 % of R (laminar sedimentation, v_s ~ 5e-4 m/s, takes R / v_s ~ 40 s: the height
-history is recorded). Then a sampling window of `window_s` runs at the final jump, writing the
-parcels every `sample_every` steps and averaging the liquid velocity (fieldAverage). The budget
-stops the controller early (and shortens the window) rather than kill a run with no samples.
+Developed: over the last STEADY_CHUNKS chunks the mean U_m within half of `flux_tolerance` of U
+and every chunk mean within it, the jumps within m times the tolerance of each other; and the
+mean particle height's trend over the last `settle_window_s` below `settle_rate` R per second
+(laminar sedimentation: the Stokes speed, 8e-4 m/s = 0.04 R/s in the CMC, levels off only as
+the bed forms, after some 25-40 s; smoke does not wait for it, default does). Then the sampling window
+runs in chunks under the same controller, writing the parcels and the liquid every
+`sample_every` steps; the mean jump over the window is the result's driving pressure. The
+budget stops the controller early (and shortens the window) rather than kill a run with no
+samples.
 """
 
 from __future__ import annotations
@@ -34,21 +42,25 @@ from solver_adapters.openfoam.run import _fatal_excerpt, _version, run_utility
 
 from . import case_files as rd
 
-WRITES_PER_CHUNK = 6  # the predictor takes every second write: three equally spaced points
-SETTLE_FRACTION = 0.02  # steady: mean particle height moved less than this times R in a chunk
-MAX_RATIO = 0.95  # slower relaxation than this over a third of a chunk: too noisy to extrapolate
+WRITES_PER_CHUNK = 6  # points for the chunk's mean and slope
+STEADY_CHUNKS = 3  # chunks the flux part of the developed test looks back over
+GAIN = 0.5  # share of the way to the balance jump per chunk: the chunk means carry the
+# section's own +-1.5 % swings (C_s 0.3 CMC at a fixed jump), which a full step would chase
+FULL_STEP = 0.1  # corrections larger than this share are far above those swings: taken whole
 SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
 
 
 @dataclass
 class CfdDemRun(RunRecord):
     jumps: list = field(default_factory=list)        # kinematic jump per chunk, m2/s2
-    U_chunk: list = field(default_factory=list)      # last measured U_m per chunk, m/s
-    U_predicted: list = field(default_factory=list)  # controller's predicted U_m per chunk
+    U_chunk: list = field(default_factory=list)      # mean U_m per chunk, m/s
+    friction: list = field(default_factory=list)     # balance friction J - L dU_m/dt per chunk
     y_mean: list = field(default_factory=list)       # mean particle height per chunk, m
+    t_chunk: list = field(default_factory=list)      # simulated time at each chunk's end, s
     stop_reason: str = ""                            # why the controller stopped unsteady
     steady: bool = False
     t_window: tuple = (math.nan, math.nan)
+    window_jumps: list = field(default_factory=list)  # jump per sampling chunk
     dt: float = math.nan
     max_subcycles: int = 0
     n_injected: int = 0
@@ -87,28 +99,50 @@ def mixture_velocity(time_dir, V, d_p):
     return float(Um), float(X[:, 1].mean()), len(X)
 
 
-def predicted_limit(series):
-    """The value a geometrically relaxing series tends to (Aitken on three equally spaced
-    points: the 2nd, 4th and 6th write of a chunk), else its last value."""
-    if len(series) < 5:
-        return series[-1]
-    a, b, c = series[-5], series[-3], series[-1]
-    d1, d2 = b - a, c - b
-    if d1 == 0 or d2 == 0 or d2 / d1 <= 0 or d2 / d1 >= MAX_RATIO:
-        return c
-    return c - d2 * d2 / (d2 - d1)
+def chunk_fit(times, values):
+    """Mean and least-squares slope (per second) of a chunk's U_m series."""
+    t, u = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
+    slope = float(np.polyfit(t - t.mean(), u, 1)[0]) if len(t) > 1 else 0.0
+    return float(u.mean()), slope
 
 
-GAIN = 0.5  # half the correction per chunk: the full one overshot by 6 % in the turbulent runs
+def next_jump(jump, U_mean, slope, U, L, exponent):
+    """(next jump, friction F): F = J - L dU_m/dt held the chunk, F (U / U_mean)^m holds U; the
+    next jump goes GAIN of the way there (all of it when that is more than FULL_STEP of J), kept
+    within [1/2, 2] of this one."""
+    friction = max(jump - L * slope, 1e-3 * jump)
+    target = friction * (U / max(U_mean, 1e-3 * U)) ** exponent
+    gain = 1.0 if abs(target / jump - 1) > FULL_STEP else GAIN
+    new = jump + gain * (target - jump)
+    return min(max(new, 0.5 * jump), 2.0 * jump), friction
 
 
-def next_jump(jump, predicted, U, exponent):
-    """(U / U_pred)^(GAIN m) times the jump, the factor kept within [2/3, 3/2]. The turbulent
-    section answers a jump change over about 1 s, three chunks, so the full correction
-    overshot (Re 7800: U_m to 1.06 U, window -2.2 %); a secant on (jump, U_pred) pairs chased
-    the chunk-to-chunk noise (it doubled the jump while U_m moved 0.1 %)."""
-    factor = (U / max(predicted, 1e-3 * U)) ** (GAIN * exponent)
-    return jump * min(max(factor, 2.0 / 3.0), 1.5)
+def developed(run, U, tol, exponent, R, settle_rate=0.07, settle_window=0.9):
+    """The developed test (module docstring): flux and jump over the last STEADY_CHUNKS
+    chunks, the particle height over the last `settle_window` seconds."""
+    k = STEADY_CHUNKS
+    if len(run.U_chunk) < k:
+        return False
+    means, jumps = run.U_chunk[-k:], run.jumps[-k:]
+    flux = abs(np.mean(means) / U - 1) < 0.5 * tol and all(abs(m / U - 1) < tol for m in means)
+    jump = max(jumps) / min(jumps) - 1 < exponent * tol
+    return flux and jump and settled(run.t_chunk, run.y_mean, R, settle_rate, settle_window)
+
+
+def settled(times, heights, R, rate, window):
+    """The mean particle height's trend over the last `window` seconds (least squares, at
+    least three chunks) below `rate` R per second, or within two standard errors of it: the
+    turbulent sections' chunk means scatter by about 0.02 R."""
+    t = np.asarray(times, dtype=float)
+    if len(t) < 3:
+        return False
+    keep = t >= t[-1] - window - 1e-9
+    keep[-3:] = True
+    t, y = t[keep], np.asarray(heights, dtype=float)[keep]
+    slope, intercept = np.polyfit(t, y, 1)
+    res = y - (slope * t + intercept)
+    stderr = math.sqrt(np.sum(res**2) / max(len(t) - 2, 1) / np.sum((t - t.mean()) ** 2))
+    return abs(slope) < rate * R + 2 * stderr
 
 
 def jump_exponent(scene):
@@ -132,70 +166,88 @@ def run(scene, case_dir, budget_s):
     C, V = cell_geometry(case_dir)
     jump = rd.initial_jump(scene)
     rd.write_fields(case_dir, scene, C, jump)
-    d_p, U = scene.particles.d_p, scene.U
+    loop = _Loop(scene, case_dir, out, V, left)
     chunk_steps = max(WRITES_PER_CHUNK, round(s.get("chunk_s", 0.2) / out.dt / WRITES_PER_CHUNK)
                       * WRITES_PER_CHUNK)
-    tol, t = s.get("flux_tolerance", 0.02), 0.0
-    y_prev = None
-    window_steps = max(1, round(s.get("window_s", 0.5) / out.dt))
     every = int(s.get("sample_every", 10))
-    window_steps = max(every, window_steps // every * every)
-    step_s = math.nan  # measured wall time per fluid step
+    window_steps = max(every, round(s.get("window_s", 0.5) / out.dt) // every * every)
+    window_chunk = max(every, min(window_steps, round(chunk_steps / every) * every))
     out.stop_reason = f"max_chunks ({int(s.get('max_chunks', 10))}) reached"
     for _ in range(int(s.get("max_chunks", 10))):
         # keep what the sampling window needs: a run out of budget still samples and says so
-        if math.isfinite(step_s) and left() < 1.2 * step_s * (chunk_steps + window_steps):
+        if not loop.affords(chunk_steps + window_steps):
             out.stop_reason = f"budget_s ({budget_s:g} s) would not hold another chunk"
             break
         out.jumps.append(jump)
-        began, steps_before = time.perf_counter(), out.n_steps
-        ok, msg = _chunk(case_dir, out, t, chunk_steps, chunk_steps // WRITES_PER_CHUNK, left())
-        step_s = (time.perf_counter() - began) / max(1, out.n_steps - steps_before)
+        ok, msg, jump = loop.chunk(jump, chunk_steps, chunk_steps // WRITES_PER_CHUNK)
         if not ok:
             return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
-        written = time_dirs(case_dir, after=t + 0.5 * out.dt)
-        samples = [mixture_velocity(p, V, d_p) for _, p in written]
-        t = written[-1][0]
-        series = [u for u, _, _ in samples]
-        y_now = np.mean([y for _, y, _ in samples])
-        if not all(math.isfinite(u) for u in series):
-            return _end(out, "NaN in the mixture velocity", start, "unstable")
-        predicted = predicted_limit(series)
-        out.U_chunk.append(series[-1])
-        out.U_predicted.append(predicted)
-        out.y_mean.append(float(y_now))
-        settled = y_prev is not None and abs(y_now - y_prev) < SETTLE_FRACTION * scene.geometry.R
-        y_prev = y_now
+        if msg:
+            return _end(out, msg, start, "unstable")
         _keep_latest(case_dir)
-        # the chunk mean within half the tolerance leaves the window room to wander (measured,
-        # C_s 0.3 CMC: U_m swings +-3 % from chunk to chunk; last value within the whole band:
-        # steady at -1.9 %, -3.3 % over the window)
-        chunk_mean = float(np.mean(series))
-        drift = abs(series[-1] - series[0]) / U  # a trend inside the chunk is not steady yet
-        if abs(chunk_mean / U - 1) < 0.5 * tol and abs(predicted / U - 1) < tol \
-                and drift < tol and settled:
+        if developed(out, scene.U, s.get("flux_tolerance", 0.02), jump_exponent(scene),
+                     scene.geometry.R, s.get("settle_rate", 0.07), s.get("settle_window_s", 0.9)):
             out.steady, out.stop_reason = True, ""
             break
-        jump = next_jump(jump, predicted, U, jump_exponent(scene))
-        rd.write_jump(time_dirs(case_dir)[-1][1] / "p", jump)
     if not out.jumps:
         return _end(out, "budget_s too small for one chunk", start, "over_budget")
-    out.jumps.append(jump)
-    if math.isfinite(step_s) and left() < 1.3 * step_s * window_steps:
+    if not loop.affords(window_steps, margin=1.3):
         # a short window with samples beats a full one killed by the budget (no profiles)
-        window_steps = max(every, int(left() / (1.3 * step_s)) // every * every)
-    out.t_window = (t, t + window_steps * out.dt)
-    ok, msg = _chunk(case_dir, out, t, window_steps, every, left(), sampling=True)
-    if not ok:
-        return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+        window_steps = max(every, int(left() / (1.3 * loop.step_s)) // every * every)
+    out.t_window = (loop.t, loop.t + window_steps * out.dt)
+    while loop.t < out.t_window[1] - 0.5 * out.dt:
+        steps = min(window_chunk, round((out.t_window[1] - loop.t) / out.dt))
+        out.window_jumps.append(jump)
+        ok, msg, jump = loop.chunk(jump, steps, every, sampling=True)
+        if not ok:
+            return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+        if msg:
+            return _end(out, msg, start, "unstable")
+    out.jumps.append(jump)
     out.status = "ok"
     return _end(out, "", start, "ok")
 
 
-def _chunk(case_dir, out, t, steps, write_every, budget_s, sampling=False):
+class _Loop:
+    """One controller chunk after another: run, measure U_m at each write, next jump."""
+
+    def __init__(self, scene, case_dir, out, V, left):
+        self.scene, self.case_dir, self.out, self.V, self.left = scene, case_dir, out, V, left
+        self.t, self.step_s = 0.0, math.nan  # simulated time, measured wall s per fluid step
+
+    def affords(self, steps, margin=1.2):
+        return not math.isfinite(self.step_s) or self.left() >= margin * self.step_s * steps
+
+    def chunk(self, jump, steps, write_every, sampling=False):
+        """(ok, message, next jump): ok False when DPMFoam failed, a message with ok True when
+        the mixture velocity is not finite."""
+        out, scene = self.out, self.scene
+        began, steps_before = time.perf_counter(), out.n_steps
+        ok, msg = _chunk(self.case_dir, out, self.t, steps, write_every, self.left())
+        self.step_s = (time.perf_counter() - began) / max(1, out.n_steps - steps_before)
+        if not ok:
+            return ok, msg, jump
+        written = time_dirs(self.case_dir, after=self.t + 0.5 * out.dt)
+        samples = [(t, *mixture_velocity(p, self.V, scene.particles.d_p)) for t, p in written]
+        self.t = written[-1][0]
+        if not all(math.isfinite(u) for _, u, _, _ in samples):
+            return True, "NaN in the mixture velocity", jump
+        mean, slope = chunk_fit([x[0] for x in samples], [x[1] for x in samples])
+        new, friction = next_jump(jump, mean, slope, scene.U, scene.geometry.length,
+                                  jump_exponent(scene))
+        if not sampling:
+            out.U_chunk.append(mean)
+            out.friction.append(friction)
+            out.y_mean.append(float(np.mean([x[2] for x in samples])))
+            out.t_chunk.append(self.t)
+        rd.write_jump(time_dirs(self.case_dir)[-1][1] / "p", new)
+        return True, "", new
+
+
+def _chunk(case_dir, out, t, steps, write_every, budget_s):
     if budget_s <= 0:
         return False, "no budget left for the next chunk"
-    rd.write_control(case_dir, out.dt, t, t + steps * out.dt, write_every, sampling)
+    rd.write_control(case_dir, out.dt, t, t + steps * out.dt, write_every)
     log = Path(case_dir) / "log.DPMFoam"
     mark = log.stat().st_size if log.exists() else 0
     ok, msg = run_utility(["DPMFoam"], case_dir, budget_s)

@@ -1,7 +1,7 @@
 """Read a DPMFoam CFD-DEM run into the normalized result Dataset (SPEC section 5).
 
-Over the sampling window: the liquid velocity is DPMFoam's time average of U.liquid
-(fieldAverage), interpolated over the cross section and area-averaged per section like the
+Over the sampling window: the liquid velocity is the mean of U.liquid over the window's writes
+(every `sample_every` steps), interpolated over the cross section and area-averaged per section like the
 single-phase O-grid runs; the particle velocity is the mean axial velocity of the parcel samples
 per section (bin_lagrangian); c/C_s is the occupancy of the parcel centres on equal-volume
 cells (concentration_profile), the same code the PEPT chain uses. Upper and lower halves are
@@ -97,11 +97,11 @@ def key_numbers(profile, name):
             f"{name}_upper_mean": float(np.nanmean(profile[20:]))}
 
 
-def liquid_profile(case_dir, C, R, t_end):
+def liquid_profile(case_dir, C, R, times):
+    """Section means (and spreads) of U.liquid averaged over the written times."""
     case = FoamCase(case_dir)
-    tdir = case[f"{t_end:g}"] if f"{t_end:g}" in [d.name for d in case] else case[-1]
-    name = rd.field("U") + "Mean"
-    U = np.asarray(tdir[name].internal_field, dtype=float)
+    U = np.mean([np.asarray(case[t][rd.field("U")].internal_field, dtype=float) for t in times],
+                axis=0)
     y, z, w, sec = section_quadrature(R)
     return bin_eulerian(cross_section_profile(C, U, R, y, z), w, sec)
 
@@ -155,8 +155,14 @@ def read(scene, case_dir, run):
         "jump_history": ", ".join(f"{j:.5g}" for j in run.jumps),
         "U_chunk_history": ", ".join(f"{u:.5g}" for u in run.U_chunk),
         "y_mean_history_over_R": ", ".join(f"{y / scene.geometry.R:.4f}" for y in run.y_mean),
+        "friction_history": ", ".join(f"{f:.5g}" for f in run.friction),
         "jump_final": run.jumps[-1] if run.jumps else np.nan,
-        "pressure_gradient": (run.jumps[-1] * scene.rheology.rho / L) if run.jumps else np.nan,
+        # the driving pressure is the window's mean jump (constant flow rate driving)
+        "jump_window_mean": float(np.mean(run.window_jumps)) if run.window_jumps else np.nan,
+        "jump_window_spread": (float(np.ptp(run.window_jumps) / np.mean(run.window_jumps))
+                               if run.window_jumps else np.nan),
+        "pressure_gradient": (float(np.mean(run.window_jumps)) * scene.rheology.rho / L)
+        if run.window_jumps else np.nan,
         "window_start": run.t_window[0], "window_end": run.t_window[1],
         # shorter than the preset's window_s when the budget cut it
         "window_s_sampled": run.t_window[1] - run.t_window[0],
@@ -179,7 +185,7 @@ def read(scene, case_dir, run):
     attrs["U_measured"] = float(np.mean(Um))
     attrs["flux_error"] = attrs["U_measured"] / scene.U - 1
     attrs["n_samples"] = len(window)
-    u_l, u_l_std = liquid_profile(case_dir, C, R, t1)
+    u_l, u_l_std = liquid_profile(case_dir, C, R, [f"{t:g}" for t, *_ in window])
     u_p, u_p_std, c = particle_profiles(window, R, L, p.d_p)
     n_mean = np.mean([len(s[1]) for s in window])
     Vp = math.pi * p.d_p**3 / 6
@@ -202,8 +208,8 @@ def read(scene, case_dir, run):
     attrs.update(found)
     if not run.steady:
         found["check_steady"] = (f"failed: no steady state after {len(run.U_chunk)} chunks, "
-                                 f"{run.stop_reason} (U_m {run.U_chunk[-1]:.4g} m/s, predicted "
-                                 f"{run.U_predicted[-1]:.4g})")
+                                 f"{run.stop_reason} (last chunk U_m {run.U_chunk[-1]:.4g} m/s, "
+                                 f"jump {run.jumps[-1]:.4g} m2/s2)")
         attrs["check_steady"] = found["check_steady"]
     if abs(attrs["flux_error"]) > scene.settings.get("flux_tolerance", 0.02):
         found["check_flux"] = f"failed: flux error {attrs['flux_error']:+.3%} over the window"

@@ -20,10 +20,10 @@ presets:
       laminar: {ladder: [10, 15], budget_s: 30, axial_spacings: 4}
       turbulent: {ladder: [10, 15], budget_s: 30}
     cfd_dem:
-      # CI-sized: 30 s per run, so the runs that need more chunks end over_budget (cfd_dem README)
-      particle_laden: {ladder: [4], budget_s: 30, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
-                       chunk_s: 0.3, max_chunks: 20, flux_tolerance: 0.02, window_s: 0.2, sample_every: 10,
-                       max_overlap_dp: 0.05, packing_seed: 1}
+      # CI-sized (measured 20-200 s per run, cfd_dem README); does not wait for sedimentation
+      particle_laden: {ladder: [4], budget_s: 400, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
+                       chunk_s: 0.3, max_chunks: 30, flux_tolerance: 0.02, window_s: 0.9, sample_every: 10,
+                       settle_rate: 0.07, settle_window_s: 0.9, max_overlap_dp: 0.05, packing_seed: 1}
   default:
     openfoam:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
@@ -39,9 +39,11 @@ presets:
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
     cfd_dem:
-      particle_laden: {ladder: [6], budget_s: 1800, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.0,
-                       dt: 1.0e-3, chunk_s: 0.3, max_chunks: 20, flux_tolerance: 0.02, window_s: 2.0,
-                       sample_every: 20, max_overlap_dp: 0.05, packing_seed: 1}
+      # waits for the sedimentation to level off (0.01 R/s over 3 s)
+      particle_laden: {ladder: [6], budget_s: 2400, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.0,
+                       dt: 1.0e-3, chunk_s: 0.3, max_chunks: 300, flux_tolerance: 0.02, window_s: 3.0,
+                       sample_every: 20, settle_rate: 0.01, settle_window_s: 3.0, max_overlap_dp: 0.05,
+                       packing_seed: 1}
   paper:
     openfoam:
       # paper mesh 1-4 mm: 5-20 cells across R; the finer levels are the harness's own
@@ -53,8 +55,9 @@ presets:
       turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
     cfd_dem:
       particle_laden: {ladder: [6, 8], budget_s: 86400, wall_grading: 4, section_length_R: 4.0, axial_cell_dp: 2.0,
-                       dt: 1.0e-3, chunk_s: 0.5, max_chunks: 40, flux_tolerance: 0.02, window_s: 10.0,
-                       sample_every: 20, max_overlap_dp: 0.05, packing_seed: 1}
+                       dt: 1.0e-3, chunk_s: 0.5, max_chunks: 1000, flux_tolerance: 0.02, window_s: 10.0,
+                       sample_every: 20, settle_rate: 0.005, settle_window_s: 5.0, max_overlap_dp: 0.05,
+                       packing_seed: 1}
 
 cases:
   # Fig 6: laminar Newtonian, water, U = Re mu / (rho D)

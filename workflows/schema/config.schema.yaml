@@ -118,6 +118,8 @@ $defs:
       max_chunks: {description: "CFD-DEM controller: most chunks before sampling starts", type: integer, minimum: 1, maximum: 1000}
       flux_tolerance: {description: "CFD-DEM controller: allowed |U_measured/U - 1| at steady state", type: number, exclusiveMinimum: 0, maximum: 0.5}
       window_s: {description: "CFD-DEM sampling window, s of simulated time", type: number, exclusiveMinimum: 0, maximum: 1000}
+      settle_rate: {description: "CFD-DEM developed test: largest trend of the mean particle height, radii per second", type: number, exclusiveMinimum: 0, maximum: 10}
+      settle_window_s: {description: "CFD-DEM developed test: simulated time the particle-height trend is fitted over, s", type: number, exclusiveMinimum: 0, maximum: 1000}
       sample_every: {description: "CFD-DEM sampling: fluid steps between parcel samples", type: integer, minimum: 1, maximum: 100000}
       max_overlap_dp: {description: "CFD-DEM check: largest allowed particle overlap, fraction of d_p", type: number, exclusiveMinimum: 0, maximum: 0.5}
       packing_seed: {description: "CFD-DEM: seed of the YADE packing used as initial positions", type: integer, minimum: 0, maximum: 1000000}
