@@ -130,7 +130,10 @@ def test_tiny_laminar_pipe_run_conserves_particles(config, tmp_path):
         assert a["status"] == "over_budget" and "steady" in a["reason"], a["reason"]
     else:
         assert abs(a["flux_error"]) <= 0.02
-    assert a["n_steps"] in (60 + 30, 2 * 60 + 30)  # steady after one chunk, or two
+    assert a["n_steps"] == 2 * 60 + 30  # the developed test needs three chunks
+    # the controller stays on in the window: its jump is the driving pressure reported
+    assert a["jump_window_mean"] == pytest.approx(float(a["jump_history"].split(",")[-2]), rel=0.5)
+    assert a["pressure_gradient"] == pytest.approx(a["jump_window_mean"] * 1000 / 0.02)
     c = ds["c_over_cs"].values
     assert np.mean(c) == pytest.approx(1.0, abs=0.02)  # equal-area sections
     assert c[0] == 0 and c[-1] == 0  # no centre within d_p/2 of the wall: outermost rings empty
