@@ -39,8 +39,10 @@ presets:
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
     cfd_dem:
-      # waits for the sedimentation to level off (0.01 R/s over 5 s)
-      particle_laden: {ladder: [6], budget_s: 2400, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.0,
+      # waits for the sedimentation to level off (0.01 R/s over 5 s). The smoke cells (N = 4, about
+      # d_p or larger) on a section twice as long: with N = 6 (core cells 0.78 d_p) the turbulent
+      # C_s 0.3 section needed 9.3 times the liquid-alone jump (smoke mesh: 2.1) (cfd_dem README)
+      particle_laden: {ladder: [4], budget_s: 2400, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.5,
                        dt: 1.0e-3, chunk_s: 0.3, max_chunks: 300, flux_tolerance: 0.02, window_s: 3.0,
                        sample_every: 20, settle_rate: 0.01, settle_window_s: 5.0, max_overlap_dp: 0.05,
                        packing_seed: 1}
@@ -54,7 +56,8 @@ presets:
       laminar: {ladder: [15, 20, 30, 67], budget_s: 86400, axial_spacings: 4}
       turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
     cfd_dem:
-      particle_laden: {ladder: [6, 8], budget_s: 86400, wall_grading: 4, section_length_R: 4.0, axial_cell_dp: 2.0,
+      # N = 4 stays: finer O-grids put cells below d_p (default's note); longer section and window
+      particle_laden: {ladder: [4], budget_s: 86400, wall_grading: 4, section_length_R: 4.0, axial_cell_dp: 2.5,
                        dt: 1.0e-3, chunk_s: 0.5, max_chunks: 1000, flux_tolerance: 0.02, window_s: 10.0,
                        sample_every: 20, settle_rate: 0.005, settle_window_s: 10.0, max_overlap_dp: 0.05,
                        packing_seed: 1}
