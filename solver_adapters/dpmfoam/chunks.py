@@ -194,18 +194,26 @@ def run(scene, case_dir, budget_s):
     if not loop.affords(window_steps, margin=1.3):
         # a short window with samples beats a full one killed by the budget (no profiles)
         window_steps = max(every, int(left() / (1.3 * loop.step_s)) // every * every)
+    ok, msg, jump = _sample_window(loop, jump, window_steps, window_chunk, every)
+    if not ok:
+        return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+    if msg:
+        return _end(out, msg, start, "unstable")
+    out.jumps.append(jump)
+    return _end(out, "", start, "ok")
+
+
+def _sample_window(loop, jump, window_steps, window_chunk, every):
+    """The sampling window in chunks of window_chunk steps, the controller still on."""
+    out = loop.out
     out.t_window = (loop.t, loop.t + window_steps * out.dt)
     while loop.t < out.t_window[1] - 0.5 * out.dt:
         steps = min(window_chunk, round((out.t_window[1] - loop.t) / out.dt))
         out.window_jumps.append(jump)
         ok, msg, jump = loop.chunk(jump, steps, every, sampling=True)
-        if not ok:
-            return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
-        if msg:
-            return _end(out, msg, start, "unstable")
-    out.jumps.append(jump)
-    out.status = "ok"
-    return _end(out, "", start, "ok")
+        if not ok or msg:
+            return ok, msg, jump
+    return True, "", jump
 
 
 class _Loop:
