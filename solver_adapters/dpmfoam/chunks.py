@@ -46,7 +46,7 @@ WRITES_PER_CHUNK = 6  # points for the chunk's mean and slope
 STEADY_CHUNKS = 3  # chunks the flux part of the developed test looks back over
 GAIN = 0.5  # share of the way to the balance jump per chunk: the chunk means carry the
 # section's own +-1.5 % swings (C_s 0.3 CMC at a fixed jump), which a full step would chase
-FULL_STEP = 0.1  # corrections larger than this share are far above those swings: taken whole
+FULL_STEP = 0.25  # corrections larger than this share are far above those swings: taken whole
 SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
 
 
