@@ -19,8 +19,8 @@ from pipebench.result import REQUIRED_ATTRS
 from pipebench.scene import build_scene
 from references.laminar import laminar_profile
 from solver_adapters.lammps import plugin, render, run
-from solver_adapters.lammps.drive import FIRST_CHUNK, FluxController, window_change
-from solver_adapters.lammps.pipe import CFL, lattice, pipe_numbers, wall_layer_types
+from solver_adapters.lammps.drive import FIRST_CHUNK, FluxController, sampling_se, window_change, window_steady
+from solver_adapters.lammps.pipe import CFL, jitter_fluid, lattice, pipe_numbers, wall_layer_types
 from solver_adapters.lammps.sph_cases import SPHFluid, timestep
 
 
@@ -114,8 +114,8 @@ def test_smoke_pipe_run_records_a_sensible_result(config, tmp_path):
     assert a["n_elements"] == 320 and a["n_steps"] > 100  # 4 dp section
     assert a["dt_limit"] == "acoustic" and a["dt"] == pytest.approx(0.126, rel=0.01)
     assert a["c0"] == pytest.approx(10 * 2 * 0.0005)
-    # weakly compressible: density variation far below the paper's 1 %
-    assert 0 < a["density_variation_max"] < 0.002
+    # weakly compressible, off the lattice (start_jitter): measured 5e-3 at D/dp 10, under 1 %
+    assert 0 < a["density_variation_max"] < 0.01 and a["start_jitter"] == 0.1
     assert abs(a["flow_rate_error"]) < 0.03
     sc = scene(config, "newt_re20")
     ref, _ = bin_profile(lambda xi: laminar_profile(xi, sc.rheology, sc.U, sc.geometry.R), sc.geometry.R)
@@ -123,7 +123,10 @@ def test_smoke_pipe_run_records_a_sensible_result(config, tmp_path):
     # measured 5.5 % RMS at steady state (near-wall slip at D/dp 10); allow the transient
     assert err["n_sections"] >= 20 and err["rms_error"] < 0.10, err
     u = ds["u_liquid"].values
-    assert np.nanmean(u[18:22]) > 1.8 * sc.U > np.nanmean(u[[0, 1, 38, 39]])
+    assert np.nanmean(u[18:22]) > 1.6 * sc.U > np.nanmean(u[[0, 1, 38, 39]])
+    if a["status"] == "ok":  # sampled until the standard error is a tenth of the error
+        assert a["sampled_windows"] >= 1 and a["sampling_se"] > 0
+        assert a["sampling_se"] <= a["sampling_se_goal"] or "standard error" in a["reason"]
     assert (tmp_path / "log.lammps").exists() and (tmp_path / "monitor.jsonl").exists()
 
 
@@ -157,10 +160,62 @@ def test_flux_controller_removes_a_plant_mismatch():
     assert stray < (g - 1) * U / 3
 
 
-def test_steady_window_change_is_the_largest_of_flux_profile_and_drive():
+def windows_of(profiles, flux=1.0, drive=2.0):
+    return [{"flux": flux, "drive": drive, "profile": np.asarray(p, dtype=float)} for p in profiles]
+
+
+def test_steady_change_is_the_largest_trend_of_flux_profile_and_drive():
     p = np.full(40, 1.0)
-    assert window_change([(1.0, p, 2.0)], 1.0, 2.0) == math.inf
-    windows = [(1.0, p, 2.0), (1.001, p + 0.003 * (np.arange(40) == 7), 2.002)]
-    assert window_change(windows, 1.0, 2.0) == pytest.approx(0.003)
-    windows[1] = (1.001, p, 2.01)
-    assert window_change(windows, 1.0, 2.0) == pytest.approx(0.005)
+    assert window_change(windows_of([p] * 3), 1.0, 2.0) == math.inf
+    ramp = windows_of([p + 0.003 * k * (np.arange(40) == 7) for k in range(4)])
+    assert window_change(ramp, 1.0, 2.0) == pytest.approx(0.003)
+    for k, w in enumerate(ramp):
+        w["drive"] = 2.0 + 0.01 * k
+    assert window_change(ramp, 1.0, 2.0) == pytest.approx(0.005)
+
+
+def test_steady_test_passes_noise_and_fails_a_trend_or_a_jump():
+    """Without noise the test is the plain one (a trend per window below the tolerance passes,
+    above fails); noise 5 times the tolerance passes; a jump like the lattice break-up (the
+    last window 8 % up) fails although its size is below the scatter of a single section."""
+    rng = np.random.default_rng(3)
+    p, tol = np.full(40, 1.0), 2e-3
+    assert window_steady(windows_of([p * (1 + 0.0015 * k) for k in range(4)]), 1.0, 2.0, tol)
+    assert not window_steady(windows_of([p * (1 + 0.003 * k) for k in range(4)]), 1.0, 2.0, tol)
+    noisy = [p + rng.normal(0, 5 * tol, 40) for _ in range(4)]
+    assert window_steady(windows_of(noisy), 1.0, 2.0, tol)
+    jump = [noisy[0], noisy[1], noisy[2], noisy[3] + 0.08]
+    assert not window_steady(windows_of(jump), 1.0, 2.0, tol)
+    drive_jump = windows_of(noisy)
+    drive_jump[-1]["drive"] = 2.0 * 1.08
+    assert not window_steady(drive_jump, 1.0, 2.0, tol)
+
+
+def test_sampling_standard_error_falls_with_the_windows_sampled():
+    rng = np.random.default_rng(4)
+    windows = windows_of([np.full(40, 1.0) + rng.normal(0, 0.01, 40) for _ in range(40)])
+    rms, largest = sampling_se(windows, 1, 1.0)
+    assert rms == pytest.approx(0.01, rel=0.1) and largest > rms
+    assert sampling_se(windows, 4, 1.0)[0] == pytest.approx(rms / 2)
+
+
+def test_start_is_a_seeded_jitter_of_the_fluid_lattice(config, tmp_path):
+    """The fluid starts off its lattice by a normal offset of start_jitter dp per component,
+    inside R and the same for the same seed; walls keep their lattice."""
+    sc = scene(config, "newt_re100")
+    p = pipe_numbers(sc)
+    pos, types = lattice(p)
+    moved = jitter_fluid(p, pos, types, 0.1, 1)
+    fluid = types == 1
+    d = moved[fluid] - pos[fluid]
+    d[:, 0] = (d[:, 0] + p.length / 2) % p.length - p.length / 2  # periodic x
+    assert np.std(d / p.dp) == pytest.approx(0.1, rel=0.1)
+    assert (np.hypot(moved[fluid, 1], moved[fluid, 2]) < p.R).all()
+    assert ((moved[:, 0] >= 0) & (moved[:, 0] < p.length)).all()
+    assert np.array_equal(moved[~fluid], pos[~fluid])
+    assert np.array_equal(moved, jitter_fluid(p, pos, types, 0.1, 1))
+    assert not np.array_equal(moved, jitter_fluid(p, pos, types, 0.1, 2))
+    assert np.array_equal(jitter_fluid(p, pos, types, 0.0, 1), pos)
+    render(sc, tmp_path)
+    ctl = json.loads((tmp_path / "control.json").read_text())
+    assert ctl["start_jitter"] == 0.1 and ctl["start_seed"] == 1

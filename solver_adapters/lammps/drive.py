@@ -4,7 +4,7 @@ Run as `python -m solver_adapters.lammps.drive CASE_DIR BUDGET_S` in a child pro
 starts it with `<venv>/lib` on LD_LIBRARY_PATH, which the LAMMPS module needs, and kills it if
 it outlives its budget), so a crash inside LAMMPS can never take the workflow down.
 
-Chunks are a fifth of the steady-state window, but at most CHUNK_WALL_S of wall time (the
+Chunks are a tenth of the steady-state window, but at most CHUNK_WALL_S of wall time (the
 first, FIRST_CHUNK steps, measures the speed), so the budget holds to a few seconds. After
 every chunk the fluid particles are checked:
 NaN/Inf in position, velocity or density; density variation max |rho - rho0|/rho0 > 1 %
@@ -12,10 +12,13 @@ NaN/Inf in position, velocity or density; density variation max |rho - rho0|/rho
 a fluid particle beyond R + dp (through the wall) or lost. A tripped check ends the run as
 `unstable` with its reason.
 
-Steady state: the flux and the binned profile (analysis.binning, 40 sections), each averaged
-over a window, change by less than `steady_tolerance` U from the previous window. Then one
-more window is sampled: up to MAX_SNAPSHOTS evenly spaced snapshots of the fluid particles
-(y, z, u) are kept for the reader, which bins them like PEPT samples. When the budget ends first: `over_budget`, and the samples
+Steady state: the window means of the flux, the drive and the binned profile (analysis.binning,
+40 sections) over the last STEADY_WINDOWS windows show no trend beyond `steady_tolerance` per
+window plus their own statistical scatter (window_steady). Then windows are sampled, each of
+them tested again (a failed test discards the samples), until the sampled profile's standard
+error is below `sample_se_target` U or `max_sample_windows` are sampled: up to MAX_SNAPSHOTS
+evenly spaced snapshots of the fluid particles (y, z, u) per window are kept for the reader,
+which bins them like PEPT samples. When the budget ends first: `over_budget`, and the samples
 of the last window are kept so that the reader can still report how far the profile got.
 
 Writes `outcome.json` (status, reason, steps, times, density variation, flux) and
@@ -28,6 +31,7 @@ import json
 import math
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -96,15 +100,98 @@ def snapshot(lmp, ctl):
             "drho": drho, "ke": ke}
 
 
+# The steady test looks at the last STEADY_WINDOWS window means, per quantity (flux, drive,
+# each of the 40 sections), in two ways: a least-squares line through them (its slope is the
+# change per window, the scatter about it the noise), and the last window against the mean of
+# the ones before (the noise from their own scatter), which a jump into the last window (a
+# lattice break-up) fails even where it inflates the line's scatter. Chunks inside a window
+# are too close to be independent (README: their successive differences gave a fifth of the
+# window-to-window scatter), so the windows are the batches: 2 degrees of freedom per
+# quantity, pooled over the sections for the profile.
+STEADY_WINDOWS = 4
+# steady: the change exceeds the tolerance (over U, over a0 for the drive) by at most Z times
+# its standard error; for the profile the RMS over the sections of that excess against the
+# RMS standard error. Noise alone passes the profile tests with near certainty (RMS of 40
+# normal draws: 1 +- 0.11 sigma), each scalar test 19 times in 20 (4.3: the 95 % point of t
+# with 2 degrees of freedom); a straight trend without noise must be below the tolerance per
+# window, as in the plain test.
+PROFILE_Z, SCALAR_Z = 2.0, 4.3
+_T = np.arange(STEADY_WINDOWS) - (STEADY_WINDOWS - 1) / 2  # centred window index
+
+
+def trend(means):
+    """Slope per window and its standard error from a least-squares line through the window
+    means (axis 0; NaN where a section was empty)."""
+    m = np.asarray(means, dtype=float)
+    t = _T.reshape((-1,) + (1,) * (m.ndim - 1))
+    slope = np.sum(t * (m - m.mean(axis=0)), axis=0) / np.sum(_T**2)
+    resid = m - m.mean(axis=0) - slope * t
+    se = np.sqrt(np.sum(resid**2, axis=0) / (len(m) - 2) / np.sum(_T**2))
+    return slope, se
+
+
+def last_jump(means):
+    """The last window mean minus the mean of the ones before, and its standard error from
+    their scatter."""
+    m = np.asarray(means, dtype=float)
+    before = m[:-1]
+    k = len(before)
+    return m[-1] - before.mean(axis=0), before.std(axis=0, ddof=1) * math.sqrt(1 + 1 / k)
+
+
 def window_change(windows, U, a0):
-    """Largest relative change of the flux and of the binned profile (over U) and of the drive
-    (over a0) between the last two window averages; inf with fewer than two windows."""
-    if len(windows) < 2:
+    """Largest slope per window of the flux and of the binned profile (over U) and of the
+    drive (over a0) over the last STEADY_WINDOWS windows; inf with fewer windows."""
+    if len(windows) < STEADY_WINDOWS:
         return math.inf
-    (f0, p0, a_0), (f1, p1, a_1) = windows[-2], windows[-1]
-    d = np.abs(p1 - p0)
-    d = d[np.isfinite(d)]
-    return max(abs(f1 - f0) / U, float(d.max()) / U if d.size else math.inf, abs(a_1 - a_0) / a0)
+    last = windows[-STEADY_WINDOWS:]
+    change = []
+    for key, scale in (("flux", U), ("profile", U), ("drive", a0)):
+        slope = np.abs(trend([w[key] for w in last])[0])
+        slope = slope[np.isfinite(slope)] if np.ndim(slope) else slope
+        change.append(float(np.max(slope)) / scale if np.size(slope) else math.inf)
+    return max(change)
+
+
+def window_steady(windows, U, a0, tolerance):
+    """True when the last STEADY_WINDOWS window means show no trend and no jump into the last
+    window beyond the tolerance plus their own statistical scatter (PROFILE_Z, SCALAR_Z)."""
+    if len(windows) < STEADY_WINDOWS:
+        return False
+    last = windows[-STEADY_WINDOWS:]
+    for test in (trend, last_jump):
+        for key, scale in (("flux", U), ("drive", a0)):
+            change, se = test([w[key] for w in last])
+            if max(abs(change) - tolerance * scale, 0.0) > SCALAR_Z * se:
+                return False
+        change, se = test([w["profile"] for w in last])
+        ok = np.isfinite(change)
+        if not ok.any():
+            return False
+        excess = np.maximum(np.abs(change[ok]) - tolerance * U, 0.0)
+        if np.sqrt(np.mean(excess**2)) > PROFILE_Z * np.sqrt(np.mean(se[ok] ** 2)):
+            return False
+    return True
+
+
+def profile_noise(windows):
+    """Standard deviation of one window's mean profile, per section, from the successive
+    differences of the window means (von Neumann; the windows are steady here, so a trend
+    does not inflate it)."""
+    m = np.asarray([w["profile"] for w in windows], dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # sections never sampled
+        return np.sqrt(np.nanmean(np.diff(m, axis=0) ** 2, axis=0) / 2)
+
+
+def sampling_se(steady, n_sampled, U):
+    """RMS and largest over the sampled sections of the sampled profile's standard error over
+    U: one window's noise (profile_noise over the steady windows) over sqrt(windows sampled)."""
+    se = profile_noise(steady) / math.sqrt(max(n_sampled, 1))
+    se = se[np.isfinite(se)]
+    if not se.size:
+        return math.nan, math.nan
+    return float(np.sqrt(np.mean(se**2))) / U, float(se.max()) / U
 
 
 CHUNK_WALL_S = 5.0  # a chunk's wall time at most, so the budget is kept to a few seconds
@@ -113,35 +200,45 @@ MAX_SNAPSHOTS = 10  # per window, kept for the reader
 
 
 class Windows:
-    """Chunks grouped into windows of at least window_steps steps; per window the mean flux,
-    binned profile and drive, and up to MAX_SNAPSHOTS evenly spaced particle snapshots."""
+    """Chunks grouped into windows of at least window_steps steps. Per window the mean flux,
+    binned profile and drive over its chunks, and up to MAX_SNAPSHOTS evenly spaced chunks
+    (particle snapshots) for the reader."""
 
     def __init__(self, ctl):
         self.ctl, self.done, self.chunks, self.steps = ctl, [], [], 0
-        self.last_snaps, self.last_drives = [], []
 
     def add(self, steps, flux, snap, a):
         """Add a chunk; True when it completes a window."""
         profile = bin_lagrangian(snap["y"], snap["z"], snap["u"], self.ctl["R"])[0]
-        self.chunks.append((flux, profile, snap, a))
+        self.chunks.append({"flux": flux, "profile": profile, "snap": snap, "drive": a})
         self.steps += steps
         if self.steps < self.ctl["window_steps"]:
             return False
-        c = self.chunks
-        self.done.append((np.mean([x[0] for x in c]), np.nanmean([x[1] for x in c], axis=0),
-                          np.mean([x[3] for x in c])))
-        keep = np.unique(np.linspace(0, len(c) - 1, min(MAX_SNAPSHOTS, len(c))).round().astype(int))
-        self.last_snaps, self.last_drives = [c[k][2] for k in keep], [x[3] for x in c]
+        self.done.append(window_summary(self.chunks))
         self.chunks, self.steps = [], 0
         return True
 
     def partial(self):
-        """Snapshots and drives of the unfinished window (an over_budget run without one)."""
-        return [x[2] for x in self.chunks][-MAX_SNAPSHOTS:], [x[3] for x in self.chunks]
+        """The unfinished window's chunks, evenly thinned (an over_budget run without one)."""
+        return thin(self.chunks)
+
+
+def thin(chunks):
+    keep = np.unique(np.linspace(0, len(chunks) - 1, min(MAX_SNAPSHOTS, len(chunks))).round().astype(int))
+    return [chunks[k] for k in keep] if chunks else []
+
+
+def window_summary(chunks):
+    w = {key: float(np.mean([c[key] for c in chunks])) for key in ("flux", "drive")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # sections never sampled
+        w["profile"] = np.nanmean([c["profile"] for c in chunks], axis=0)
+    w["kept"] = thin(chunks)
+    return w
 
 
 def next_chunk(ctl, steps_per_s, remaining_s):
-    """Steps of the next chunk: a fifth of the window, at most CHUNK_WALL_S of wall time and
+    """Steps of the next chunk: a tenth of the window (chunks_per_window), at most CHUNK_WALL_S of wall time and
     what the budget has left."""
     if not math.isfinite(steps_per_s):
         return FIRST_CHUNK
@@ -156,42 +253,46 @@ def drive(case_dir, budget_s):
     ctl = json.loads((case_dir / "control.json").read_text())
     start = time.perf_counter()
     out = {"status": "failed", "reason": "", "n_steps": 0, "density_variation_run_max": 0.0,
-           "steady": False, "steady_change": math.inf, "setup_s": math.nan, "steps_per_s": math.nan}
+           "steady": False, "steady_change": math.inf, "setup_s": math.nan, "steps_per_s": math.nan,
+           "steady_step": None, "sampled_windows": 0, "sampling_restarts": 0}
     lmp = lammps(cmdargs=["-log", "log.lammps", "-screen", "none", "-nocite"])
-    windows = Windows(ctl)
+    windows, sampled = Windows(ctl), []
     with open(case_dir / "monitor.jsonl", "w") as monitor:
         try:
-            chunk_loop(lmp, ctl, out, windows, monitor, start, budget_s)
+            chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s)
         except Exception as exc:  # LAMMPS errors arrive as Python exceptions
             text = " ".join(str(exc).split())
             out["status"] = "unstable" if "Lost atoms" in text or "Out of range" in text else "failed"
             out["reason"] = f"LAMMPS: {text[:300]}"
     out.update({"wall_s": time.perf_counter() - start, "lammps_version": lmp.version()})
     lmp.close()
-    snaps, drives = (windows.last_snaps, windows.last_drives) if windows.last_snaps else windows.partial()
-    out["drive_mean"] = float(np.mean(drives)) if drives else math.nan
-    write_samples(case_dir, snaps, out)
+    # the sampled windows; else the last complete window; else the unfinished one
+    chosen = sampled or windows.done[-1:]
+    kept = [c for w in chosen for c in w["kept"]] if chosen else windows.partial()
+    out["sampled_windows"] = len(sampled)
+    if not sampled:
+        out["sampling_se"] = out["sampling_se_max"] = math.nan
+    out["drive_mean"] = float(np.mean([w["drive"] for w in chosen] if chosen else [c["drive"] for c in kept])) \
+        if kept else math.nan
+    write_samples(case_dir, [c["snap"] for c in kept], out)
     (case_dir / "outcome.json").write_text(json.dumps(out, indent=1))
     return out
 
 
-def chunk_loop(lmp, ctl, out, windows, monitor, start, budget_s):
-    """Chunks until unstable, sampled (ok) or out of budget; fills out."""
+def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
+    """Chunks until unstable, sampled (ok) or out of budget; fills out and sampled (the steady
+    windows sampled so far)."""
     lmp.file("in.lmp")
     lmp.command("run 0")
     first = snapshot(lmp, ctl)
     checks, controller = Checks(ctl), FluxController(ctl)
     n_fluid, checks.ke_ref = len(first["u"]), first["ke"]
     out["setup_s"] = time.perf_counter() - start
-    loop_start, sampling, a = time.perf_counter(), False, ctl["drive"]
+    loop_start, a = time.perf_counter(), ctl["drive"]
     while True:
         remaining = budget_s - RESERVE_S - (time.perf_counter() - start)
         if remaining <= 0:
-            out["status"] = "over_budget"
-            out["reason"] = (f"budget of {budget_s:.0f} s ended before "
-                             + ("the sampling window was complete" if sampling else
-                                f"steady state (window change {out['steady_change']:.2g}, "
-                                f"tolerance {ctl['steady_tolerance']:.2g}) after {out['n_steps']} steps"))
+            out["status"], out["reason"] = "over_budget", budget_reason(ctl, out, sampled, budget_s)
             return
         chunk = next_chunk(ctl, out["steps_per_s"], remaining)
         lmp.command(f"run {chunk} pre no post no")
@@ -210,14 +311,60 @@ def chunk_loop(lmp, ctl, out, windows, monitor, start, budget_s):
         complete = windows.add(chunk, flux, snap, a)
         a = controller(flux, chunk * ctl["dt"])
         lmp.command(f"variable drive equal {a!r}")
-        if not complete:
-            continue
-        if sampling:
-            out["status"] = "ok"
+        if complete and window_done(ctl, out, windows, sampled, monitor):
             return
-        out["steady_change"] = window_change(windows.done, ctl["U"], ctl["drive"])
-        if out["steady_change"] < ctl["steady_tolerance"]:
-            out["steady"], sampling = True, True
+
+
+def window_done(ctl, out, windows, sampled, monitor):
+    """Steady test on a completed window; True when sampling is done (status ok). A window
+    that fails the test while sampling discards the samples: a run never reports ok from
+    windows that include a transient."""
+    out["steady_change"] = window_change(windows.done, ctl["U"], ctl["drive"])
+    steady = window_steady(windows.done, ctl["U"], ctl["drive"], ctl["steady_tolerance"])
+    w = windows.done[-1]
+    noise = profile_noise(windows.done[-STEADY_WINDOWS:])
+    monitor.write(json.dumps({"window": len(windows.done), "step": out["n_steps"], "change": out["steady_change"],
+                              "steady": steady, "sampling": out["steady"], "flux": w["flux"], "drive": w["drive"],
+                              "profile_noise": float(np.sqrt(np.nanmean(noise**2))) / ctl["U"]}) + "\n")
+    if not out["steady"]:
+        if steady:
+            out["steady"], out["steady_step"] = True, out["n_steps"]
+        return False
+    if not steady:
+        sampled.clear()
+        out["steady"], out["steady_step"] = False, None
+        out["sampling_restarts"] += 1
+        return False
+    sampled.append(w)
+    se, out["sampling_se_max"] = sampling_se(windows.done[-(STEADY_WINDOWS + len(sampled)):], len(sampled), ctl["U"])
+    out["sampling_se"] = se
+    target = max(ctl["sample_se_target"], ctl["sample_se_fraction"] * sampled_error(ctl, sampled))
+    out["sampling_se_goal"], most = target, ctl["max_sample_windows"]
+    if se <= target or len(sampled) >= most:
+        out["status"] = "ok"
+        if se > target:
+            out["reason"] = (f"sampling standard error {se:.2g} U above the target {target:.2g} U "
+                             f"after {len(sampled)} windows")
+        return True
+    return False
+
+
+def sampled_error(ctl, sampled):
+    """RMS over the sampled sections of the sampled mean profile's difference from the
+    reference, over U (what the reader will report)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # sections never sampled
+        d = np.nanmean([w["profile"] for w in sampled], axis=0) - np.asarray(ctl["reference_binned"])
+    d = d[np.isfinite(d)]
+    return float(np.sqrt(np.mean(d**2))) / ctl["U"] if d.size else 0.0
+
+
+def budget_reason(ctl, out, sampled, budget_s):
+    head = f"budget of {budget_s:.0f} s ended "
+    if out["steady"]:
+        return head + f"while sampling ({len(sampled)} steady windows, standard error target not reached)"
+    return head + (f"before steady state (window change {out['steady_change']:.2g}, tolerance "
+                   f"{ctl['steady_tolerance']:.2g} plus noise) after {out['n_steps']} steps")
 
 
 def write_samples(case_dir, samples, out):

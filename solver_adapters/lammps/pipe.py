@@ -181,3 +181,27 @@ def wall_layer_types(numbers, pos, types):
 def box_half_width(numbers):
     """Half width of the box across the pipe: the wall ring plus one spacing."""
     return (math.ceil(numbers.R / numbers.dp + numbers.n_wall_layers) + 1) * numbers.dp
+
+
+def jitter_fluid(numbers, pos, types, amplitude, seed):
+    """Fluid positions displaced by a seeded normal offset of standard deviation amplitude dp
+    per component, so the run starts off the perfect lattice (README: a sheared lattice holds
+    for a strain of about 110 and then breaks up, and a steady test passed before that samples
+    the lattice, not the long-run SPH state). A particle whose offset would put it at r >= R is
+    drawn again (up to 20 times, then left at its lattice site); x wraps in the periodic
+    section. Wall particles stay on their lattice."""
+    if amplitude <= 0:
+        return pos
+    rng = np.random.default_rng(seed)
+    pos = pos.copy()
+    todo = np.flatnonzero(types == 1)
+    base = pos[todo].copy()
+    for _ in range(20):
+        trial = base + rng.normal(0.0, amplitude * numbers.dp, base.shape)
+        inside = np.hypot(trial[:, 1], trial[:, 2]) < numbers.R
+        pos[todo[inside]] = trial[inside]
+        todo, base = todo[~inside], base[~inside]
+        if todo.size == 0:
+            break
+    pos[:, 0] = np.mod(pos[:, 0], numbers.length)
+    return pos

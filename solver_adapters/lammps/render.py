@@ -20,11 +20,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .pipe import box_half_width, lattice, pipe_numbers, reference_profile, wall_layer_types
+from analysis.binning import bin_profile
+
+from .pipe import box_half_width, jitter_fluid, lattice, pipe_numbers, reference_profile, wall_layer_types
 from .plugin import plugin_path
 from .sph_cases import num
 
 DATA_NAME, INPUT_NAME, CONTROL_NAME = "pipe.data", "in.lmp", "control.json"
+START_JITTER = 0.1  # dp; README "Start off the lattice": the measured choice
+# sampling until the profile's standard error is below SAMPLE_SE_TARGET U or below
+# SAMPLE_SE_FRACTION of the sampled profile's RMS error against the reference (so that the
+# error is measured to 10 % of itself), at most MAX_SAMPLE_WINDOWS steady windows
+SAMPLE_SE_TARGET, SAMPLE_SE_FRACTION, MAX_SAMPLE_WINDOWS = 2.5e-3, 0.1, 10
 
 
 def render(scene, case_dir):
@@ -38,10 +45,17 @@ def render(scene, case_dir):
     p = pipe_numbers(scene)
     pos, types = lattice(p, scene.settings.get("wall_layout", "cubic"))
     types = wall_layer_types(p, pos, types)
+    pos = jitter_fluid(p, pos, types, start_jitter(scene), int(scene.settings.get("start_seed", 1)))
     write_data(case_dir / DATA_NAME, p, pos, types, initial_velocity(scene, p, pos, types))
     (case_dir / INPUT_NAME).write_text(input_text(p, int(types.max()) - 1))
     (case_dir / CONTROL_NAME).write_text(json.dumps(control(scene, p, types), indent=1))
     return case_dir
+
+
+def start_jitter(scene):
+    """Standard deviation of the start's random fluid displacement, in dp (preset key
+    `start_jitter`; 0 gives the perfect lattice)."""
+    return float(scene.settings.get("start_jitter", START_JITTER))
 
 
 def initial_velocity(scene, p, pos, types):
@@ -122,9 +136,16 @@ def control(scene, p, types):
         "gravity": list(p.gravity) if p.gravity else None,
         "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),
         "n_wall_layers": p.n_wall_layers, "n_axial": p.n_axial,
-        "window_steps": window_steps, "chunks_per_window": 5,
+        # ten chunks a window: ten snapshots for the window's standard errors (drive.mean_se)
+        "window_steps": window_steps, "chunks_per_window": 10,
         # flux controller: plant time constant of the slowest mode, R^2/(5.78 nu) laminar
         "control_time": p.t_dev / (5.78 if scene.turbulence is None else 1.0),
         "steady_tolerance": float(s.get("steady_tolerance", 2e-3)),
+        "sample_se_target": float(s.get("sample_se_target", SAMPLE_SE_TARGET)),
+        "max_sample_windows": int(s.get("max_sample_windows", MAX_SAMPLE_WINDOWS)),
+        "sample_se_fraction": SAMPLE_SE_FRACTION,
+        # the reference profile binned like the samples, for SAMPLE_SE_FRACTION only
+        "reference_binned": bin_profile(lambda xi: reference_profile(scene, xi), p.R)[0].tolist(),
+        "start_jitter": start_jitter(scene), "start_seed": int(s.get("start_seed", 1)),
         "density_limit": 0.01, "ke_blowup_factor": 4.0,
     }

@@ -110,6 +110,10 @@ $defs:
       steady_window: {description: "SPH steady-state window over the development time", type: number, exclusiveMinimum: 0, maximum: 10}
       steady_tolerance: {description: "SPH steady state: window-to-window change over U", type: number, exclusiveMinimum: 0, maximum: 0.5}
       gravity: {description: "SPH single phase: apply gravity across the pipe (c0 >= 10 sqrt(g D))", type: boolean}
+      start_jitter: {description: "SPH start: standard deviation of the fluid particles' random displacement from the lattice, in dp (0: perfect lattice)", type: number, minimum: 0, maximum: 0.3}
+      start_seed: {description: "SPH start: seed of the random displacement", type: integer, minimum: 0, maximum: 1000000}
+      sample_se_target: {description: "SPH sampling: windows are sampled until the profile's standard error (RMS over the sections) is below this fraction of U", type: number, exclusiveMinimum: 0, maximum: 0.1}
+      max_sample_windows: {description: "SPH sampling: most steady windows sampled", type: integer, minimum: 1, maximum: 100}
       wall_layout: {description: "SPH wall particles: cubic lattice (staircase) or rings at R + (j + 1/2) dp", enum: [cubic, rings]}
       section_length_R: {description: "CFD-DEM periodic section length in pipe radii", type: number, minimum: 0.5, maximum: 100}
       axial_cell_dp: {description: "CFD-DEM axial cell length in particle diameters", type: number, minimum: 0.5, maximum: 20}
