@@ -323,9 +323,11 @@ def window_done(ctl, out, windows, sampled, monitor):
     steady = window_steady(windows.done, ctl["U"], ctl["drive"], ctl["steady_tolerance"])
     w = windows.done[-1]
     noise = profile_noise(windows.done[-STEADY_WINDOWS:])
+    noise = noise[np.isfinite(noise)]
     monitor.write(json.dumps({"window": len(windows.done), "step": out["n_steps"], "change": out["steady_change"],
                               "steady": steady, "sampling": out["steady"], "flux": w["flux"], "drive": w["drive"],
-                              "profile_noise": float(np.sqrt(np.nanmean(noise**2))) / ctl["U"]}) + "\n")
+                              "profile_noise": float(np.sqrt(np.mean(noise**2))) / ctl["U"] if noise.size else None})
+                  + "\n")
     if not out["steady"]:
         if steady:
             out["steady"], out["steady_step"] = True, out["n_steps"]

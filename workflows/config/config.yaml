@@ -32,10 +32,9 @@ presets:
       # estimated on one core of the 2-core development machine (`make sph-cost`; measured runs:
       # lammps/README.md): laminar Figs 6-9, 72 runs, about 30 CPU hours (Re 20 at D/dp 30
       # 5 min, measured 2; Re 1000 at D/dp 20 1.4 h); expected over_budget at 7200 s:
-      # newt_re1000 L3, pl_n06 L3, hb_n06 L2 and L3. The estimate assumes the steady test passes:
-      # at Re >= 100 the lattice breaks up after about 0.5 R^2/nu and the test may then not pass
-      # (Re 100 D/dp 15 used its whole budget), costing up to the budget. Turbulent runs (12 dp
-      # sections) have ended unstable within a minute so far.
+      # newt_re1000 L3, pl_n06 L3, hb_n06 L2 and L3. The runs start off the lattice (start_jitter
+      # 0.1 dp; a perfect lattice breaks up after a shear strain of about 110) and sample until
+      # the profile's standard error is a tenth of its error (lammps/README.md).
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
     cfd_dem:
