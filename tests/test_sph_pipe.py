@@ -189,6 +189,9 @@ def test_steady_test_passes_noise_and_fails_a_trend_or_a_jump():
     drive_jump = windows_of(noisy)
     drive_jump[-1]["drive"] = 2.0 * 1.08
     assert not window_steady(drive_jump, 1.0, 2.0, tol)
+    # a flux still 2 % short of U (controller catching up) is not steady, however flat
+    assert not window_steady(windows_of([p] * 4, flux=0.98), 1.0, 2.0, tol)
+    assert window_steady(windows_of([p] * 4, flux=0.995), 1.0, 2.0, tol)
 
 
 def test_sampling_standard_error_falls_with_the_windows_sampled():

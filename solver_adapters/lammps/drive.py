@@ -116,6 +116,9 @@ STEADY_WINDOWS = 4
 # with 2 degrees of freedom); a straight trend without noise must be below the tolerance per
 # window, as in the plain test.
 PROFILE_Z, SCALAR_Z = 2.0, 4.3
+# and the flux must be at its target: with 2 degrees of freedom a controller still catching up
+# (a curved approach) can pass as scatter (README: Re 500 D/dp 15, flux 2 % low at window 4)
+FLUX_TOLERANCE = 0.01
 _T = np.arange(STEADY_WINDOWS) - (STEADY_WINDOWS - 1) / 2  # centred window index
 
 
@@ -154,11 +157,14 @@ def window_change(windows, U, a0):
 
 
 def window_steady(windows, U, a0, tolerance):
-    """True when the last STEADY_WINDOWS window means show no trend and no jump into the last
-    window beyond the tolerance plus their own statistical scatter (PROFILE_Z, SCALAR_Z)."""
+    """True when the last window's flux is within FLUX_TOLERANCE of U and the last
+    STEADY_WINDOWS window means show no trend and no jump into the last window beyond the
+    tolerance plus their own statistical scatter (PROFILE_Z, SCALAR_Z)."""
     if len(windows) < STEADY_WINDOWS:
         return False
     last = windows[-STEADY_WINDOWS:]
+    if abs(last[-1]["flux"] - U) > FLUX_TOLERANCE * U:
+        return False
     for test in (trend, last_jump):
         for key, scale in (("flux", U), ("drive", a0)):
             change, se = test([w[key] for w in last])
@@ -319,8 +325,11 @@ def window_done(ctl, out, windows, sampled, monitor):
     """Steady test on a completed window; True when sampling is done (status ok). A window
     that fails the test while sampling discards the samples: a run never reports ok from
     windows that include a transient."""
-    out["steady_change"] = window_change(windows.done, ctl["U"], ctl["drive"])
-    steady = window_steady(windows.done, ctl["U"], ctl["drive"], ctl["steady_tolerance"])
+    # the first window holds the start (reference profile, first controller steps): never
+    # part of a steady test
+    tested = windows.done[1:]
+    out["steady_change"] = window_change(tested, ctl["U"], ctl["drive"])
+    steady = window_steady(tested, ctl["U"], ctl["drive"], ctl["steady_tolerance"])
     w = windows.done[-1]
     noise = profile_noise(windows.done[-STEADY_WINDOWS:])
     noise = noise[np.isfinite(noise)]
