@@ -13,10 +13,12 @@ a fluid particle beyond R + dp (through the wall) or lost. A tripped check ends 
 `unstable` with its reason.
 
 Steady state: the window means of the flux, the drive and the binned profile (analysis.binning,
-40 sections) over the last STEADY_WINDOWS windows show no trend beyond `steady_tolerance` per
-window plus their own statistical scatter (window_steady). Then windows are sampled, each of
-them tested again (a failed test discards the samples), until the sampled profile's standard
-error is below `sample_se_target` U or `max_sample_windows` are sampled: up to MAX_SNAPSHOTS
+40 sections) over the last STEADY_WINDOWS windows (never the first, which holds the start) show
+no trend beyond `steady_tolerance` per window plus their own statistical scatter, and the flux
+is within FLUX_TOLERANCE of U (window_steady). Then windows are sampled, each of them tested
+again (a failed test discards the samples), until the sampled profile's standard error is below
+the larger of `sample_se_target` U and `sample_se_fraction` of its RMS error against the
+reference, or `max_sample_windows` are sampled: up to MAX_SNAPSHOTS
 evenly spaced snapshots of the fluid particles (y, z, u) per window are kept for the reader,
 which bins them like PEPT samples. When the budget ends first: `over_budget`, and the samples
 of the last window are kept so that the reader can still report how far the profile got.
@@ -105,7 +107,7 @@ def snapshot(lmp, ctl):
 # change per window, the scatter about it the noise), and the last window against the mean of
 # the ones before (the noise from their own scatter), which a jump into the last window (a
 # lattice break-up) fails even where it inflates the line's scatter. Chunks inside a window
-# are too close to be independent (README: their successive differences gave a fifth of the
+# are too close to be independent (README: their successive differences gave a quarter of the
 # window-to-window scatter), so the windows are the batches: 2 degrees of freedom per
 # quantity, pooled over the sections for the profile.
 STEADY_WINDOWS = 4
@@ -244,8 +246,8 @@ def window_summary(chunks):
 
 
 def next_chunk(ctl, steps_per_s, remaining_s):
-    """Steps of the next chunk: a tenth of the window (chunks_per_window), at most CHUNK_WALL_S of wall time and
-    what the budget has left."""
+    """Steps of the next chunk: a tenth of the window (chunks_per_window), at most CHUNK_WALL_S
+    of wall time and what the budget has left."""
     if not math.isfinite(steps_per_s):
         return FIRST_CHUNK
     fit = int(steps_per_s * min(CHUNK_WALL_S, max(remaining_s, 0.0)))
