@@ -24,7 +24,7 @@ from solver_adapters.lammps.pipe import lattice, pipe_numbers  # noqa: E402
 
 FIGURES = ("fig06", "fig07", "fig08", "fig09", "fig10")
 # steps to the end of sampling over t_dev/dt, from the analytical start off the lattice with
-# the PI flux controller: at least 0.5 (4 windows for the steady test, 1 sampled), then as many
+# the PI flux controller: at least 0.6 (the start window, 4 for the steady test, 1 sampled), then as many
 # windows as the standard error needs; measured 0.61-1.17 (README, "Off-lattice start"), so 1.0
 STEADY_FACTOR = 1.0
 # run wall time per particle and step, one rank, development machine under its usual load
