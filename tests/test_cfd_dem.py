@@ -38,9 +38,11 @@ def test_next_jump_moves_half_way_to_the_momentum_balance():
     # steady at 0.98 U, m = 2: a small correction, half way
     new, _ = chunks.next_jump(0.004, 0.98, 0.0, 1.0, 0.02, 2.0)
     assert new == pytest.approx(0.004 + 0.5 * (0.004 / 0.98**2 - 0.004))
-    # steady at 0.9 U: a large one (23 %), taken whole
+    # steady at 0.9 U: 23 %, below FULL_STEP, still half way; at 0.8 U (56 %) taken whole
     new, _ = chunks.next_jump(0.004, 0.9, 0.0, 1.0, 0.02, 2.0)
-    assert new == pytest.approx(0.004 / 0.81)
+    assert new == pytest.approx(0.004 + 0.5 * (0.004 / 0.81 - 0.004))
+    new, _ = chunks.next_jump(0.004, 0.8, 0.0, 1.0, 0.02, 2.0)
+    assert new == pytest.approx(0.004 / 0.64)
     # capped to [1/2, 2] of the last jump
     assert chunks.next_jump(0.004, 0.1, 0.0, 1.0, 0.02, 1.75)[0] == pytest.approx(0.008)
     assert chunks.next_jump(0.004, 10.0, 0.0, 1.0, 0.02, 1.75)[0] == pytest.approx(0.002)
