@@ -61,6 +61,7 @@ class CfdDemRun(RunRecord):
     steady: bool = False
     t_window: tuple = (math.nan, math.nan)
     window_jumps: list = field(default_factory=list)  # jump per sampling chunk
+    window_U_m: list = field(default_factory=list)   # U_m at every write of the window, m/s
     dt: float = math.nan
     max_subcycles: int = 0
     n_injected: int = 0
@@ -243,12 +244,14 @@ class _Loop:
         mean, slope = chunk_fit([x[0] for x in samples], [x[1] for x in samples])
         new, friction = next_jump(jump, mean, slope, scene.U, scene.geometry.length,
                                   jump_exponent(scene))
-        if not sampling:
+        if sampling:
+            out.window_U_m.extend(x[1] for x in samples)
+        else:
             out.U_chunk.append(mean)
             out.friction.append(friction)
             out.y_mean.append(float(np.mean([x[2] for x in samples])))
             out.t_chunk.append(self.t)
-        rd.write_jump(time_dirs(self.case_dir)[-1][1] / "p", new)
+        rd.write_jump(written[-1][1] / "p", new)
         return True, "", new
 
 

@@ -30,7 +30,7 @@ from solver_adapters.openfoam.read import cross_section_profile
 from solver_adapters.yade.packing import max_pair_overlap
 
 from . import case_files as rd
-from .chunks import cell_geometry, mixture_velocity, time_dirs
+from .chunks import cell_geometry, time_dirs
 
 CS_TOLERANCE = 0.01
 WINDOW_FRACTIONS = (0.25, 0.5)  # profiles over the first part of the window against the whole
@@ -180,9 +180,7 @@ def read(scene, case_dir, run):
     if not window:
         attrs.update(status="failed", reason="no parcel samples in the sampling window")
         return make_result(attrs)
-    Um = [mixture_velocity(path, V, p.d_p)[0] for t, path in time_dirs(case_dir, after=t0 + 1e-12)
-          if t <= t1 + 1e-12]
-    attrs["U_measured"] = float(np.mean(Um))
+    attrs["U_measured"] = float(np.mean(run.window_U_m))  # measured by the loop at every write
     attrs["flux_error"] = attrs["U_measured"] / scene.U - 1
     attrs["n_samples"] = len(window)
     u_l, u_l_std = liquid_profile(case_dir, C, R, [f"{t:g}" for t, *_ in window])

@@ -187,9 +187,15 @@ def profile_noise(windows):
     differences of the window means (von Neumann; the windows are steady here, so a trend
     does not inflate it)."""
     m = np.asarray([w["profile"] for w in windows], dtype=float)
+    return np.sqrt(section_mean(np.diff(m, axis=0) ** 2) / 2)
+
+
+def section_mean(rows):
+    """Mean over the rows (axis 0) per section, NaN and silent where a section never held a
+    particle."""
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # sections never sampled
-        return np.sqrt(np.nanmean(np.diff(m, axis=0) ** 2, axis=0) / 2)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(np.asarray(rows, dtype=float), axis=0)
 
 
 def sampling_se(steady, n_sampled, U):
@@ -238,9 +244,7 @@ def thin(chunks):
 
 def window_summary(chunks):
     w = {key: float(np.mean([c[key] for c in chunks])) for key in ("flux", "drive")}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # sections never sampled
-        w["profile"] = np.nanmean([c["profile"] for c in chunks], axis=0)
+    w["profile"] = section_mean([c["profile"] for c in chunks])
     w["kept"] = thin(chunks)
     return w
 
@@ -365,9 +369,7 @@ def window_done(ctl, out, windows, sampled, monitor):
 def sampled_error(ctl, sampled):
     """RMS over the sampled sections of the sampled mean profile's difference from the
     reference, over U (what the reader will report)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # sections never sampled
-        d = np.nanmean([w["profile"] for w in sampled], axis=0) - np.asarray(ctl["reference_binned"])
+    d = section_mean([w["profile"] for w in sampled]) - np.asarray(ctl["reference_binned"])
     d = d[np.isfinite(d)]
     return float(np.sqrt(np.mean(d**2))) / ctl["U"] if d.size else 0.0
 

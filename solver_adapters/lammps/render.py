@@ -136,7 +136,7 @@ def control(scene, p, types):
         "gravity": list(p.gravity) if p.gravity else None,
         "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),
         "n_wall_layers": p.n_wall_layers, "n_axial": p.n_axial,
-        # ten chunks a window: ten snapshots for the window's standard errors (drive.mean_se)
+        # ten chunks a window: the reader's MAX_SNAPSHOTS (10) snapshots per window
         "window_steps": window_steps, "chunks_per_window": 10,
         # flux controller: plant time constant of the slowest mode, R^2/(5.78 nu) laminar
         "control_time": p.t_dev / (5.78 if scene.turbulence is None else 1.0),

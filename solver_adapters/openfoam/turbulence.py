@@ -23,29 +23,23 @@ C_MU = 0.09
 INTENSITY = 0.05
 MIXING_LENGTH_OVER_D = 0.07
 
+# the low-Re k-epsilon models share their wall values (tried at Re 4000-4500, README)
+LOW_RE_KE = ("LaunderSharmaKE", "LamBremhorstKE", "LienLeschziner")
+SPALDING = {"k": "kqRWallFunction", "omega": "omegaWallFunction", "nut": "nutUSpaldingWallFunction"}
 WALL = {
-    "kOmegaSST": {"k": "kqRWallFunction", "omega": "omegaWallFunction",
-                  "nut": "nutUSpaldingWallFunction"},
+    "kOmegaSST": SPALDING,
     "kEpsilon": {"k": "kqRWallFunction", "epsilon": "epsilonWallFunction",
                  "nut": "nutkWallFunction"},
-    # low-Re models integrated to the wall (tried at Re 4000-4500, README)
-    "kOmega": {"k": "kqRWallFunction", "omega": "omegaWallFunction",
-               "nut": "nutUSpaldingWallFunction"},
-    "LaunderSharmaKE": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
-                        "nut": ("fixedValue", 0.0)},
-    "LamBremhorstKE": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
-                       "nut": ("fixedValue", 0.0)},
-    "LienLeschziner": {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient",
-                       "nut": ("fixedValue", 0.0)},
+    "kOmega": SPALDING,
+    **{m: {"k": ("fixedValue", 1e-14), "epsilon": "zeroGradient", "nut": ("fixedValue", 0.0)}
+       for m in LOW_RE_KE},
     "SpalartAllmaras": {"nuTilda": ("fixedValue", 0.0), "nut": "nutUSpaldingWallFunction"},
 }
 WALL_TREATMENT = {
     "kOmegaSST": "Spalding wall law (nutUSpaldingWallFunction), valid at any first-cell y+",
     "kEpsilon": "standard log-law wall functions (nutkWallFunction), first cell meant at y+ > 11",
     "kOmega": "Spalding wall law (nutUSpaldingWallFunction), valid at any first-cell y+",
-    "LaunderSharmaKE": "low-Re damping to the wall (k = nut = 0 there), y+ < 1",
-    "LamBremhorstKE": "low-Re damping to the wall (k = nut = 0 there), y+ < 1",
-    "LienLeschziner": "low-Re damping to the wall (k = nut = 0 there), y+ < 1",
+    **{m: "low-Re damping to the wall (k = nut = 0 there), y+ < 1" for m in LOW_RE_KE},
     "SpalartAllmaras": "integrated to the wall (nuTilda = 0), Spalding wall law for nut",
 }
 DIMENSIONS = {"k": (2, -2), "omega": (0, -1), "epsilon": (2, -3), "nut": (2, -1),
