@@ -22,11 +22,14 @@ PARTICLE_COLUMNS = ["n_particles", "C_s_measured", "jump_window_mean", "window_s
                     "u_liquid_centre", "u_liquid_wall", "u_particle_centre", "u_particle_wall", "c_over_cs_area_mean",
                     "c_over_cs_bottom", "c_over_cs_top", "c_over_cs_lower_mean",
                     "c_over_cs_upper_mean", "window_50_rms_dc", "window_25_rms_dc"]
+# time-stepped particle methods (SPH): the step and its bound, the weak compressibility, and
+# the particle-scale shear that sets the disorder error (lammps README); blank for other runs
+STEPPED_COLUMNS = ["dt", "dt_limit", "density_variation_max", "particle_reynolds", "cross_velocity_rms"]
 COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_elements", "wall_s",
            "cores", "n_steps", "status", "rms_error", "wall_error", "max_error", "flow_rate_error",
            "turbulence", "friction_factor", "friction_factor_colebrook", "friction_factor_blasius",
            "friction_error", "y_plus_first_cell", "rms_error_measured", "measured_reference",
-           ] + PARTICLE_COLUMNS + ["reason"]
+           ] + STEPPED_COLUMNS + PARTICLE_COLUMNS + ["reason"]
 PARTICLE_FAMILIES = ("particle_laden_laminar", "particle_laden_turbulent")
 
 
@@ -48,6 +51,7 @@ def result_row(figure, config, path):
     errors = {"rms_error": math.nan, "wall_error": math.nan, "max_error": math.nan}
     row["n_steps"] = a.get("n_steps", "")
     row["turbulence"] = a.get("turbulence", "")
+    row.update({k: a.get(k, "") for k in STEPPED_COLUMNS})
     if a["family"] in PARTICLE_FAMILIES:
         row.update({k: a.get(k, math.nan) for k in PARTICLE_COLUMNS})
         if math.isfinite(a.get("U_measured", math.nan)):

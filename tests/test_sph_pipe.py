@@ -20,7 +20,8 @@ from pipebench.scene import build_scene
 from references.laminar import laminar_profile
 from solver_adapters.lammps import plugin, render, run
 from solver_adapters.lammps.drive import FIRST_CHUNK, FluxController, sampling_se, window_change, window_steady
-from solver_adapters.lammps.pipe import CFL, jitter_fluid, lattice, pipe_numbers, wall_layer_types
+from solver_adapters.lammps.pipe import (CFL, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
+                                        wall_layer_types)
 from solver_adapters.lammps.sph_cases import SPHFluid, timestep
 
 
@@ -86,6 +87,19 @@ def test_time_step_is_the_smallest_stability_bound(config):
     assert p.dt_bounds["acoustic"] == pytest.approx(CFL * p.h / (p.c0 + p.u_max))
 
 
+def test_particle_reynolds_number(config):
+    """U dp / nu_w: Re / (D/dp) for a Newtonian fluid, laminar or turbulent; the apparent wall
+    viscosity for a power law."""
+    assert particle_reynolds(scene(config, "newt_re100")) == pytest.approx(10.0)
+    assert particle_reynolds(scene(config, "newt_re500", "L1")) == pytest.approx(500 / 15)
+    assert particle_reynolds(scene(config, "turb_re4500")) == pytest.approx(4500 / 10, rel=1e-3)
+    sc = scene(config, "pl_n06")
+    r = sc.rheology
+    gamma_w = (3 * r.n + 1) / (4 * r.n) * 8 * sc.U / (2 * sc.geometry.R)  # Rabinowitsch-Mooney
+    nu_w = r.K * gamma_w ** (r.n - 1) / r.rho
+    assert particle_reynolds(sc) == pytest.approx(sc.U * 2 * sc.geometry.R / 10 / nu_w, rel=1e-6)
+
+
 @pytest.mark.parametrize("layout", ["cubic", "rings"])
 def test_lattice_fills_the_kernel_support_beyond_the_wall(config, layout):
     p = pipe_numbers(scene(config, "newt_re100", "L1"))  # D/dp 15: R = 7.5 dp
@@ -116,6 +130,8 @@ def test_smoke_pipe_run_records_a_sensible_result(config, tmp_path):
     assert a["c0"] == pytest.approx(10 * 2 * 0.0005)
     # weakly compressible, off the lattice (start_jitter): measured 5e-3 at D/dp 10, under 1 %
     assert 0 < a["density_variation_max"] < 0.01 and a["start_jitter"] == 0.1
+    assert a["particle_reynolds"] == pytest.approx(2.0)  # Re / (D/dp)
+    assert 0 < a["cross_velocity_rms"] < 0.3  # the disorder velocity, over U
     assert abs(a["flow_rate_error"]) < 0.03
     sc = scene(config, "newt_re20")
     ref, _ = bin_profile(lambda xi: laminar_profile(xi, sc.rheology, sc.U, sc.geometry.R), sc.geometry.R)

@@ -37,6 +37,11 @@ def test_custom_case_from_configfile_runs_through_the_same_path(tmp_path):
     sph = [r for r in rows if r["solver"] == "sph"]
     assert [r["level"] for r in sph] == ["L0", "L1"]
     assert all(r["status"] in ("ok", "over_budget") for r in sph), sph
+    # the table reports each SPH run's step, compressibility and particle-scale shear
+    assert [float(r["particle_reynolds"]) for r in sph] == pytest.approx([50 / 10, 50 / 15], rel=1e-4)
+    assert all(r["dt_limit"] == "acoustic" and 0 < float(r["density_variation_max"]) < 0.01 for r in sph)
+    assert all(0 < float(r["cross_velocity_rms"]) < 0.3 for r in sph)
+    assert all(r["particle_reynolds"] == "" for r in of)
     assert (tmp_path / "results" / "figures" / "custom.png").stat().st_size > 1000
     # the added case gets its order of convergence and GCI like the built-in families
     conv = {r["solver"]: r for r in csv.DictReader(open(tmp_path / "results" / "tables" / "convergence_custom.csv"))}

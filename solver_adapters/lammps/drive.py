@@ -98,8 +98,11 @@ def snapshot(lmp, ctl):
     with np.errstate(invalid="ignore"):
         drho = float(np.max(np.abs(rho - ctl["rho0"]))) / ctl["rho0"]
         ke = float(0.5 * np.sum(v * v))  # per unit particle mass
+        # cross-stream velocity of an axial laminar flow is all particle disorder
+        v_cross = float(np.sqrt(np.mean(v[:, 1] ** 2 + v[:, 2] ** 2)))
     return {"y": x[:, 1], "z": x[:, 2], "u": v[:, 0], "v": v[:, 1], "w": v[:, 2], "rho": rho,
-            "drho": drho, "ke": ke}
+            "drho": drho, "drho_rms": float(np.sqrt(np.mean((rho / ctl["rho0"] - 1) ** 2))),
+            "ke": ke, "v_cross": v_cross}
 
 
 # The steady test looks at the last STEADY_WINDOWS window means, per quantity (flux, drive,
@@ -314,6 +317,7 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
         flux = float(np.mean(snap["u"]))
         monitor.write(json.dumps({"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"],
+                                  "drho_rms": snap["drho_rms"], "v_cross": snap["v_cross"] / ctl["U"],
                                   "ke": snap["ke"], "wall_s": time.perf_counter() - start}) + "\n")
         monitor.flush()
         reason = checks(snap, n_fluid)
@@ -384,10 +388,12 @@ def budget_reason(ctl, out, sampled, budget_s):
 
 def write_samples(case_dir, samples, out):
     """The snapshots' (y, z, u) for the reader. density_variation_max is over the sampled
-    snapshots, or over the whole run when nothing was sampled."""
+    snapshots, or over the whole run when nothing was sampled; cross_velocity_rms (the
+    particles' disorder velocity, m/s) over the sampled snapshots."""
     out["density_variation_max"] = out["density_variation_run_max"]
     if samples:
         out["density_variation_max"] = max(s["drho"] for s in samples)
+        out["cross_velocity_rms"] = float(np.sqrt(np.mean([s["v_cross"] ** 2 for s in samples])))
         out["U_measured"] = float(np.mean([np.mean(s["u"]) for s in samples]))
     keys = ("y", "z", "u")
     arrays = {k: np.concatenate([s[k] for s in samples]) if samples else np.zeros(0) for k in keys}

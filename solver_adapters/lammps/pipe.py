@@ -132,6 +132,16 @@ def pipe_numbers(scene):
         t_dev=development_time(scene))
 
 
+def particle_reynolds(scene):
+    """U dp / nu_w (nu_w the apparent wall viscosity), i.e. Re / (D/dp) for a Newtonian fluid.
+    Off the lattice the particles' disorder velocity (about 5 % of U) carries momentum across
+    the pipe like an eddy viscosity, whose share grows with this number (README, Particle
+    Reynolds number)."""
+    dp = 2 * scene.geometry.R / scene.resolution
+    nu_w = scene.wall_shear_stress / wall_shear_rate(scene) / scene.rheology.rho
+    return scene.U * dp / nu_w
+
+
 def development_time(scene):
     """Time scale of the slowest transient, s: R^2 / nu_w laminar (nu_w the apparent wall
     viscosity), R / u_tau turbulent."""

@@ -16,7 +16,8 @@ import numpy as np
 from analysis.binning import bin_lagrangian
 from pipebench.result import base_attrs, make_result
 
-CONTROL_ATTRS = ("c0", "coefh", "dp", "h", "t_dev", "mu_max", "n_wall_layers", "control_time")
+CONTROL_ATTRS = ("c0", "coefh", "dp", "h", "t_dev", "mu_max", "n_wall_layers", "control_time",
+                 "particle_reynolds")
 
 
 def read(scene, case_dir, run):
@@ -42,6 +43,9 @@ def read(scene, case_dir, run):
         "sample_se_target": ctl["sample_se_target"],
         "sampling_se_goal": out.get("sampling_se_goal", np.nan),
         "start_jitter": ctl["start_jitter"],
+        # RMS cross-stream particle velocity over U while sampling: all of it is disorder in
+        # an axial laminar flow
+        "cross_velocity_rms": out.get("cross_velocity_rms", np.nan) / scene.U,
         "steps_per_s": out.get("steps_per_s", np.nan),
         "simulated_time": run.n_steps * ctl["dt"],
         "driving": "body force a0 = 2 tau_w/(rho R) corrected by a PI controller on the flux",

@@ -22,7 +22,8 @@ import numpy as np
 
 from analysis.binning import bin_profile
 
-from .pipe import box_half_width, jitter_fluid, lattice, pipe_numbers, reference_profile, wall_layer_types
+from .pipe import (box_half_width, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
+                   reference_profile, wall_layer_types)
 from .plugin import plugin_path
 from .sph_cases import num
 
@@ -148,4 +149,5 @@ def control(scene, p, types):
         "reference_binned": bin_profile(lambda xi: reference_profile(scene, xi), p.R)[0].tolist(),
         "start_jitter": start_jitter(scene), "start_seed": int(s.get("start_seed", 1)),
         "density_limit": 0.01, "ke_blowup_factor": 4.0,
+        "particle_reynolds": particle_reynolds(scene),
     }
