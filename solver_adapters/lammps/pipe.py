@@ -134,7 +134,7 @@ def pipe_numbers(scene):
 
 def particle_reynolds(scene):
     """U dp / nu_w (nu_w the apparent wall viscosity), i.e. Re / (D/dp) for a Newtonian fluid.
-    Off the lattice the particles' disorder velocity (about 5 % of U) carries momentum across
+    Off the lattice the particles' disorder velocity (3-8 % of U) carries momentum across
     the pipe like an eddy viscosity, whose share grows with this number (README, Particle
     Reynolds number)."""
     dp = 2 * scene.geometry.R / scene.resolution

@@ -34,7 +34,9 @@ presets:
       # 5 min, measured 2; Re 1000 at D/dp 20 1.4 h); expected over_budget at 7200 s:
       # newt_re1000 L3, pl_n06 L3, hb_n06 L2 and L3. The runs start off the lattice (start_jitter
       # 0.1 dp; a perfect lattice breaks up after a shear strain of about 110) and sample until
-      # the profile's standard error is a tenth of its error (lammps/README.md).
+      # the profile's standard error is a tenth of its error (lammps/README.md). Measured at D/dp
+      # 20: Re 500 over_budget at 3300 s (drive still rising), Re 1000 unstable (wall crossing):
+      # the disorder's eddy viscosity grows with U dp/nu (lammps/README.md, Particle Reynolds number).
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
     cfd_dem:
