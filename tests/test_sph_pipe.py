@@ -21,6 +21,7 @@ from references.laminar import laminar_profile
 from solver_adapters.lammps import plugin, render, run
 from solver_adapters.lammps.drive import FIRST_CHUNK, FluxController, sampling_se, window_change, window_steady
 from solver_adapters.lammps.pipe import (CFL, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
+                                        stiffened_sound_speed,
                                         wall_layer_types)
 from solver_adapters.lammps.sph_cases import SPHFluid, timestep
 
@@ -71,11 +72,13 @@ def test_wall_layers_get_their_own_types(config, tmp_path):
 
 
 def test_time_step_is_the_smallest_stability_bound(config):
-    """dt is the minimum of the three bounds, the same as sph_cases.timestep, with c0 = 10 U_max;
-    for Bingham tau_y = 7 Pa the viscous bound of the HBP plateau K + tau_y m limits."""
+    """dt is the minimum of the three bounds, the same as sph_cases.timestep, with c0 = 10 U_max
+    where the acoustic bound limits; for Bingham tau_y = 7 Pa the viscous bound of the HBP
+    plateau K + tau_y m limits, and c0 is raised until the acoustic bound is 2 % above it."""
     for case in ("newt_re20", "newt_re1000", "pl_n06", "bingham_ty7", "turb_re4500"):
         p = pipe_numbers(scene(config, case))
-        assert p.c0 == pytest.approx(10 * p.u_max)
+        assert p.c0_mach == pytest.approx(10 * p.u_max)
+        assert p.c0 == pytest.approx(p.c0_mach) if p.dt_limit == "acoustic" else p.c0 > 4 * p.c0_mach
         assert p.dt == min(p.dt_bounds.values()) and p.dt_bounds[p.dt_limit] == p.dt
         fluid = SPHFluid(rho0=p.rho0, c0=p.c0, dp=p.dp, mu=p.mu or 0.0, hbp=p.hbp)
         assert p.dt == pytest.approx(timestep(fluid, 3, p.u_max, p.drive), rel=1e-12)
@@ -85,6 +88,21 @@ def test_time_step_is_the_smallest_stability_bound(config):
     assert p.hbp[4] == pytest.approx(0.2 + 7 * 10, rel=1e-3)  # plateau K + tau_y m
     assert p.dt == pytest.approx(0.125 * p.h**2 * p.rho0 / p.hbp[4])
     assert p.dt_bounds["acoustic"] == pytest.approx(CFL * p.h / (p.c0 + p.u_max))
+    assert p.dt_bounds["acoustic"] == pytest.approx(1.02 * p.dt)  # stiffened at no cost in steps
+
+
+def test_sound_speed_is_raised_at_most_tenfold_where_viscosity_limits(config):
+    """bingham_ty7: 4.9 and 7.4 times 10 U_max at D/dp 10 and 15 (the acoustic bound meets the
+    viscous one with 2 % to spare), and the step stays the viscous one; capped at 10 times
+    where the viscous bound is tighter still. A Newtonian case keeps 10 U_max."""
+    for level, factor in (("L0", 4.89), ("L1", 7.38)):
+        p = pipe_numbers(scene(config, "bingham_ty7", level))
+        assert p.c0 / p.c0_mach == pytest.approx(factor, rel=0.01) and p.dt_limit == "viscous"
+    # h 1, u_max 0.2, viscous bound 0.125 / nu: nu 1 gives 1.02 x 0.2 (0.2 + c0) = 0.125 ...
+    assert stiffened_sound_speed(1.0, 0.2, 0.2, 1.0, 0.0) == pytest.approx(0.2 / (1.02 * 0.125) - 0.2)
+    # ... and nu 100 a free c0 far beyond ten times 2.0: the cap
+    assert stiffened_sound_speed(1.0, 2.0, 0.2, 100.0, 0.0) == pytest.approx(20.0)
+    assert stiffened_sound_speed(1.0, 2.0, 0.2, 0.0, 0.0) == 2.0  # no other bound: unchanged
 
 
 def test_particle_reynolds_number(config):
@@ -238,3 +256,16 @@ def test_start_is_a_seeded_jitter_of_the_fluid_lattice(config, tmp_path):
     render(sc, tmp_path)
     ctl = json.loads((tmp_path / "control.json").read_text())
     assert ctl["start_jitter"] == 0.1 and ctl["start_seed"] == 1
+
+
+@pytest.mark.solver
+def test_yield_stress_pipe_keeps_its_density_with_the_stiffened_sound_speed(config, tmp_path):
+    """Bingham tau_y = 7 Pa at D/dp 10, smoke budget (30 s): the viscous bound sets dt, so c0 is
+    4.9 times 10 U_max at no cost in steps. Measured over the first 4 500 steps: density
+    variation at most 1.2e-3 (at 10 U_max: 5.6e-3 by step 850 and 8.6e-3 by 3 400, rising)."""
+    ds = run_case(config, "sph", "bingham_ty7", "L0", tmp_path / "result.nc")
+    a = ds.attrs
+    assert a["status"] in ("ok", "over_budget"), a["reason"]
+    assert a["dt_limit"] == "viscous" and a["c0"] == pytest.approx(4.89 * a["c0_mach"], rel=0.01)
+    assert a["n_steps"] > 850
+    assert 0 < a["density_variation_run_max"] < 2.5e-3

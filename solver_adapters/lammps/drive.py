@@ -100,9 +100,12 @@ def snapshot(lmp, ctl):
         ke = float(0.5 * np.sum(v * v))  # per unit particle mass
         # cross-stream velocity of an axial laminar flow is all particle disorder
         v_cross = float(np.sqrt(np.mean(v[:, 1] ** 2 + v[:, 2] ** 2)))
+    rel = rho / ctl["rho0"] - 1
+    worst = int(np.argmax(np.abs(rel))) if np.all(np.isfinite(rel)) else 0
     return {"y": x[:, 1], "z": x[:, 2], "u": v[:, 0], "v": v[:, 1], "w": v[:, 2], "rho": rho,
-            "drho": drho, "drho_rms": float(np.sqrt(np.mean((rho / ctl["rho0"] - 1) ** 2))),
-            "ke": ke, "v_cross": v_cross}
+            "drho": drho, "drho_rms": float(np.sqrt(np.mean(rel**2))), "drho_mean": float(np.mean(rel)),
+            # where the largest density deviation sits (r/R), to tell a wall layer from the bulk
+            "r_drho": float(np.hypot(x[worst, 1], x[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross}
 
 
 # The steady test looks at the last STEADY_WINDOWS window means, per quantity (flux, drive,
@@ -317,7 +320,8 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
         flux = float(np.mean(snap["u"]))
         monitor.write(json.dumps({"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"],
-                                  "drho_rms": snap["drho_rms"], "v_cross": snap["v_cross"] / ctl["U"],
+                                  "drho_rms": snap["drho_rms"], "drho_mean": snap["drho_mean"],
+                                  "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
                                   "ke": snap["ke"], "wall_s": time.perf_counter() - start}) + "\n")
         monitor.flush()
         reason = checks(snap, n_fluid)

@@ -35,6 +35,11 @@ COEFH = 1.0  # h = coefh sqrt(3) dp (references/paper_tables.yaml)
 PAPANASTASIOU_M = 10.0  # s, the paper's regularisation of the yield stress (eq. 16)
 CAP_SPAN = 1000.0  # the viscosity cap is the apparent viscosity at gamma_w / CAP_SPAN
 MACH_FACTOR = 10.0  # c0 >= 10 U_max: density variation ~ (U/c0)^2 < 1 %
+# Where the viscous (or body-force) bound sets dt, c0 is raised until the acoustic bound is
+# STIFF_MARGIN above it, at most STIFF_MAX times the Mach value: a stiffer fluid costs no steps
+# there, and the density change under the viscous stresses falls as 1/c0^2 (README, Sound
+# speed of yield-stress fluids: at 10 U_max a 0.6 R Bingham plug passed 1 % after 7 361 steps)
+STIFF_MAX, STIFF_MARGIN = 10.0, 1.02
 # stability coefficients, the same as sph_cases.timestep (tested to agree)
 CFL, VISCOUS, BODY = 0.2, 0.125, 0.25
 DEFAULT_AXIAL_SPACINGS = 12
@@ -50,6 +55,7 @@ class PipeNumbers:
     n_wall_layers: int
     rho0: float
     c0: float
+    c0_mach: float  # MACH_FACTOR times the largest velocity scale, before stiffening
     u_max: float
     mu: float | None  # Newtonian dynamic viscosity, or None with hbp
     hbp: tuple | None  # (K, n, tau_y, m, mu_cap)
@@ -107,6 +113,15 @@ def stability_bounds(h, c0, u_max, nu_max, accel):
     return bounds
 
 
+def stiffened_sound_speed(h, c0_mach, u_max, nu_max, accel):
+    """c0, m/s: c0_mach, or where another bound is tighter than the acoustic one at c0_mach, the
+    c0 whose acoustic bound is STIFF_MARGIN times that bound, at most STIFF_MAX c0_mach."""
+    others = [b for k, b in stability_bounds(h, c0_mach, u_max, nu_max, accel).items() if k != "acoustic"]
+    tightest = min(others, default=math.inf)
+    free = CFL * h / (STIFF_MARGIN * tightest) - u_max
+    return min(max(c0_mach, free), STIFF_MAX * c0_mach)
+
+
 def pipe_numbers(scene):
     R, rho = scene.geometry.R, scene.rheology.rho
     dp = 2 * R / scene.resolution
@@ -115,7 +130,7 @@ def pipe_numbers(scene):
     u_max = float(reference_profile(scene, 0.0))
     g_on = bool(scene.settings.get("gravity", False))
     g = math.sqrt(sum(c * c for c in scene.gravity)) if g_on else 0.0
-    c0 = MACH_FACTOR * max(u_max, math.sqrt(g * 2 * R))
+    c0_mach = MACH_FACTOR * max(u_max, math.sqrt(g * 2 * R))
     if scene.rheology.kind == "newtonian":
         mu, hbp = scene.rheology.K, None
     else:
@@ -123,10 +138,11 @@ def pipe_numbers(scene):
         mu, hbp = None, (r.K, r.n, r.tau_y, PAPANASTASIOU_M, viscosity_cap(scene))
     drive = 2 * scene.wall_shear_stress / (rho * R)
     mu_max = hbp[4] if hbp else mu
+    c0 = stiffened_sound_speed(h, c0_mach, u_max, mu_max / rho, math.hypot(drive, g))
     bounds = stability_bounds(h, c0, u_max, mu_max / rho, math.hypot(drive, g))
     return PipeNumbers(
         dp=dp, h=h, R=R, length=n_axial * dp, n_axial=n_axial,
-        n_wall_layers=math.ceil(2 * h / dp), rho0=rho, c0=c0, u_max=u_max, mu=mu, hbp=hbp,
+        n_wall_layers=math.ceil(2 * h / dp), rho0=rho, c0=c0, c0_mach=c0_mach, u_max=u_max, mu=mu, hbp=hbp,
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
         sps=scene.turbulence is not None, dt=min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene))

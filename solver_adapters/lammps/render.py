@@ -130,7 +130,7 @@ def control(scene, p, types):
     window = float(s.get("steady_window", 0.1)) * p.t_dev
     window_steps = max(50, int(round(window / p.dt)))
     return {
-        "dt": p.dt, "dt_limit": p.dt_limit, "dt_bounds": p.dt_bounds, "c0": p.c0,
+        "dt": p.dt, "dt_limit": p.dt_limit, "dt_bounds": p.dt_bounds, "c0": p.c0, "c0_mach": p.c0_mach,
         "coefh": p.h / (3 ** 0.5 * p.dp), "dp": p.dp, "h": p.h, "R": p.R, "length": p.length,
         "U": scene.U, "u_max": p.u_max, "rho0": p.rho0, "drive": p.drive, "t_dev": p.t_dev,
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,
