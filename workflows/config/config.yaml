@@ -37,6 +37,7 @@ presets:
       # the profile's standard error is a tenth of its error (lammps/README.md). Measured at D/dp
       # 20: Re 500 over_budget at 3300 s (drive still rising), Re 1000 unstable (wall crossing):
       # the disorder's eddy viscosity grows with U dp/nu (lammps/README.md, Particle Reynolds number).
+      # pl_n06 and hb_n06 (U dp/nu 107 and 199 at D/dp 10) cross the wall the same way at D/dp 10.
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
     cfd_dem:
