@@ -95,15 +95,15 @@ def snapshot(lmp, ctl):
     x = np.array(lmp.numpy.extract_atom("x")[:n])[f]
     v = np.array(lmp.numpy.extract_atom("v")[:n])[f]
     rho = np.array(lmp.numpy.extract_atom("rho")[:n])[f]
+    dev = rho / ctl["rho0"] - 1
     with np.errstate(invalid="ignore"):
-        drho = float(np.max(np.abs(rho - ctl["rho0"]))) / ctl["rho0"]
+        worst = int(np.argmax(np.abs(dev)))  # a NaN wins argmax; the checks report it by name
         ke = float(0.5 * np.sum(v * v))  # per unit particle mass
         # cross-stream velocity of an axial laminar flow is all particle disorder
         v_cross = float(np.sqrt(np.mean(v[:, 1] ** 2 + v[:, 2] ** 2)))
-    rel = rho / ctl["rho0"] - 1
-    worst = int(np.argmax(np.abs(rel))) if np.all(np.isfinite(rel)) else 0
     return {"y": x[:, 1], "z": x[:, 2], "u": v[:, 0], "v": v[:, 1], "w": v[:, 2], "rho": rho,
-            "drho": drho, "drho_rms": float(np.sqrt(np.mean(rel**2))), "drho_mean": float(np.mean(rel)),
+            "drho": float(abs(dev[worst])), "drho_rms": float(np.sqrt(np.mean(dev**2))),
+            "drho_mean": float(np.mean(dev)),
             # where the largest density deviation sits (r/R), to tell a wall layer from the bulk
             "r_drho": float(np.hypot(x[worst, 1], x[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross}
 

@@ -137,9 +137,9 @@ def pipe_numbers(scene):
         r = scene.rheology
         mu, hbp = None, (r.K, r.n, r.tau_y, PAPANASTASIOU_M, viscosity_cap(scene))
     drive = 2 * scene.wall_shear_stress / (rho * R)
-    mu_max = hbp[4] if hbp else mu
-    c0 = stiffened_sound_speed(h, c0_mach, u_max, mu_max / rho, math.hypot(drive, g))
-    bounds = stability_bounds(h, c0, u_max, mu_max / rho, math.hypot(drive, g))
+    nu_max, accel = (hbp[4] if hbp else mu) / rho, math.hypot(drive, g)
+    c0 = stiffened_sound_speed(h, c0_mach, u_max, nu_max, accel)
+    bounds = stability_bounds(h, c0, u_max, nu_max, accel)
     return PipeNumbers(
         dp=dp, h=h, R=R, length=n_axial * dp, n_axial=n_axial,
         n_wall_layers=math.ceil(2 * h / dp), rho0=rho, c0=c0, c0_mach=c0_mach, u_max=u_max, mu=mu, hbp=hbp,
