@@ -262,10 +262,13 @@ def test_start_is_a_seeded_jitter_of_the_fluid_lattice(config, tmp_path):
 def test_yield_stress_pipe_keeps_its_density_with_the_stiffened_sound_speed(config, tmp_path):
     """Bingham tau_y = 7 Pa at D/dp 10, smoke budget (30 s): the viscous bound sets dt, so c0 is
     4.9 times 10 U_max at no cost in steps. Measured over the first 4 500 steps: density
-    variation at most 1.2e-3 (at 10 U_max: 5.6e-3 by step 850 and 8.6e-3 by 3 400, rising)."""
+    variation at most 1.2e-3 (at 10 U_max: 5.6e-3 by step 850 and 8.6e-3 by 3 400, rising); the
+    result records the mean density drift."""
     ds = run_case(config, "sph", "bingham_ty7", "L0", tmp_path / "result.nc")
     a = ds.attrs
     assert a["status"] in ("ok", "over_budget"), a["reason"]
     assert a["dt_limit"] == "viscous" and a["c0"] == pytest.approx(4.89 * a["c0_mach"], rel=0.01)
     assert a["n_steps"] > 850
     assert 0 < a["density_variation_run_max"] < 2.5e-3
+    # the mean creeps up through the wall term: +4.6e-4 after 4 643 steps (+4.8e-3 at 10 U_max)
+    assert -1e-4 < a["density_mean_drift"] < 1.5e-3

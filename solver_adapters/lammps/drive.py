@@ -318,6 +318,9 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         out["steps_per_s"] = out["n_steps"] / (time.perf_counter() - loop_start)
         snap = snapshot(lmp, ctl)
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
+        # the mean density creeps up through the fluid-wall continuity term (README, sound
+        # speed of yield-stress fluids): the latest mean says how far it got
+        out["density_mean_drift"] = snap["drho_mean"]
         flux = float(np.mean(snap["u"]))
         monitor.write(json.dumps({"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"],
                                   "drho_rms": snap["drho_rms"], "drho_mean": snap["drho_mean"],

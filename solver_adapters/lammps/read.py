@@ -32,6 +32,7 @@ def read(scene, case_dir, run):
         "n_wall_particles": ctl["n_wall"], "section_length": ctl["length"],
         "density_variation_max": out.get("density_variation_max", np.nan),
         "density_variation_run_max": out.get("density_variation_run_max", np.nan),
+        "density_mean_drift": out.get("density_mean_drift", np.nan),
         "steady": int(bool(out.get("steady", False))),
         "steady_change": out.get("steady_change", np.nan),
         "steady_tolerance": ctl["steady_tolerance"],
