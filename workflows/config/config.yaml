@@ -20,9 +20,8 @@ presets:
       laminar: {ladder: [10, 15], budget_s: 30, axial_spacings: 4}
       turbulent: {ladder: [10, 15], budget_s: 30}
     cfd_dem:
-      # CI-sized (measured 20-200 s per run alone, up to 391 s beside the SPH smoke jobs on a slower
-      # 2-core machine, cfd_dem README); does not wait for sedimentation. The budget is a cap, with
-      # twice the slowest measured run as margin
+      # CI-sized (measured 44-417 s per run in the fresh-clone CI, solver_adapters/dpmfoam/README.md);
+      # does not wait for sedimentation. The budget is a cap, about twice the slowest measured run
       particle_laden: {ladder: [4], budget_s: 900, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
                        chunk_s: 0.3, max_chunks: 30, flux_tolerance: 0.02, window_s: 0.9, sample_every: 10,
                        settle_rate: 0.07, settle_window_s: 0.9, max_overlap_dp: 0.05, packing_seed: 1}
