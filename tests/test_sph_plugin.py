@@ -229,6 +229,47 @@ def test_two_mpi_ranks_reproduce_serial(tmp_path):
     assert np.abs(serial["vx"]).max() > 0.01  # the flow did develop
 
 
+def test_two_mpi_ranks_reproduce_serial_edac(tmp_path):
+    """scheme edac (summation density, mDBC wall pressure, average pressure, transport velocity,
+    mean pressure held at zero) with HBP on the predicted integrator: the same 1 x 2 split agrees
+    with the serial run to 1e-8 relative, so every ghost exchange the scheme adds is complete."""
+    fluid = SPHFluid(rho0=1.0, c0=5.0, dp=0.05, hbp=(0.1, 0.8, 0.2, 100.0, 2.0), scheme="edac",
+                     integrator="predict")
+    text = channel(fluid, 20, 8, 200, body_force=1.0)
+    assert "scheme edac" in text and "sph/wendland/integrate predict" in text
+    serial = run_input(text, tmp_path / "np1")
+    parallel = run_input(text, tmp_path / "np2", nprocs=2)
+    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
+    for key in ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"):
+        scale = np.abs(serial[key]).max()
+        diff = np.abs(serial[key] - parallel[key]).max()
+        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    f = serial["type"] == 1
+    assert np.abs(serial["vx"]).max() > 0.01 and np.abs(serial["pressure"][f]).max() > 0
+    assert abs(serial["pressure"][f].mean()) < 1e-9 * np.abs(serial["pressure"][f]).max()  # held at zero
+
+
+STANDING_WAVE_CASES = {
+    "paper_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0),
+    "paper_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, integrator="predict"),
+    "no_diffusion_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, diffusion="none"),
+    "edac_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="edac"),
+    "edac_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="edac", integrator="predict"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(STANDING_WAVE_CASES))
+def test_standing_wave_decays_as_the_linear_theory_of_its_integrator(name, tmp_path):
+    """An inviscid standing sound wave (L = 40 dp, three periods) decays at kappa k^2/2 minus the
+    half-step update's omega^2 dt/4 growth: within 10 % of the larger of the two (the paper's
+    delta 0.1 at CFL 0.2 nearly cancels them, so its net decay is near zero), and the frequency
+    within 3 % of c0 k. Measured: every case within 4 % (lammps README, Standing wave)."""
+    r = sph_verify.standing_wave_decay(STANDING_WAVE_CASES[name], tmp_path)
+    scale = max(r["diffusion_decay"], abs(r["diffusion_decay"] - r["decay_theory"]))
+    assert abs(r["decay"] - r["decay_theory"]) <= 0.1 * scale, r
+    assert abs(r["omega"] / r["omega_theory"] - 1) < 0.03, r
+
+
 def test_compact_lists_match_the_full_lists(tmp_path):
     """The compact lists (pairs within 2h + skin, ghost nodes within 2h + skin, filtered once per
     neighbour build) hold every pair the passes use: a pipe with mDBC walls in one type per

@@ -95,7 +95,13 @@ def snapshot(lmp, ctl):
     x = np.array(lmp.numpy.extract_atom("x")[:n])[f]
     v = np.array(lmp.numpy.extract_atom("v")[:n])[f]
     rho = np.array(lmp.numpy.extract_atom("rho")[:n])[f]
-    dev = rho / ctl["rho0"] - 1
+    if ctl.get("scheme") == "edac":
+        # EDAC's density is a summation over the particles; its compressibility is the pressure
+        # over rho0 c0^2 (it starts at 0), the density change a Tait fluid would need for it
+        p = np.array(lmp.numpy.extract_atom("esph")[:n])[f]
+        dev = p / (ctl["rho0"] * ctl["c0"] ** 2)
+    else:
+        dev = rho / ctl["rho0"] - 1
     with np.errstate(invalid="ignore"):
         worst = int(np.argmax(np.abs(dev)))  # a NaN wins argmax; the checks report it by name
         ke = float(0.5 * np.sum(v * v))  # per unit particle mass

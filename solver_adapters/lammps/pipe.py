@@ -43,6 +43,10 @@ STIFF_MAX, STIFF_MARGIN = 10.0, 1.02
 # stability coefficients, the same as sph_cases.timestep (tested to agree)
 CFL, VISCOUS, BODY = 0.2, 0.125, 0.25
 DEFAULT_AXIAL_SPACINGS = 12
+# the SPH schemes the plugin offers: `paper` (WCSPH, Tait EOS with Fourtakas density
+# diffusion, as Yang et al. 2024) and `edac` (entropically damped artificial compressibility
+# with a transport velocity, Ramachandran & Puri 2019; plugin/pair_sph_wendland_edac.cpp)
+SCHEMES = ("paper", "edac")
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,11 @@ class PipeNumbers:
     dt: float
     dt_bounds: dict
     t_dev: float  # development time scale, s (laminar R^2/nu_w, turbulent R/u_tau)
+    scheme: str = "paper"
+    # edac only: pressure-diffusion factor (nu_e = alpha h c0 / 8), background pressure over
+    # rho0 c0^2 of the transport velocity (0: none), the average-pressure correction
+    edac: tuple = ()
+    integrator: str = "half"
 
     @property
     def dt_limit(self):
@@ -145,7 +154,41 @@ def pipe_numbers(scene):
         n_wall_layers=math.ceil(2 * h / dp), rho0=rho, c0=c0, c0_mach=c0_mach, u_max=u_max, mu=mu, hbp=hbp,
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
         sps=scene.turbulence is not None, dt=min(bounds.values()), dt_bounds=bounds,
-        t_dev=development_time(scene))
+        t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
+        integrator=integrator_of(scene))
+
+
+def integrator_of(scene):
+    """The density/pressure update (regime setting `integrator`, default by scheme)."""
+    value = scene.settings.get("integrator", DEFAULT_INTEGRATOR[scheme_of(scene)])
+    if value not in INTEGRATORS:
+        raise ValueError(f"case {scene.case!r}: field 'integrator' = {value!r} is not one of {', '.join(INTEGRATORS)}")
+    return value
+
+
+EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 1.0, "bql": True}
+# fix sph/wendland/integrate's update of the density (paper) or pressure (edac): `half` lags the
+# force's pressure by dt/2, which amplifies sound at omega^2 dt/4 and which the paper's density
+# diffusion (delta 0.1 at CFL 0.2) just outweighs; EDAC's pressure diffusion does not, so it
+# takes `predict` (lammps README, "Standing wave")
+INTEGRATORS = ("half", "predict")
+DEFAULT_INTEGRATOR = {"paper": "half", "edac": "predict"}
+
+
+def edac_settings(scene):
+    """(edac_alpha, background, bql) of an edac scene from its regime settings, else ()."""
+    if scheme_of(scene) != "edac":
+        return ()
+    s = {k: scene.settings.get(k, v) for k, v in EDAC_DEFAULTS.items()}
+    return (float(s["edac_alpha"]), float(s["background"]), bool(s["bql"]))
+
+
+def scheme_of(scene):
+    """The scene's SPH scheme (regime setting `scheme`, default `paper`)."""
+    scheme = scene.settings.get("scheme", "paper")
+    if scheme not in SCHEMES:
+        raise ValueError(f"case {scene.case!r}: field 'scheme' = {scheme!r} is not one of {', '.join(SCHEMES)}")
+    return scheme
 
 
 def particle_reynolds(scene):

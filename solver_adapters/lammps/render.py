@@ -83,8 +83,15 @@ def write_data(path, p, pos, types, u):
 def pair_style(p, n_wall_types=1):
     """The sph/wendland pair style of this scene, with only the keywords it needs."""
     visc = ("viscosity hbp " + " ".join(num(v) for v in p.hbp)) if p.hbp else f"viscosity newtonian {num(p.mu)}"
+    # EDAC evolves the pressure itself: no density diffusion to configure
+    pressure = "diffusion fourtakas delta 0.1"
+    if p.scheme == "edac":
+        alpha, background, bql = p.edac
+        # a closed periodic pipe: the pressure level is arbitrary, so its mean is held at zero
+        pressure = (f"scheme edac edac_alpha {num(alpha)} background {num(background)} "
+                    f"bql {'yes' if bql else 'no'} mean_pressure zero")
     words = [f"pair_style sph/wendland rho0 {num(p.rho0)} c0 {num(p.c0)} dp {num(p.dp)}",
-             f"coefh {num(p.h / (3 ** 0.5 * p.dp))} diffusion fourtakas delta 0.1", visc,
+             f"coefh {num(p.h / (3 ** 0.5 * p.dp))} {pressure}", visc,
              "wall mdbc " + " ".join(f"wall_type {t}" for t in range(2, 2 + n_wall_types))]
     if p.gravity is not None:
         words.append("gravity " + " ".join(num(g) for g in p.gravity))
@@ -112,7 +119,7 @@ def input_text(p, n_wall_types=1):
         # multi: per-type stencils, so the fluid-fluid pairs (2h) are not searched with the
         # deepest wall layer's 2h + |g|max (scripts/bench_sph_pipe.py: 16 % faster at D/dp 10)
         f"neighbor {num(0.2 * p.dp)} multi", "neigh_modify every 1 delay 0 check yes one 10000 page 200000",
-        "fix integrate fluid sph/wendland/integrate",
+        "fix integrate fluid sph/wendland/integrate" + (" predict" if p.integrator == "predict" else ""),
         # the driver adjusts v_drive between chunks (flux controller, drive.py)
         f"variable drive equal {num(p.drive)}", "fix drive fluid gravity v_drive vector 1 0 0",
     ]
@@ -130,7 +137,7 @@ def control(scene, p, types):
     window = float(s.get("steady_window", 0.1)) * p.t_dev
     window_steps = max(50, int(round(window / p.dt)))
     return {
-        "dt": p.dt, "dt_limit": p.dt_limit, "dt_bounds": p.dt_bounds, "c0": p.c0, "c0_mach": p.c0_mach,
+        "scheme": p.scheme, "integrator": p.integrator, "dt": p.dt, "dt_limit": p.dt_limit, "dt_bounds": p.dt_bounds, "c0": p.c0, "c0_mach": p.c0_mach,
         "coefh": p.h / (3 ** 0.5 * p.dp), "dp": p.dp, "h": p.h, "R": p.R, "length": p.length,
         "U": scene.U, "u_max": p.u_max, "rho0": p.rho0, "drive": p.drive, "t_dev": p.t_dev,
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,

@@ -24,6 +24,8 @@ DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz",
 DIFFUSIONS = ("none", "molteni", "fourtakas")
 WALLS = ("dbc", "mdbc")
 ATOM_STYLES = ("sph", "hybrid sph sphere")
+SCHEMES = ("wcsph", "edac")
+INTEGRATORS = ("half", "predict")
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,10 @@ class SPHFluid:
     sps: bool = False
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     atom_style: str = "sph"
+    scheme: str = "wcsph"
+    # edac_alpha, background, bql, mean pressure held at zero (closed or periodic domains)
+    edac: tuple[float, float, bool, bool] = (0.5, 1.0, True, True)
+    integrator: str = "half"  # fix sph/wendland/integrate: half-step or predicted density
 
     def h(self, dim: int) -> float:
         return self.coefh * math.sqrt(dim) * self.dp
@@ -59,15 +65,26 @@ def num(value: float) -> str:
 
 
 def pair_style(fluid: SPHFluid, wall_types: int = 1) -> str:
-    if fluid.diffusion not in DIFFUSIONS or fluid.wall not in WALLS:
-        raise ValueError(f"diffusion {fluid.diffusion!r} / wall {fluid.wall!r} not in {DIFFUSIONS} / {WALLS}")
+    if fluid.diffusion not in DIFFUSIONS or fluid.wall not in WALLS or fluid.scheme not in SCHEMES:
+        raise ValueError(f"diffusion {fluid.diffusion!r} / wall {fluid.wall!r} / scheme {fluid.scheme!r} "
+                         f"not in {DIFFUSIONS} / {WALLS} / {SCHEMES}")
     visc = ("viscosity hbp " + " ".join(num(v) for v in fluid.hbp) if fluid.hbp
             else f"viscosity newtonian {num(fluid.mu)}")
     g = " ".join(num(v) for v in fluid.gravity)
     return (f"pair_style sph/wendland rho0 {num(fluid.rho0)} c0 {num(fluid.c0)} dp {num(fluid.dp)} "
             f"coefh {num(fluid.coefh)} delta {num(fluid.delta)} diffusion {fluid.diffusion} "
             f"gravity {g} {visc} sps {'yes' if fluid.sps else 'no'} shear_rate yes shepard yes "
-            f"wall {fluid.wall} " + " ".join(f"wall_type {t}" for t in range(2, 2 + int(wall_types))))
+            f"wall {fluid.wall} " + " ".join(f"wall_type {t}" for t in range(2, 2 + int(wall_types)))
+            + edac_keywords(fluid))
+
+
+def edac_keywords(fluid: SPHFluid) -> str:
+    """The scheme edac keywords, or nothing for the paper's WCSPH (inputs unchanged there)."""
+    if fluid.scheme != "edac":
+        return ""
+    alpha, background, bql, zero_mean = fluid.edac
+    return (f" scheme edac edac_alpha {num(alpha)} background {num(background)} bql {'yes' if bql else 'no'}"
+            f" mean_pressure {'zero' if zero_mean else 'free'}")
 
 
 def timestep(fluid: SPHFluid, dim: int, u_max: float = 0.0, g: float = 0.0) -> float:
@@ -120,21 +137,24 @@ def _run(fluid: SPHFluid, integrate: bool = True, wall_types: int = 1) -> list[s
              # mDBC wall-fluid pairs reach 2h beyond the ghost node: long lists for walls
              "neigh_modify every 1 delay 0 check yes one 10000 page 200000"]
     if integrate:
-        lines.append("fix integrate fluid sph/wendland/integrate")
+        if fluid.integrator not in INTEGRATORS:
+            raise ValueError(f"integrator {fluid.integrator!r} not in {INTEGRATORS}")
+        lines.append("fix integrate fluid sph/wendland/integrate" + (" predict" if fluid.integrator == "predict" else ""))
         if fluid.wall == "dbc":
             lines.append("fix integrate_walls wall sph/wendland/integrate density_only")
     return lines
 
 
+FINAL_DUMP = ("write_dump all custom final.dump id type x y z vx vy vz fx fy fz "
+              + " ".join(f"c_out[{k}]" for k in range(1, 6)) + " c_drho modify sort id format float %.17g")
+
+
 def _finish(dim: int, dt: float, steps: int, thermo: int) -> list[str]:
     lines = [] if dim == 3 else ["fix twod all enforce2d"]
-    cols = " ".join(f"c_out[{k}]" for k in range(1, 6))
     return lines + [f"timestep {num(dt)}", "compute out all sph/wendland/atom",
                     "compute drho all property/atom drho",
                     "compute vmax fluid reduce max vx vy", "thermo_style custom step time c_vmax[1] c_vmax[2]",
-                    f"thermo {int(thermo)}", f"run {int(steps)}",
-                    f"write_dump all custom final.dump id type x y z vx vy vz fx fy fz {cols} c_drho "
-                    "modify sort id format float %.17g"]
+                    f"thermo {int(thermo)}", f"run {int(steps)}", FINAL_DUMP]
 
 
 def channel(fluid: SPHFluid, n_across: int, n_long: int, steps: int, body_force: float = 0.0,
@@ -171,6 +191,24 @@ def channel(fluid: SPHFluid, n_across: int, n_long: int, steps: int, body_force:
     u_est = max(abs(wall_speed), body_force * H * H / (8 * nu) if nu > 0 else 0.0)
     dt = dt or timestep(fluid, dim, u_est)
     return "\n".join(lines + _finish(dim, dt, steps, max(1, steps // 10))) + "\n"
+
+
+def standing_wave(fluid: SPHFluid, n_long: int, amplitude: float, steps: int, every: int) -> str:
+    """2D periodic box n_long x 4 dp at rest density, u = amplitude sin(2 pi x / L) at the start,
+    no walls; the log's thermo column c_amp is the mode's amplitude (2/N) sum u sin(2 pi x / L)."""
+    dp, dim = fluid.dp, 2
+    L = n_long * dp
+    lines = _header(fluid, dim, "p p p", (0.0, L, 0.0, 4 * dp))
+    lines += ["create_atoms 1 box"] + _particles(fluid, dim, num(fluid.rho0))
+    k = 2 * math.pi / L
+    lines += [f"variable u0 atom {num(amplitude)}*sin({num(k)}*x)", "velocity fluid set v_u0 0 0 units box"]
+    lines += _run(fluid)
+    lines += ["fix twod all enforce2d", f"timestep {num(timestep(fluid, dim, amplitude))}",
+              f"variable mode atom vx*sin({num(k)}*x)", "compute proj fluid reduce ave v_mode",
+              "variable amp equal 2*c_proj", "thermo_style custom step time v_amp", "thermo_modify format float %.12g",
+              "compute out all sph/wendland/atom", "compute drho all property/atom drho",
+              f"thermo {int(every)}", f"run {int(steps)}", FINAL_DUMP]
+    return "\n".join(lines) + "\n"
 
 
 def _initial_velocity(fluid: SPHFluid, init: str, H: float, body_force: float, wall_speed: float) -> str:

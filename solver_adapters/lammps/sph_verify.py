@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from solver_adapters.lammps.sph_cases import SPHFluid, channel, pipe, run_input, tank, timestep
+from solver_adapters.lammps.sph_cases import (SPHFluid, channel, pipe, run_input, standing_wave, tank,
+                                              timestep)
 
 
 def poiseuille(n_across: int, wall: str, workdir: Path, viscous_times: float = 0.5) -> dict:
@@ -148,3 +149,38 @@ def bingham_plug(n: int, workdir: Path) -> dict:
 def observed_order(n_across, errors) -> float:
     """p in error ~ dp^p: least-squares slope of log(error) against log(dp) = -log(n_across)."""
     return float(-np.polyfit(np.log(np.asarray(n_across, float)), np.log(errors), 1)[0])
+
+
+def standing_wave_decay(fluid: SPHFluid, workdir: Path, n_long: int = 40, periods: float = 3.0) -> dict:
+    """Inviscid acoustic standing wave (2D periodic, wavelength L = n_long dp, u = 1e-3 c0 sin kx)
+    against the linear theory of the scheme in use. A sound wave with a diffusion kappa on its
+    density (WCSPH: the Molteni-Colagrossi / Fourtakas term, kappa = delta h c0) or on its
+    pressure (EDAC, kappa = nu_e = edac_alpha h c0 / 8) decays at gamma = kappa k^2 / 2. The
+    integrator's half-step density update lags the pressure of the force by dt/2, a delayed
+    restoring force that grows the wave at omega^2 dt / 4; the predicted update has no lag to
+    leading order. The transport velocity's background-pressure term cancels for a wave much
+    longer than h. Returns the fitted decay rate and angular frequency with their predictions
+    (omega = c0 k), steps and wall time."""
+    from scipy.optimize import curve_fit
+
+    if fluid.mu != 0.0 or fluid.hbp:
+        raise ValueError("the standing wave is inviscid: mu = 0, no hbp")
+    k, c0 = 2 * math.pi / (n_long * fluid.dp), fluid.c0
+    h = fluid.h(2)
+    kappa = fluid.edac[0] * h * c0 / 8 if fluid.scheme == "edac" else (
+        0.0 if fluid.diffusion == "none" else fluid.delta * h * c0)
+    dt = timestep(fluid, 2, 1e-3 * c0)
+    lag = (c0 * k) ** 2 * dt / 4 if fluid.integrator == "half" else 0.0
+    steps = math.ceil(periods * 2 * math.pi / (c0 * k) / dt)
+    out = run_input(standing_wave(fluid, n_long, 1e-3 * c0, steps, every=2), workdir)
+    rows = [ln.split() for ln in out["log"].splitlines()]
+    data = np.array([[float(r[1]), float(r[2])] for r in rows
+                     if len(r) == 3 and r[0].isdigit()])
+    t, a = data[:, 0], data[:, 1] / (1e-3 * c0)
+
+    def model(t, g, w, phi):
+        return np.exp(-g * t) * np.cos(w * t + phi) / np.cos(phi)
+
+    (g, w, phi), _ = curve_fit(model, t, a, p0=(kappa * k * k / 2 - lag, c0 * k, 0.0))
+    return {"decay": float(g), "decay_theory": kappa * k * k / 2 - lag, "diffusion_decay": kappa * k * k / 2, "omega": float(w), "omega_theory": c0 * k,
+            "steps": steps, "wall_s": out["wall_s"]}

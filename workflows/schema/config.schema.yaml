@@ -115,6 +115,11 @@ $defs:
       sample_se_target: {description: "SPH sampling: windows are sampled until the profile's standard error (RMS over the sections) is below this fraction of U", type: number, exclusiveMinimum: 0, maximum: 0.1}
       max_sample_windows: {description: "SPH sampling: most steady windows sampled", type: integer, minimum: 1, maximum: 100}
       wall_layout: {description: "SPH wall particles: cubic lattice (staircase) or rings at R + (j + 1/2) dp", enum: [cubic, rings]}
+      scheme: {description: "SPH scheme: paper (WCSPH, Tait EOS + Fourtakas density diffusion, as Yang et al. 2024) or edac (entropically damped artificial compressibility with a transport velocity)", enum: [paper, edac]}
+      integrator: {description: "SPH density/pressure update: half (half steps, the paper's) or predict (forces at the predicted field, trapezoidal update); default half for paper, predict for edac", enum: [half, predict]}
+      edac_alpha: {description: "SPH edac: pressure diffusion nu_e = edac_alpha h c0 / 8", type: number, minimum: 0, maximum: 10}
+      background: {description: "SPH edac: background pressure of the transport velocity over rho0 c0^2 (0: none)", type: number, minimum: 0, maximum: 10}
+      bql: {description: "SPH edac: subtract the neighbours' average pressure in the pressure force (Basa, Quinlan & Lastiwka 2009)", type: boolean}
       section_length_R: {description: "CFD-DEM periodic section length in pipe radii", type: number, minimum: 0.5, maximum: 100}
       axial_cell_dp: {description: "CFD-DEM axial cell length in particle diameters", type: number, minimum: 0.5, maximum: 20}
       dt: {description: "CFD-DEM fluid time step, s (DPMFoam subcycles the collisions within it)", type: number, exclusiveMinimum: 0, maximum: 0.01}

@@ -29,6 +29,7 @@ find_package(LAMMPS REQUIRED CONFIG PATHS "${_prefix}/lib/cmake/LAMMPS" NO_DEFAU
 add_library(sphwendlandplugin MODULE
   plugin.cpp
   pair_sph_wendland.cpp
+  pair_sph_wendland_edac.cpp
   fix_sph_wendland_integrate.cpp
   compute_sph_wendland_atom.cpp)
 # the wheel installs its headers one level below the exported include directory

@@ -1,13 +1,22 @@
-// fix sph/wendland/integrate. Scheme per step of length dt, with a = f/m and D = drho/dt:
+// fix sph/wendland/integrate. Scheme per step of length dt, with a = f/m and D the rate of the
+// pressure field (the density rho for WCSPH, the pressure esph for pair scheme edac):
 //   v(n+1/2) = v(n) + dt/2 a(n);  vest = v(n) + dt a(n);  x(n+1) = x(n) + dt v(n+1/2)
-//   rho(n+1/2) = rho(n) + dt/2 D(n);  forces and D at x(n+1), vest, rho(n+1/2)
-//   v(n+1) = v(n+1/2) + dt/2 a(n+1);  rho(n+1) = rho(n+1/2) + dt/2 D(n+1)
-// vest predicts v(n+1) so the viscous term sees velocities at the force time.
+//   half (default): rho(n+1/2) = rho(n) + dt/2 D(n);  forces and D at x(n+1), vest, rho(n+1/2);
+//                   rho(n+1) = rho(n+1/2) + dt/2 D(n+1)
+//   predict:        rho* = rho(n) + dt D(n);  forces and D at x(n+1), vest, rho*;
+//                   rho(n+1) = rho(n) + dt/2 (D(n) + D(n+1))   (D(n) kept in the unused cv slot)
+//   v(n+1) = v(n+1/2) + dt/2 a(n+1)
+// vest predicts v(n+1) so the viscous term sees velocities at the force time. The half update
+// lags the pressure of the force by dt/2, which amplifies a sound wave of frequency omega at
+// omega^2 dt/4 (tests/test_sph_plugin.py, standing wave): the density diffusion must outweigh
+// it. `predict` removes the lag. With scheme edac a transport velocity, where the pair has one,
+// drifts the position by dt^2 ahat(n) on top (Adami et al. 2013: advection velocity v + dt ahat).
 #include "fix_sph_wendland_integrate.h"
 
 #include "atom.h"
 #include "error.h"
 #include "force.h"
+#include "pair_sph_wendland.h"
 #include "update.h"
 
 #include <cstring>
@@ -16,16 +25,17 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixSPHWendlandIntegrate::FixSPHWendlandIntegrate(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), density_only(0)
+    Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), density_only(0), predict(0), edac(0), pair(nullptr)
 {
-  if (narg > 4) error->all(FLERR, "Illegal fix sph/wendland/integrate: at most one keyword (density_only)");
-  if (narg == 4) {
-    if (strcmp(arg[3], "density_only") != 0)
-      error->all(FLERR, "Illegal fix sph/wendland/integrate keyword {}", arg[3]);
-    density_only = 1;
+  for (int iarg = 3; iarg < narg; iarg++) {
+    if (strcmp(arg[iarg], "density_only") == 0) density_only = 1;
+    else if (strcmp(arg[iarg], "predict") == 0) predict = 1;
+    else error->all(FLERR, "Illegal fix sph/wendland/integrate keyword {}: use density_only or predict", arg[iarg]);
   }
   if (!atom->rho_flag || !atom->vest_flag)
     error->all(FLERR, "fix sph/wendland/integrate needs atom_style sph (alone or in hybrid)");
+  if (predict && !atom->cv_flag)
+    error->all(FLERR, "fix sph/wendland/integrate predict needs the per-atom cv of atom_style sph");
   time_integrate = density_only ? 0 : 1;
 }
 
@@ -37,6 +47,9 @@ int FixSPHWendlandIntegrate::setmask()
 void FixSPHWendlandIntegrate::init()
 {
   reset_dt();
+  pair = dynamic_cast<PairSPHWendland *>(force->pair_match("sph/wendland", 1));
+  edac = pair && pair->edac();
+  if (edac && density_only) error->all(FLERR, "fix sph/wendland/integrate density_only has no use with scheme edac");
 }
 
 void FixSPHWendlandIntegrate::reset_dt()
@@ -48,12 +61,19 @@ void FixSPHWendlandIntegrate::reset_dt()
 void FixSPHWendlandIntegrate::initial_integrate(int)
 {
   double **x = atom->x, **v = atom->v, **f = atom->f, **vest = atom->vest;
-  double *rho = atom->rho, *drho = atom->drho;
+  double *field = edac ? atom->esph : atom->rho, *rate = edac ? atom->desph : atom->drho;
+  double *kept = atom->cv;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
+  double **ahat = edac ? pair->transport_acceleration() : nullptr;
+  const double shift = dtv * dtv;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    rho[i] += 0.5 * dtv * drho[i];
+    if (predict) {
+      kept[i] = rate[i];
+      field[i] += dtv * rate[i];
+    } else
+      field[i] += 0.5 * dtv * rate[i];
     if (density_only) {
       for (int k = 0; k < 3; k++) vest[i][k] = v[i][k];
       continue;
@@ -65,18 +85,21 @@ void FixSPHWendlandIntegrate::initial_integrate(int)
       v[i][k] += s * f[i][k];
       x[i][k] += dtv * v[i][k];
     }
+    if (ahat)
+      for (int k = 0; k < 3; k++) x[i][k] += shift * ahat[i][k];
   }
 }
 
 void FixSPHWendlandIntegrate::final_integrate()
 {
   double **v = atom->v, **f = atom->f;
-  double *rho = atom->rho, *drho = atom->drho;
+  double *field = edac ? atom->esph : atom->rho, *rate = edac ? atom->desph : atom->drho;
+  const double *kept = atom->cv;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    rho[i] += 0.5 * dtv * drho[i];
+    field[i] += 0.5 * dtv * (predict ? rate[i] - kept[i] : rate[i]);
     if (density_only) continue;
     const double m = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
     const double s = dtf / m;

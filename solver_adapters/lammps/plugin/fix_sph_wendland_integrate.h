@@ -1,5 +1,6 @@
 // fix sph/wendland/integrate: kick-drift-kick (velocity Verlet) for SPH particles with a
-// half-step density update and a predicted velocity (vest) for the viscous and continuity terms.
+// half-step (or predicted) density update and a predicted velocity (vest) for the viscous and
+// continuity terms.
 #ifndef PIPEBENCH_FIX_SPH_WENDLAND_INTEGRATE_H
 #define PIPEBENCH_FIX_SPH_WENDLAND_INTEGRATE_H
 
@@ -19,6 +20,9 @@ class FixSPHWendlandIntegrate : public Fix {
  private:
   double dtv, dtf;
   int density_only;    // DBC wall particles: density evolves, position and velocity do not
+  int predict;         // forces at the predicted field rho(n) + dt D(n), trapezoidal update
+  int edac;            // the pair runs scheme edac: integrate its pressure and transport velocity
+  class PairSPHWendland *pair;
 };
 
 }    // namespace LAMMPS_NS

@@ -61,10 +61,10 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0),
     n_index(1.0), tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066),
-    det_min(1.0e-3), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0),
+    det_min(1.0e-3), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), edac_alpha(0.5), pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0),
     dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
     gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr), grad(nullptr),
-    tau(nullptr), node(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
+    tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
     rate_output(0), shepard_output(0), compact(1), lists_built(-1)
 {
   restartinfo = 0;
@@ -88,6 +88,9 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
+  memory->destroy(pavg);
+  memory->destroy(nsum);
+  memory->destroy(ahat);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -174,7 +177,27 @@ void PairSPHWendland::settings(int narg, char **arg)
       else error->all(FLERR, "Illegal pair_style sph/wendland lists {}: use compact or full", v);
       iarg += 2;
     } else if (kw == "mdbc_det") { need(iarg, 1, "mdbc_det"); det_min = num(iarg + 1); iarg += 2; }
-    else error->all(FLERR, "Illegal pair_style sph/wendland keyword {}", kw);
+    else if (kw == "scheme") {
+      need(iarg, 1, "scheme");
+      const std::string v = arg[iarg + 1];
+      if (v == "wcsph") scheme = SCHEME_WCSPH;
+      else if (v == "edac") scheme = SCHEME_EDAC;
+      else error->all(FLERR, "Illegal pair_style sph/wendland scheme {}: use wcsph or edac", v);
+      iarg += 2;
+    } else if (kw == "edac_alpha") { need(iarg, 1, "edac_alpha"); edac_alpha = num(iarg + 1); iarg += 2; }
+    else if (kw == "background") { need(iarg, 1, "background"); pb_factor = num(iarg + 1); iarg += 2; }
+    else if (kw == "mean_pressure") {
+      need(iarg, 1, "mean_pressure");
+      const std::string v = arg[iarg + 1];
+      if (v == "zero") zero_mean = 1;
+      else if (v == "free") zero_mean = 0;
+      else error->all(FLERR, "Illegal pair_style sph/wendland mean_pressure {}: use zero or free", v);
+      iarg += 2;
+    } else if (kw == "bql") {
+      need(iarg, 1, "bql");
+      bql = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else error->all(FLERR, "Illegal pair_style sph/wendland keyword {}", kw);
   }
   if (rho0 <= 0.0) error->all(FLERR, "pair_style sph/wendland needs rho0 > 0, got {}", rho0);
   if (c0 <= 0.0) error->all(FLERR, "pair_style sph/wendland needs c0 > 0, got {}", c0);
@@ -182,6 +205,9 @@ void PairSPHWendland::settings(int narg, char **arg)
   if (coefh <= 0.0) error->all(FLERR, "pair_style sph/wendland needs coefh > 0, got {}", coefh);
   if (delta < 0.0) error->all(FLERR, "pair_style sph/wendland needs delta >= 0, got {}", delta);
   if (mu0 < 0.0) error->all(FLERR, "pair_style sph/wendland needs a viscosity keyword with values >= 0");
+  if (edac_alpha < 0.0) error->all(FLERR, "pair_style sph/wendland needs edac_alpha >= 0, got {}", edac_alpha);
+  if (pb_factor < 0.0) error->all(FLERR, "pair_style sph/wendland needs background >= 0, got {}", pb_factor);
+  tvf = scheme == SCHEME_EDAC && pb_factor > 0.0;
   if (hbp && (n_index <= 0.0 || tau_y < 0.0 || m_papa < 0.0 || mu_max <= 0.0))
     error->all(FLERR, "pair_style sph/wendland viscosity hbp needs n > 0, tau_y >= 0, m >= 0, mu_max > 0");
 }
@@ -255,6 +281,8 @@ void PairSPHWendland::init_style()
     MPI_Allreduce(local.data(), reach_type.data(), atom->ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
     for (double r : reach_type) reach = std::max(reach, r);
   }
+  if (scheme == SCHEME_EDAC && !wall_types.empty() && wall_model != WALL_MDBC)
+    error->all(FLERR, "pair_style sph/wendland scheme edac needs wall mdbc (its wall pressure is the mDBC extrapolation)");
   neighbor->add_request(this);
   if (comm->me == 0)
     utils::logmesg(lmp, "sph/wendland: dim {} h {:.8g} support {:.8g} B {:.8g} mDBC reach {:.8g}{}\n",
@@ -383,6 +411,14 @@ void PairSPHWendland::grow_work()
   memory->create(grad, nmax_work, GRAD, "sph/wendland:grad");
   memory->create(tau, nmax_work, 6, "sph/wendland:tau");
   memory->create(node, nmax_work, NODE, "sph/wendland:node");
+  if (scheme == SCHEME_EDAC) {
+    memory->destroy(pavg);
+    memory->destroy(nsum);
+    memory->destroy(ahat);
+    memory->create(pavg, nmax_work, "sph/wendland:pavg");
+    memory->create(nsum, nmax_work, "sph/wendland:nsum");
+    memory->create(ahat, nmax_work, 3, "sph/wendland:ahat");
+  }
 }
 
 void PairSPHWendland::compute(int eflag, int vflag)
@@ -395,6 +431,11 @@ void PairSPHWendland::compute(int eflag, int vflag)
   ncapped = nfallback = 0.0;
   if (compact && (lists_built != neighbor->ncalls || (int) near_first.size() != list->inum + 1))
     compact_lists();
+  if (scheme == SCHEME_EDAC) {
+    edac_compute();
+    if (vflag_fdotr) virial_fdotr_compute();
+    return;
+  }
 
   if (wall_model == WALL_MDBC && !wall_types.empty()) wall_density_and_velocity();
   else
@@ -430,6 +471,8 @@ void PairSPHWendland::wall_density_and_velocity()
   double **x = atom->x;
   double **vest = atom->vest;
   const double *rho = atom->rho;
+  // the extrapolated wall field: the density (WCSPH, pressure from the EOS) or the EDAC pressure
+  const double *field = scheme == SCHEME_EDAC ? atom->esph : atom->rho;
   const int *type = atom->type;
   const double *gv[3] = {atom->dvector[ighost[0]], atom->dvector[ighost[1]], atom->dvector[ighost[2]]};
   const double cutsq_k = cut * cut;
@@ -457,13 +500,13 @@ void PairSPHWendland::wall_density_and_velocity()
       const double fg = -kernel_f(r) * h * vol;
       double *s = node[w];
       s[0] += wv;
-      s[16] += rho[f] * wv;
+      s[16] += field[f] * wv;
       for (int c = 0; c < 3; c++) s[20 + 4 * c] += vest[f][c] * wv;
       for (int k = 0; k < 3; k++) {
         const double yh = y[k] / h, gk = fg * y[k];
         s[1 + k] += yh * wv;
         s[4 * (1 + k)] += gk;
-        s[17 + k] += rho[f] * gk;
+        s[17 + k] += field[f] * gk;
         for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vest[f][c] * gk;
         for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] / h;
       }
@@ -495,10 +538,15 @@ void PairSPHWendland::solve_wall_node(int i)
   double gvec[3];
   for (int k = 0; k < 3; k++) gvec[k] = atom->dvector[ighost[k]][i];
   const double det = solve_small(a, b, n, 4);
+  const bool edac_p = scheme == SCHEME_EDAC;
   double rho_node, grad_term = 0.0, vnode[3];
   if (std::fabs(det) > det_min) {
     rho_node = b[0][0];
-    for (int k = 0; k < dim; k++) grad_term -= b[1 + k][0] * gvec[k] / h;
+    // the EDAC wall pressure is the node's (zero normal gradient, as Adami et al. 2012 without
+    // a wall-normal body force): carrying a noisy pressure gradient the ghost vector's length
+    // (up to 2 nw dp) back to the deep layers set off a pressure instability there
+    if (!edac_p)
+      for (int k = 0; k < dim; k++) grad_term -= b[1 + k][0] * gvec[k] / h;
     for (int c = 0; c < 3; c++) vnode[c] = b[0][1 + c];
   } else if (shep > 0.0) {
     // ill-conditioned (few fluid neighbours): zeroth-order Shepard interpolation
@@ -506,10 +554,10 @@ void PairSPHWendland::solve_wall_node(int i)
     rho_node = s[16] / shep;
     for (int c = 0; c < 3; c++) vnode[c] = s[20 + 4 * c] / shep;
   } else {
-    rho_node = rho0;
+    rho_node = edac_p ? 0.0 : rho0;
     for (int c = 0; c < 3; c++) vnode[c] = v[i][c];
   }
-  atom->rho[i] = rho_node + grad_term;
+  (edac_p ? atom->esph : atom->rho)[i] = rho_node + grad_term;
   for (int c = 0; c < 3; c++) vstar[i][c] = 2.0 * v[i][c] - vnode[c];
 }
 
@@ -852,8 +900,10 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
   for (int ii = 0; ii < n; ii++) {
     const int j = list_[ii];
     if (comm_stage == FWD_WALL) {
-      buf[m++] = atom->rho[j];
+      buf[m++] = (scheme == SCHEME_EDAC ? atom->esph : atom->rho)[j];
       for (int k = 0; k < 3; k++) buf[m++] = vstar[j][k];
+    } else if (comm_stage == FWD_RHO) {
+      buf[m++] = atom->rho[j];
     } else {
       buf[m++] = mu[j];
       for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
@@ -867,8 +917,10 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   for (int i = first; i < first + n; i++) {
     if (comm_stage == FWD_WALL) {
-      atom->rho[i] = buf[m++];
+      (scheme == SCHEME_EDAC ? atom->esph : atom->rho)[i] = buf[m++];
       for (int k = 0; k < 3; k++) vstar[i][k] = buf[m++];
+    } else if (comm_stage == FWD_RHO) {
+      atom->rho[i] = buf[m++];
     } else {
       mu[i] = buf[m++];
       for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
@@ -882,6 +934,15 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
   for (int i = first; i < first + n; i++) {
     if (comm_stage == REV_NODE)
       for (int k = 0; k < NODE; k++) buf[m++] = node[i][k];
+    else if (comm_stage == REV_SUM)
+      buf[m++] = nsum[i];
+    else if (comm_stage == REV_PAVG) {
+      buf[m++] = pavg[i];
+      buf[m++] = nsum[i];    // the neighbour count, once the density sum is used
+    } else if (comm_stage == REV_AHAT)
+      for (int k = 0; k < 3; k++) buf[m++] = ahat[i][k];
+    else if (comm_stage == REV_RATE)
+      buf[m++] = atom->desph[i];
     else
       for (int k = 0; k < GRAD; k++) buf[m++] = grad[i][k];
   }
@@ -895,6 +956,15 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
     const int j = list_[ii];
     if (comm_stage == REV_NODE)
       for (int k = 0; k < NODE; k++) node[j][k] += buf[m++];
+    else if (comm_stage == REV_SUM)
+      nsum[j] += buf[m++];
+    else if (comm_stage == REV_PAVG) {
+      pavg[j] += buf[m++];
+      nsum[j] += buf[m++];
+    } else if (comm_stage == REV_AHAT)
+      for (int k = 0; k < 3; k++) ahat[j][k] += buf[m++];
+    else if (comm_stage == REV_RATE)
+      atom->desph[j] += buf[m++];
     else
       for (int k = 0; k < GRAD; k++) grad[j][k] += buf[m++];
   }
@@ -920,11 +990,14 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
   if (strcmp(name, "mu_eff") == 0) return mu;
   if (strcmp(name, "shear_rate") == 0) return gammadot;
   if (strcmp(name, "shepard") == 0) return shepard;
+  if (strcmp(name, "pressure_average") == 0) return pavg;
   return nullptr;
 }
 
 double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
-  return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE) * sizeof(double) + lists * sizeof(int);
+  const int edac_cols = scheme == SCHEME_EDAC ? 5 : 0;
+  return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
+      lists * sizeof(int);
 }

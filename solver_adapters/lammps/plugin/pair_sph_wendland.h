@@ -2,7 +2,10 @@
 // Wendland C2 kernel, Tait EOS, continuity with Molteni-Colagrossi or Fourtakas density
 // diffusion, symmetric pressure term, Lo-Shao laminar viscosity with a per-particle
 // effective viscosity (Newtonian or Herschel-Bulkley-Papanastasiou), optional SPS
-// Smagorinsky stress, and DBC or mDBC wall particles. Syntax: solver_adapters/lammps/README.md.
+// Smagorinsky stress, and DBC or mDBC wall particles. `scheme edac` replaces the Tait EOS and
+// continuity by the entropically damped artificial-compressibility pressure equation with a
+// summation density, the Basa-Quinlan-Lastiwka average-pressure correction and a transport
+// velocity (pair_sph_wendland_edac.cpp). Syntax: solver_adapters/lammps/README.md.
 #ifndef PIPEBENCH_PAIR_SPH_WENDLAND_H
 #define PIPEBENCH_PAIR_SPH_WENDLAND_H
 
@@ -33,13 +36,18 @@ class PairSPHWendland : public Pair {
   double memory_usage() override;
 
   double output(int i, int which) const;
+  bool edac() const { return scheme == SCHEME_EDAC; }
+  // EDAC transport velocity: the background-pressure acceleration of each local atom at the
+  // last force evaluation, which fix sph/wendland/integrate adds to the drift as dt^2 ahat
+  double **transport_acceleration() const { return tvf ? ahat : nullptr; }
   double kernel_w(double r) const;
   double kernel_f(double r) const;
 
  private:
+  enum Scheme { SCHEME_WCSPH, SCHEME_EDAC };
   enum Diffusion { DIFF_NONE, DIFF_MOLTENI, DIFF_FOURTAKAS };
   enum Wall { WALL_DBC, WALL_MDBC };
-  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD };
+  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD, REV_SUM, FWD_RHO, REV_PAVG, REV_AHAT, REV_RATE };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
   static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
 
@@ -50,6 +58,8 @@ class PairSPHWendland : public Pair {
   double mu0, K, n_index, tau_y, m_papa, mu_max;
   double cs_smag, ci_sps, det_min;
   std::vector<int> wall_types;
+  int scheme, bql, tvf, zero_mean;
+  double edac_alpha, pb_factor;
 
   // derived
   double h, cut, alpha, fscale, B, hdiff, reach;
@@ -62,6 +72,7 @@ class PairSPHWendland : public Pair {
   int nmax_work;
   double *pressure, *mu, *gammadot, *shepard, *vol;
   double **vstar, **grad, **tau, **node;
+  double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   int comm_stage;
   double ncapped, nfallback;
   int rate_output, shepard_output;
@@ -92,6 +103,14 @@ class PairSPHWendland : public Pair {
   void pair_forces();
   template <bool WALLS, bool SPS> void pair_forces_diff(int);
   template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void pair_forces_t();
+
+  // scheme edac (pair_sph_wendland_edac.cpp)
+  void edac_compute();
+  template <class Fn> void support_pairs(Fn fn) const;
+  void summation_density();
+  void average_pressure();
+  void remove_mean_rate();
+  template <bool SPS, bool VARVISC, bool GSUM> void edac_forces_t();
 };
 
 }    // namespace LAMMPS_NS

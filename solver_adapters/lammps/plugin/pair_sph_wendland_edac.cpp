@@ -1,0 +1,281 @@
+// pair_style sph/wendland scheme edac: the entropically damped artificial-compressibility
+// scheme for internal flows (Ramachandran & Puri 2019, Computers & Fluids 179), on the same
+// kernel, viscosity (Newtonian, HBP, SPS) and mDBC walls as the paper's WCSPH:
+//   rho_a = sum_b m_b W_ab (summation density: volumes follow the particle arrangement)
+//   dp_a/dt = sum_b (rho_a/rho_b) c0^2 m_b v_ab.grad_a W_ab
+//             + sum_b (V_a^2 + V_b^2)/m_a eta_ab (x_ab.grad_a W_ab)/(r^2 + 0.01 h^2) (p_a - p_b)
+//     with eta_ab = 2 nu_e rho_a rho_b/(rho_a + rho_b), nu_e = edac_alpha h c0 / 8
+//   f_a = -sum_b (V_a^2 + V_b^2) p_ab grad_a W_ab + pavg_a G_a + viscous + SPS,
+//     p_ab = (rho_b p_a + rho_a p_b)/(rho_a + rho_b), G_a = sum_b (V_a^2 + V_b^2) grad_a W_ab
+//     (pavg_a G_a is the Basa-Quinlan-Lastiwka correction, p -> p - pavg, written so that the
+//     pair term stays antisymmetric and ghosts need no average pressure)
+//   transport velocity (Adami et al. 2013): ahat_a = -pb G_a / m_a, pb = background rho0 c0^2,
+//     which fix sph/wendland/integrate adds to the drift as dt^2 ahat.
+// `mean_pressure zero` removes the fluid's mean pressure rate every step: the pressure level of
+// a closed incompressible flow is arbitrary, and the discrete divergence of a sheared,
+// anisotropic particle arrangement is biased, which otherwise lets the mean pressure drift.
+// The pressure lives in atom_style sph's esph (communicated every step with rho) and its rate
+// in desph (reverse-communicated with drho); wall pressures are the mDBC extrapolation.
+#include "pair_sph_wendland.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "force.h"
+#include "neigh_list.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+namespace {
+constexpr double ETA2_FACTOR = 0.01;    // the 0.01 h^2 regulariser, as in the viscous term
+}
+
+void PairSPHWendland::edac_compute()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  summation_density();
+  if (!wall_types.empty()) wall_density_and_velocity();    // init_style: walls are mDBC here
+  const double *p = atom->esph;
+  for (int i = 0; i < nall; i++) {
+    pressure[i] = p[i];
+    gammadot[i] = 0.0;
+    shepard[i] = 0.0;
+    mu[i] = mu0;
+  }
+  if (hbp || sps || rate_output || shepard_output) velocity_gradients();
+  if (bql) average_pressure();
+  const bool gsum = bql || tvf;
+  if (sps) {
+    if (hbp) gsum ? edac_forces_t<true, true, true>() : edac_forces_t<true, true, false>();
+    else gsum ? edac_forces_t<true, false, true>() : edac_forces_t<true, false, false>();
+  } else {
+    if (hbp) gsum ? edac_forces_t<false, true, true>() : edac_forces_t<false, true, false>();
+    else gsum ? edac_forces_t<false, false, true>() : edac_forces_t<false, false, false>();
+  }
+  if (zero_mean) remove_mean_rate();
+  if (!gsum) return;
+  if (force->newton_pair) {
+    comm_stage = REV_AHAT;
+    comm->reverse_comm(this, 3);
+  }
+  // G_a complete for local atoms: the BQL force and the transport acceleration
+  double **f = atom->f;
+  const int *type = atom->type;
+  const double pb = pb_factor * rho0 * c0 * c0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (is_wall[type[i]]) continue;
+    const double inv_m = 1.0 / mass_of(i);
+    for (int k = 0; k < 3; k++) {
+      if (bql) f[i][k] += pavg[i] * ahat[i][k];
+      ahat[i][k] *= -pb * inv_m;
+    }
+  }
+}
+
+// The ghosts' rates are reverse-communicated after the pair (newton on): fold them in first,
+// then clear them so that the atom style's reverse comm adds nothing twice.
+void PairSPHWendland::remove_mean_rate()
+{
+  const int nlocal = atom->nlocal;
+  const int *type = atom->type;
+  double *dp_dt = atom->desph;
+  if (force->newton_pair) {
+    comm_stage = REV_RATE;
+    comm->reverse_comm(this, 1);
+    for (int i = nlocal; i < nlocal + atom->nghost; i++) dp_dt[i] = 0.0;
+  }
+  double local[2] = {0.0, 0.0}, total[2];
+  for (int i = 0; i < nlocal; i++)
+    if (!is_wall[type[i]]) {
+      local[0] += dp_dt[i];
+      local[1] += 1.0;
+    }
+  MPI_Allreduce(local, total, 2, MPI_DOUBLE, MPI_SUM, world);
+  if (total[1] <= 0.0) return;
+  const double mean = total[0] / total[1];
+  for (int i = 0; i < nlocal; i++)
+    if (!is_wall[type[i]]) dp_dt[i] -= mean;
+}
+
+// Calls fn(i, j, rsq, to_i, to_j) for every fluid-fluid and fluid-wall pair within 2h, with
+// to_i / to_j telling whether the pair contributes to i / j (a fluid particle, owned here or
+// a ghost that newton's reverse comm folds back).
+template <class Fn> void PairSPHWendland::support_pairs(Fn fn) const
+{
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  const int *type = atom->type;
+  const int *wall = is_wall.data();
+  const int newton = force->newton_pair;
+  const double cutsq_k = cut * cut;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int iwall = wall[type[i]];
+    const Span js = near_pairs(ii, i);
+    for (int jj = 0; jj < js.n; jj++) {
+      const int j = js.j[jj] & NEIGHMASK;
+      const int jwall = wall[type[j]];
+      if (iwall && jwall) continue;
+      double rsq = 0.0;
+      for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[j][k]) * (x[i][k] - x[j][k]);
+      if (rsq >= cutsq_k) continue;
+      fn(i, j, rsq, !iwall, !jwall && (newton || j < nlocal));
+    }
+  }
+}
+
+// rho_a = sum_b m_b W_ab over fluid and wall neighbours and itself, for fluid particles; wall
+// particles keep rho0 (their lattice volume). Ghosts get the new density by forward comm.
+void PairSPHWendland::summation_density()
+{
+  const int nlocal = atom->nlocal;
+  double *rho = atom->rho;
+  for (int i = 0; i < nlocal + atom->nghost; i++) nsum[i] = 0.0;
+  support_pairs([&](int i, int j, double rsq, bool to_i, bool to_j) {
+    const double w = kernel_w(std::sqrt(rsq));
+    if (to_i) nsum[i] += mass_of(j) * w;
+    if (to_j) nsum[j] += mass_of(i) * w;
+  });
+  if (force->newton_pair) {
+    comm_stage = REV_SUM;
+    comm->reverse_comm(this, 1);
+  }
+  for (int i = 0; i < nlocal; i++)
+    if (!is_wall[atom->type[i]]) rho[i] = nsum[i] + mass_of(i) * alpha;    // alpha = W(0)
+  comm_stage = FWD_RHO;
+  comm->forward_comm(this, 1);
+}
+
+// pavg_a: the plain mean pressure over the particle and its neighbours within 2h, fluid and
+// wall (Basa et al. 2009; PySPH's ComputeAveragePressure), for local fluid particles.
+void PairSPHWendland::average_pressure()
+{
+  const int nlocal = atom->nlocal;
+  const double *p = atom->esph;
+  for (int i = 0; i < nlocal + atom->nghost; i++) pavg[i] = nsum[i] = 0.0;    // nsum counts here
+  support_pairs([&](int i, int j, double, bool to_i, bool to_j) {
+    if (to_i) {
+      pavg[i] += p[j];
+      nsum[i] += 1.0;
+    }
+    if (to_j) {
+      pavg[j] += p[i];
+      nsum[j] += 1.0;
+    }
+  });
+  if (force->newton_pair) {
+    comm_stage = REV_PAVG;
+    comm->reverse_comm(this, 2);
+  }
+  for (int i = 0; i < nlocal; i++)
+    if (!is_wall[atom->type[i]]) pavg[i] = (pavg[i] + p[i]) / (nsum[i] + 1.0);
+}
+
+// GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity
+template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **vest = atom->vest;
+  const double *rho = atom->rho;
+  const double *p = atom->esph;
+  double *dp_dt = atom->desph;
+  const int *type = atom->type;
+  const int *wall = is_wall.data();
+  const int newton = force->newton_pair;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
+  const double eta2 = ETA2_FACTOR * h * h;
+  const double visc0 = 4.0 * mu0 * inv_rho0;
+  const double c2 = c0 * c0;
+  const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
+  if (GSUM)
+    for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
+
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int iwall = wall[type[i]];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double *vvi = iwall ? vstar[i] : vest[i];    // viscous term: no-slip wall velocity
+    const double *vci = iwall ? v[i] : vest[i];        // pressure equation: the wall's own
+    const double rhoi = rho[i], pi = p[i], mui = mu[i];
+    const double mi = mass_of(i), voli = mi / rhoi, inv_mi = 1.0 / mi;
+    const double *taui = tau[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
+    const Span js = near_pairs(ii, i);
+    for (int jj = 0; jj < js.n; jj++) {
+      const int j = js.j[jj] & NEIGHMASK;
+      const int jwall = wall[type[j]];
+      if (iwall && jwall) continue;
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= cutsq_k) continue;
+      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
+      const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
+      const double rhoj = rho[j], pj = p[j];
+      const double mj = mass_of(j), volj = mj / rhoj;
+      const double vv = voli * voli + volj * volj;
+      const double rsum = rhoi + rhoj;
+      const double pij = (rhoj * pi + rhoi * pj) / rsum;
+
+      const double fpair = -vv * pij * F;
+      double visc4 = visc0;
+      if (VARVISC) {
+        const double muj = jwall ? mui : mu[j];
+        visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+      }
+      const double mm = mi * mj;
+      const double visc = mm * visc4 * F * rsq / (rsum * (rsq + eta2));
+      const double *vvj = jwall ? vstar[j] : vest[j];
+      double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
+      double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
+      double fz = fpair * dz + visc * (vvi[2] - vvj[2]);
+      if (SPS) {
+        double t[6];
+        for (int k = 0; k < 6; k++) t[k] = (iwall ? 0.0 : taui[k]) + (jwall ? 0.0 : tau[j][k]);
+        const double sc = mm * F / (rhoi * rhoj);
+        fx += sc * (t[0] * dx + t[3] * dy + t[4] * dz);
+        fy += sc * (t[3] * dx + t[1] * dy + t[5] * dz);
+        fz += sc * (t[4] * dx + t[5] * dy + t[2] * dz);
+      }
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+
+      const double *vcj = jwall ? v[j] : vest[j];
+      const double vdx = (vci[0] - vcj[0]) * dx + (vci[1] - vcj[1]) * dy + (vci[2] - vcj[2]) * dz;
+      const double damp = nu_e2 * rhoi * rhoj / rsum * vv * F * rsq / (rsq + eta2) * (pi - pj);
+      dpi += rhoi / rhoj * c2 * mj * F * vdx + damp * inv_mi;
+      if (GSUM) {
+        gxi += vv * F * dx;
+        gyi += vv * F * dy;
+        gzi += vv * F * dz;
+      }
+      if (!jwall && (newton || j < nlocal)) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+        dp_dt[j] += rhoj / rhoi * c2 * mi * F * vdx - damp / mj;
+        if (GSUM) {
+          ahat[j][0] -= vv * F * dx;
+          ahat[j][1] -= vv * F * dy;
+          ahat[j][2] -= vv * F * dz;
+        }
+      }
+    }
+    if (iwall) continue;    // wall particles carry no force, pressure rate or shift
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+    dp_dt[i] += dpi;
+    if (GSUM) {
+      ahat[i][0] += gxi;
+      ahat[i][1] += gyi;
+      ahat[i][2] += gzi;
+    }
+  }
+}
