@@ -9,7 +9,7 @@ sys.path.insert(0, workflow.basedir)
 
 from snakemake.exceptions import WorkflowError
 
-from pipebench.config import ConfigError, validate_config
+from pipebench.config import ConfigError, results_dir_errors, validate_config
 from snakemake.utils import validate
 
 
@@ -21,6 +21,8 @@ try:
     validate_config(config)
 except ConfigError as err:
     raise WorkflowError(str(err))
+if results_dir_errors():
+    raise WorkflowError("\n".join(results_dir_errors()))
 validate(config, "workflows/schema/config.schema.yaml")
 
 

@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import json
+import math
+import os
+import re
+import tempfile
 from pathlib import Path
 
 import yaml
 from jsonschema import Draft202012Validator
+
+from .physics import PIPE_DIAMETER, developed_flow
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG_PATH = ROOT / "workflows" / "config" / "config.yaml"
@@ -31,11 +38,19 @@ def load_yaml(path):
         return yaml.safe_load(fh) or {}
 
 
-def builtin_config():
+@functools.cache
+def _builtin_config():
     return load_yaml(CONFIG_PATH)
 
 
+def builtin_config():
+    """A fresh copy of the built-in matrix: callers change it."""
+    return copy.deepcopy(_builtin_config())
+
+
+@functools.cache
 def load_schema():
+    """The schema, read once per process; nothing may change it."""
     return load_yaml(SCHEMA_PATH)
 
 
@@ -53,24 +68,39 @@ def merge(base, extra):
 _RANGE_WORDS = {
     "exclusiveMinimum": "> {}", "minimum": ">= {}", "exclusiveMaximum": "< {}",
     "maximum": "<= {}", "pattern": "matching {}", "enum": "one of {}", "const": "exactly {}",
-    "type": "of type {}", "minItems": "at least {} items",
+    "type": "of type {}", "minItems": "at least {} items", "maxLength": "at most {} characters",
 }
+
+
+def _where(path):
+    if len(path) >= 2 and path[0] == "cases":
+        return f"case '{path[1]}'", ".".join(map(str, path[2:])) or "(entry)"
+    return "config", ".".join(map(str, path)) or "(entry)"
+
+
+def _forbidden_keys(schema, instance):
+    """The keys of instance that a `not: {required | anyOf: [required]}` rule forbids."""
+    rules = schema.get("anyOf", [schema])
+    return sorted(k for rule in rules for k in rule.get("required", []) if k in instance)
 
 
 def _describe(error):
     """One line per schema violation: case, field, value and what is allowed."""
-    path = [str(p) for p in error.absolute_path]
-    where = "config"
-    if len(path) >= 2 and path[0] == "cases":
-        where, path = f"case '{path[1]}'", path[2:]
-    field = ".".join(path) or "(entry)"
+    where, field = _where(list(error.absolute_path))
     if "propertyNames" in error.schema_path:
-        return f"{where}: name {error.instance!r} is not allowed: names must match {error.validator_value}"
+        rule = (f"match {error.validator_value}" if error.validator == "pattern"
+                else "be " + _RANGE_WORDS.get(error.validator, "{}").format(error.validator_value))
+        return f"{where}: name {error.instance!r} is not allowed: names must {rule}"
+    if error.validator == "type" and isinstance(error.instance, str) and \
+            error.validator_value in ("number", "integer"):
+        return (f"{where}: field '{field}' = {error.instance!r} is not a number: must be of type "
+                f"{error.validator_value}; write it as a plain number, e.g. 1.0e-3 or 0.001")
     if error.validator in _RANGE_WORDS:
         allowed = _RANGE_WORDS[error.validator].format(error.validator_value)
         return f"{where}: field '{field}' = {error.instance!r} is out of range: must be {allowed}"
     if error.validator == "not":
-        return f"{where}: field '{field}' has keys its family does not allow ({error.instance})"
+        keys = _forbidden_keys(error.validator_value, error.instance)
+        return f"{where}: field '{field}' has keys its family does not allow: {keys}"
     return f"{where}: field '{field}': {error.message}"
 
 
@@ -91,28 +121,160 @@ def schema_errors(config):
     return sorted(set(messages))
 
 
+# YAML 1.2 core-schema numbers; YAML 1.1 (PyYAML, Snakemake) reads `1e-3` and `5E+2` as strings.
+_YAML12_NUMBER = re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?$")
+
+
+def _resolve(schema, root):
+    while "$ref" in schema:
+        schema = root["$defs"][schema["$ref"].rsplit("/", 1)[-1]]
+    return schema
+
+
+def _coerced(value, schema, root):
+    """value read as the schema's number type if it is YAML 1.2 number text, else value walked."""
+    schema = _resolve(schema, root)
+    kind = schema.get("type")
+    if isinstance(value, str) and kind in ("number", "integer") and _YAML12_NUMBER.match(value.strip()):
+        number = float(value)
+        if kind == "number":
+            return number
+        return int(number) if number.is_integer() else value
+    coerce_numbers(value, schema, root)
+    return value
+
+
+def coerce_numbers(config, schema=None, root=None):
+    """Read numbers written as YAML 1.2 text (`1e-3`) as the numbers they mean, in place, wherever
+    the schema asks for a number or an integer; other strings are left for the schema to refuse."""
+    root = root or load_schema()
+    schema = _resolve(schema if schema is not None else root, root)
+    if isinstance(config, dict):
+        props, extra = schema.get("properties", {}), schema.get("additionalProperties")
+        for key, value in config.items():
+            sub = props.get(key, extra if isinstance(extra, dict) else None)
+            if sub is not None:
+                config[key] = _coerced(value, sub, root)
+    elif isinstance(config, list) and isinstance(schema.get("items"), dict):
+        config[:] = [_coerced(value, schema["items"], root) for value in config]
+    return config
+
+def nonfinite_errors(value, path=()):
+    """NaN passes every JSON-schema bound (each comparison with it is false): refuse it here."""
+    if isinstance(value, dict):
+        return [m for k, v in value.items() for m in nonfinite_errors(v, path + (k,))]
+    if isinstance(value, list):
+        return [m for i, v in enumerate(value) for m in nonfinite_errors(v, path + (i,))]
+    if isinstance(value, float) and not math.isfinite(value):
+        where, field = _where(path)
+        return [f"{where}: field '{field}' = {value!r} is out of range: must be a finite number"]
+    return []
+
+
+# Reynolds-number ranges of the families (SPEC section 2): laminar up to the onset of transition,
+# turbulent from where the Colebrook reference and the RAS models hold.
+LAMINAR_RE_MAX = 2100
+TURBULENT_RE_MIN = 4000
+# Largest plug radius r_p/R: beyond it the sheared layer is thinner than R/10, below what the
+# coarsest ladder levels and the outer sections resolve.
+PLUG_RADIUS_MAX = 0.9
+# Densest packing the YADE radius growth is asked for (the dem packings' bound in the schema).
+PACKING_C_S_MAX = 0.55
+# Largest particle: a quarter of the diameter, so a cross-section holds more than a few.
+PARTICLE_D_MAX = PIPE_DIAMETER / 4
+
+
+def case_physics_errors(name, case):
+    """A case whose numbers contradict its family: laminar at turbulent Re or the reverse, a
+    plug filling the pipe, particles too big for the pipe or too dense to pack."""
+    where, family = f"case '{name}'", case["family"]
+    _, tau_w, reynolds = developed_flow(case)
+    re_, messages = reynolds["Re"], []
+    if family in LAMINAR_FAMILIES + ("particle_laden_laminar",) and re_.value > LAMINAR_RE_MAX:
+        messages.append(f"{where}: Re = {re_.value:.4g} ({re_.definition}) is out of range for "
+                        f"family '{family}': must be <= {LAMINAR_RE_MAX} (laminar); lower 'U' or "
+                        f"raise the viscosity, or use a turbulent family")
+    if family in ("turbulent_newtonian", "particle_laden_turbulent") and re_.value < TURBULENT_RE_MIN:
+        messages.append(f"{where}: Re = {re_.value:.4g} ({re_.definition}) is out of range for "
+                        f"family '{family}': must be >= {TURBULENT_RE_MIN} (fully turbulent); "
+                        f"raise 'U' or use a laminar family")
+    tau_y = case["fluid"].get("tau_y", 0.0)
+    if tau_y and tau_y / tau_w >= PLUG_RADIUS_MAX:
+        messages.append(f"{where}: plug radius r_p/R = tau_y/tau_w = {tau_y / tau_w:.6g} is out of "
+                        f"range: must be < {PLUG_RADIUS_MAX} (fields 'fluid.tau_y', 'U': lower "
+                        f"tau_y or raise U)")
+    particles = case.get("particles")
+    if particles and particles["d_p"] > PARTICLE_D_MAX:
+        messages.append(f"{where}: field 'particles.d_p' = {particles['d_p']!r} is out of range: "
+                        f"must be <= {PARTICLE_D_MAX:g} (D/4, pipe diameter D = {PIPE_DIAMETER} m)")
+    if particles and "cfd_dem" in case["solvers"] and particles["C_s"] > PACKING_C_S_MAX:
+        messages.append(f"{where}: field 'particles.C_s' = {particles['C_s']!r} is out of range for "
+                        f"solver 'cfd_dem': must be <= {PACKING_C_S_MAX} (densest YADE packing)")
+    return messages
+
+
 def semantic_errors(config):
-    """Checks a schema cannot express: smoke cases exist, the chosen preset is defined."""
+    """Checks a schema cannot express: names that must exist, files that must be there, ladders
+    that must grow, solvers that must have settings for the case's regime, case physics."""
     messages = []
     cases = config.get("cases", {})
     for name in config.get("smoke_cases", []):
         if name not in cases:
             messages.append(f"config: smoke_cases names '{name}', which is not a case")
-    for name in config.get("pept", {}):
+    for name, path in config.get("pept", {}).items():
         if name not in cases:
             messages.append(f"config: pept names '{name}', which is not a case")
-    if config.get("preset", "default") not in config.get("presets", {}):
+        elif not Path(path).is_file():
+            messages.append(f"config: field 'pept.{name}' = {path!r}: file not found "
+                            f"(relative to {os.getcwd()})")
+    preset = config.get("preset", "default")
+    if preset not in config.get("presets", {}):
         messages.append(f"config: preset '{config.get('preset')}' is not defined under presets")
+        return messages
+    for pname, solvers in config["presets"].items():
+        for solver, regimes in solvers.items():
+            for regime, settings in regimes.items():
+                ladder = settings["ladder"]
+                if any(b <= a for a, b in zip(ladder, ladder[1:])):
+                    messages.append(f"config: field 'presets.{pname}.{solver}.{regime}.ladder' = "
+                                    f"{ladder} is out of range: must increase from L0 (coarsest)")
+    configured = {s for solvers in config["presets"].values() for s in solvers}
+    for name, case in cases.items():
+        regime = regime_of(case["family"])
+        offered = sorted(s for s, r in config["presets"][preset].items() if regime in r)
+        for solver in case["solvers"]:
+            # a solver no preset configures is pending: it shows as a not_available row
+            if solver in configured and solver not in offered:
+                messages.append(f"case '{name}': field 'solvers' lists '{solver}', which has no "
+                                f"{regime} settings in preset '{preset}': must be one of {offered}")
+        messages.extend(case_physics_errors(name, case))
     return messages
 
 
 def validate_config(config):
-    """Raise ConfigError listing every violation; fill schema defaults in place."""
-    messages = schema_errors(config) or semantic_errors(config)
+    """Raise ConfigError listing every violation; fill schema defaults in place. Numbers written
+    as YAML 1.2 text are converted first, in place (Snakemake's config is this dict)."""
+    coerce_numbers(config)
+    messages = nonfinite_errors(config) or schema_errors(config) or semantic_errors(config)
     if messages:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     config.setdefault("preset", "default")
     return config
+
+
+def results_dir_errors(results="results"):
+    """results/ (or the folder it will be made in) must take a new file: tried with a temporary
+    file that is removed again, since permission bits do not bind root."""
+    results = Path(results)
+    if results.exists() and not results.is_dir():
+        return [f"{results}/ is not writable: {results} exists and is not a directory"]
+    target = results if results.exists() else results.resolve().parent
+    try:
+        with tempfile.TemporaryFile(dir=target):
+            pass
+    except OSError as err:
+        return [f"{results}/ is not writable: {err.strerror} ({target})"]
+    return []
 
 
 def regime_of(family):

@@ -12,26 +12,7 @@ from typing import Optional
 
 from references import laminar, turbulent
 from .config import config_hash, level_index, regime_of, regime_settings
-
-PIPE_DIAMETER = 0.040  # m, SPEC section 1
-GRAVITY = (0.0, -9.81, 0.0)  # m/s2, across the pipe; flow along +x
-
-LAMINAR_KINDS = {
-    "laminar_newtonian": "newtonian", "laminar_power_law": "power_law",
-    "laminar_bingham": "bingham", "laminar_hb": "herschel_bulkley",
-    "turbulent_newtonian": "newtonian", "particle_laden_laminar": "power_law",
-    "particle_laden_turbulent": "newtonian",
-}
-
-
-@dataclass(frozen=True)
-class Rheology:
-    """tau = tau_y + K gamma^n; Newtonian has K = mu, n = 1, tau_y = 0."""
-    kind: str
-    rho: float
-    K: float
-    n: float = 1.0
-    tau_y: float = 0.0
+from .physics import GRAVITY, PIPE_DIAMETER, LAMINAR_KINDS, Reynolds, Rheology, developed_flow, reynolds_numbers, rheology_of  # noqa: F401
 
 
 @dataclass(frozen=True)
@@ -50,12 +31,6 @@ class Particles:
 class Geometry:
     R: float
     length: float  # axial length of the periodic section, m
-
-
-@dataclass(frozen=True)
-class Reynolds:
-    value: float
-    definition: str
 
 
 @dataclass(frozen=True)
@@ -91,30 +66,6 @@ class Scene:
         return self.rheology.tau_y / self.wall_shear_stress if self.rheology.tau_y else 0.0
 
 
-def rheology_of(case):
-    fluid = case["fluid"]
-    kind = LAMINAR_KINDS[case["family"]]
-    if "mu" in fluid:
-        return Rheology(kind, fluid["rho"], fluid["mu"])
-    return Rheology(kind, fluid["rho"], fluid["K"], fluid.get("n", 1.0), fluid.get("tau_y", 0.0))
-
-
-def reynolds_numbers(rheology, U, D, tau_w):
-    """Reynolds numbers with their definitions (SPEC section 2)."""
-    rho, K, n = rheology.rho, rheology.K, rheology.n
-    if rheology.kind == "newtonian":
-        return {"Re": Reynolds(rho * U * D / K, "rho U D / mu")}
-    out = {}
-    if rheology.tau_y == 0:
-        re_mr = rho * U ** (2 - n) * D**n / (K * 8 ** (n - 1) * ((3 * n + 1) / (4 * n)) ** n)
-        out["Re"] = Reynolds(re_mr, "Metzner-Reed rho U^(2-n) D^n / (K 8^(n-1) ((3n+1)/4n)^n)")
-    shear_rate_wall = ((tau_w - rheology.tau_y) / K) ** (1 / n)
-    re_wall = rho * U * D / (tau_w / shear_rate_wall)
-    out["Re_wall"] = Reynolds(re_wall, "rho U D / mu_app,w with mu_app,w = tau_w / gamma_w")
-    out.setdefault("Re", out["Re_wall"])
-    return out
-
-
 LOW_RE_MODEL = "LienLeschziner"
 
 
@@ -145,11 +96,9 @@ def build_scene(config, case_name, solver, level):
     index = level_index(level)
     if index >= len(ladder):
         raise KeyError(f"level {level} is beyond the ladder {ladder} of solver {solver!r}")
-    rheology = rheology_of(case)
+    rheology, _, reynolds = developed_flow(case)
     settings = dict(settings, **({"mesh": case["mesh"]} if "mesh" in case else {}))
     R = PIPE_DIAMETER / 2
-    tau_w = laminar.hb_wall_shear_stress(case["U"], R, rheology.K, rheology.n, rheology.tau_y)
-    reynolds = reynolds_numbers(rheology, case["U"], PIPE_DIAMETER, tau_w)
     particles = case.get("particles")
     return Scene(
         case=case_name, family=case["family"], solver=solver, level=level,

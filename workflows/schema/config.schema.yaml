@@ -31,7 +31,8 @@ properties:
     items: {type: string, pattern: "^[a-z0-9_]+$"}
   cases:
     type: object
-    propertyNames: {pattern: "^[a-z0-9_]+$"}
+    # case names become path components and job names: no shell or path characters
+    propertyNames: {pattern: "^[a-z0-9_]+$", maxLength: 64}
     additionalProperties: {$ref: "#/$defs/case"}
   dem:
     description: DEM verification sweeps and packings per preset (a missing preset uses default)
@@ -191,5 +192,5 @@ $defs:
       - if: {properties: {family: {enum: [turbulent_newtonian, particle_laden_turbulent]}}}
         else: {not: {required: [turbulence_model]}}
       - if: {properties: {family: {enum: [particle_laden_laminar, particle_laden_turbulent]}}}
-        then: {required: [particles]}
+        then: {required: [particles], not: {required: [mesh]}}
         else: {not: {required: [particles]}}
