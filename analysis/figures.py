@@ -19,24 +19,23 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from references.profiles import extra_profiles  # noqa: E402
-
 from pipebench.result import read_result  # noqa: E402
+from pipebench.status import FAILED, OK, OVER_BUDGET, UNSTABLE  # noqa: E402
 
-from .summary import (PARTICLE_FAMILIES, binned_measured, binned_reference,  # noqa: E402
-                      pending_row, result_row, write_csv_atomic)
+from .summary import (PARTICLE_FAMILIES, binned_measured, is_turbulent, pending_row,  # noqa: E402
+                      result_row, write_csv_atomic)
 
-STATUS_MARKERS = {"ok": "o", "failed": "x", "unstable": "X", "timeout": "s", "over_budget": "D"}
+STATUS_MARKERS = {OK: "o", FAILED: "x", UNSTABLE: "X", OVER_BUDGET: "D"}
 
 
 def figure_table(figure, config, results, pending):
-    """Rows for every result path and every pending (case, solver, why)."""
+    """Rows for every result path and every pending (case, solver, status, why)."""
     rows, datasets = [], []
     for path in results:
         row, ds = result_row(figure, config, path)
         rows.append(row)
         datasets.append(ds)
-    rows += [pending_row(figure, config, c, s, why) for c, s, why in pending]
+    rows += [pending_row(figure, config, c, s, status, why) for c, s, status, why in pending]
     return rows, datasets
 
 
@@ -56,17 +55,19 @@ def _profile_panel(ax, config, case, runs):
     if not runs:
         ax.set_title(f"{case}: PEPT data only (no solver run to reference)", fontsize=8)
         return
-    scene, ref_name, profile, ref_binned = binned_reference(config, case, runs[0][1].attrs["solver"],
-                                                            runs[0][1].attrs["level"])
-    xi = np.linspace(-1, 1, 401)
-    ax.plot(xi, profile(np.abs(xi)) / scene.U, "k-", lw=1, label=f"{ref_name}")
-    r = runs[0][1]["r_signed"].values
-    ax.plot(r, ref_binned / scene.U, "k+", ms=5, label=f"{ref_name}, binned")
-    for name, curve in extra_profiles(scene):
-        ax.plot(xi, curve(np.abs(xi)) / scene.U, "k:", lw=1, label=name)
-    measured = binned_measured(scene) if scene.turbulence is not None else None
+    first = runs[0][1]  # the reference stored with the run when it was written
+    a, U, r = first.attrs, first.attrs["U_target"], first["r_signed"].values
+    turbulent = is_turbulent(a)
+    if "u_reference" in first:
+        ref_name = a["reference"]
+        ax.plot(first["xi"].values, first[f"curve_{ref_name}"].values / U, "k-", lw=1, label=ref_name)
+        ax.plot(r, first["u_reference"].values / U, "k+", ms=5, label=f"{ref_name}, binned")
+        for name in first.data_vars:
+            if name.startswith("curve_") and name != f"curve_{ref_name}":
+                ax.plot(first["xi"].values, first[name].values / U, "k:", lw=1, label=name[6:])
+    measured = binned_measured(a) if turbulent else None
     if measured is not None:
-        ax.plot(r, measured[1] / scene.U, "bs", ms=3, mfc="none", label=measured[0])
+        ax.plot(r, measured[1] / U, "bs", ms=3, mfc="none", label=measured[0])
     levels = sorted({ds.attrs["level"] for _, ds in runs})
     for row, ds in runs:
         if ds.attrs["status"] != "ok":
@@ -74,20 +75,19 @@ def _profile_panel(ax, config, case, runs):
         shade = 0.3 + 0.7 * (levels.index(ds.attrs["level"]) + 1) / len(levels)
         label = (f"{ds.attrs['solver']} {ds.attrs['level']} (N={row['resolution']}): "
                  f"rms {100 * row['rms_error']:.2f} %")
-        if scene.turbulence is not None:
+        if turbulent:
             label += f", f/f_Colebrook-1 {100 * row['friction_error']:+.1f} %"
-        ax.plot(r, ds["u_liquid"].values / scene.U, "-o", ms=2, lw=1, alpha=shade, label=label)
+        ax.plot(r, ds["u_liquid"].values / U, "-o", ms=2, lw=1, alpha=shade, label=label)
     for ds in data:
         if "u_liquid" in ds:
-            ax.plot(r, ds["u_liquid"].values / scene.U, "ks", ms=3, mfc="none",
+            ax.plot(r, ds["u_liquid"].values / U, "ks", ms=3, mfc="none",
                     label=f"PEPT (user data, {ds.attrs.get('n_tracers_liquid', '?')} tracers)")
     failed = [row for row, ds in runs if ds.attrs["status"] != "ok"]
     for k, row in enumerate(failed):  # one line each, stacked upwards
         ax.text(0.02, 0.02 + 0.05 * k, f"{row['solver']} {row['level']}: {row['status']}",
                 transform=ax.transAxes, fontsize=6, color="red")
-    re = scene.reynolds["Re"]
-    model = f", {scene.turbulence.model}" if scene.turbulence is not None else ""
-    ax.set_title(f"{case}: Re = {re.value:.4g}{model}", fontsize=8)
+    model = f", {a['turbulence']}" if turbulent else ""
+    ax.set_title(f"{case}: Re = {a['Re']:.4g}{model}", fontsize=8)
     ax.set_xlabel("r/R (signed)", fontsize=7)
     ax.set_ylabel("u/U", fontsize=7)
     ax.tick_params(labelsize=6)
@@ -214,7 +214,7 @@ def make_figure(figure, config, cases, results, pending, png, svg, csv_path, pep
     (_flux_panel if particles else _cost_panel)(flat[n - 1], rows)
     for ax in flat[n:]:
         ax.axis("off")
-    notes = sorted({f"{s}: {why}" for _, s, why in pending})
+    notes = sorted({f"{s}: {why}" for _, s, _, why in pending})
     title = f"{figure}: " + ", ".join(cases)
     if notes:
         title += "\n" + "\n".join(notes)

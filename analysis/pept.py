@@ -26,7 +26,7 @@ import xarray as xr
 
 from pipebench.result import git_commit, make_result, write_atomic
 
-from .binning import N_SECTIONS, bin_lagrangian, concentration_profile, section_index
+from pipebench.binning import N_SECTIONS, bin_lagrangian, concentration_profile, section_index
 
 REQUIRED_COLUMNS = ("tracer_id", "t", "x", "y", "z")
 PHASES = ("liquid", "particle")

@@ -1,20 +1,16 @@
-"""Rows of a figure table: one per (case, solver, level), errors against the binned reference."""
+"""Rows of a figure table: one per (case, solver, level), errors against the reference binned
+and stored in each result.nc when it was written (pipebench.result.with_reference)."""
 
 from __future__ import annotations
 
-import csv
 import math
-import os
-import tempfile
-from pathlib import Path
 
+from pipebench import tables
+from pipebench.binning import bin_profile
 from pipebench.result import read_result
-from pipebench.scene import build_scene
+from pipebench.status import LEGACY, OK, STALE
 from references.measured import measured_profile
-from references.profiles import reference_profile
-from solver_adapters import available
 
-from .binning import bin_profile
 from .errors import profile_errors
 
 # particle-laden runs: no analytical reference; their key numbers instead (CFD-DEM read)
@@ -34,17 +30,18 @@ COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_eleme
 PARTICLE_FAMILIES = ("particle_laden_laminar", "particle_laden_turbulent")
 
 
-def binned_reference(config, case, solver, level):
-    scene = build_scene(config, case, solver, level)
-    name, profile = reference_profile(scene)
-    mean, _ = bin_profile(profile, scene.geometry.R)
-    return scene, name, profile, mean
+NO_REFERENCE = "result.nc carries no stored reference (written before u_reference): rerun it"
+
+
+def is_turbulent(attrs):
+    return attrs.get("turbulence", "laminar") != "laminar"
 
 
 def result_row(figure, config, path):
     """Table row of one result.nc; errors are NaN unless the run is ok."""
     ds = read_result(path)
     a = ds.attrs
+    a["status"] = LEGACY.get(a["status"], a["status"])
     row = {"figure": figure, "family": a["family"], "case": a["case"], "solver": a["solver"],
            "level": a["level"], "resolution": a.get("resolution", ""),
            "n_elements": a["n_elements"], "wall_s": a["wall_s"], "cores": a["cores"],
@@ -57,59 +54,48 @@ def result_row(figure, config, path):
         row.update({k: a.get(k, math.nan) for k in PARTICLE_COLUMNS})
         if math.isfinite(a.get("U_measured", math.nan)):
             row["flow_rate_error"] = a["U_measured"] / a["U_target"] - 1
-    elif a["status"] == "ok":
-        scene, _, _, ref = binned_reference(config, a["case"], a["solver"], a["level"])
-        errors = profile_errors(ds["u_liquid"].values, ref, a["U_target"])
+    elif a["status"] == OK and "u_reference" not in ds:
+        row.update(status=STALE, reason=NO_REFERENCE)
+    elif a["status"] == OK:
+        errors = profile_errors(ds["u_liquid"].values, ds["u_reference"].values, a["U_target"])
         row["flow_rate_error"] = a["U_measured"] / a["U_target"] - 1
-        if scene.turbulence is not None:
-            row.update(turbulent_columns(scene, ds))
+        if is_turbulent(a):
+            row.update(turbulent_columns(ds))
     row.update({k: errors[k] for k in ("rms_error", "wall_error", "max_error")})
     return row, ds
 
 
-def binned_measured(scene):
-    """(label, binned u) of the measured/DNS profile at the scene's Re, or None without data."""
-    found = measured_profile(scene.reynolds["Re"].value)
+def binned_measured(attrs):
+    """(label, binned u) of the measured/DNS profile at the run's Re, or None without data."""
+    found = measured_profile(attrs["Re"])
     if found is None:
         return None
     label, curve = found
-    mean, _ = bin_profile(lambda xi: scene.U * curve(xi), scene.geometry.R)
+    U = attrs["U_target"]
+    mean, _ = bin_profile(lambda xi: U * curve(xi), attrs["R"])
     return label, mean
 
 
-def turbulent_columns(scene, ds):
+def turbulent_columns(ds):
     a = ds.attrs
     out = {k: a.get(k, math.nan) for k in ("friction_factor", "friction_factor_colebrook",
                                             "friction_factor_blasius", "y_plus_first_cell")}
     out["friction_error"] = out["friction_factor"] / out["friction_factor_colebrook"] - 1
-    measured = binned_measured(scene)
+    measured = binned_measured(a)
     if measured is not None:
         out["measured_reference"] = measured[0]
-        out["rms_error_measured"] = profile_errors(ds["u_liquid"].values, measured[1], scene.U)["rms_error"]
+        out["rms_error_measured"] = profile_errors(ds["u_liquid"].values, measured[1], a["U_target"])["rms_error"]
     return out
 
 
-def pending_row(figure, config, case, solver, why):
+def pending_row(figure, config, case, solver, status, why):
+    """Row of a solver the case lists but that has no result: status not_run or not_available."""
     return {"figure": figure, "family": config["cases"][case]["family"], "case": case,
             "solver": solver, "level": "", "resolution": "", "n_elements": "", "wall_s": "",
-            "cores": "", "status": "not_run" if available(solver) else "not_available",
+            "cores": "", "status": status,
             "rms_error": "", "wall_error": "", "max_error": "", "reason": f"solver {solver!r} {why}"}
 
 
 def write_csv_atomic(rows, path, columns=COLUMNS):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    with os.fdopen(fd, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: _fmt(row.get(k, "")) for k in columns})
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
-
-
-def _fmt(value):
-    if isinstance(value, float):
-        return "" if math.isnan(value) else f"{value:.6g}"
-    return value
+    """A figure table (COLUMNS unless told) through pipebench's one CSV writer."""
+    tables.write_csv_atomic(rows, path, columns)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from solver_adapters import adapter
 
-from .result import base_attrs, make_result, write_atomic
+from .result import base_attrs, make_result, with_reference, write_atomic
 from .runner import check_name
 from .scene import build_scene
 
@@ -38,6 +38,10 @@ def run_case(config, solver, case_name, level, output, log_path=None):
         attrs["reason"] = f"{type(exc).__name__}: {exc}"
         (output.parent / "error.log").write_text(traceback.format_exc())
         ds = make_result(attrs)
+    try:
+        ds = with_reference(ds, scene)
+    except Exception as exc:  # the run's own result still stands; analysis marks it stale
+        ds.attrs["reason"] = f"{ds.attrs['reason']}; no reference stored: {type(exc).__name__}: {exc}"
     write_atomic(ds, output)
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)

@@ -7,17 +7,18 @@ particles exist), and the attributes in REQUIRED_ATTRS. Files are written atomic
 
 from __future__ import annotations
 
-import os
 import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from analysis.binning import N_SECTIONS, r_signed
+from references.profiles import extra_profiles, reference_profile
 
-STATUSES = ("ok", "failed", "unstable", "timeout", "over_budget")
+from .binning import N_SECTIONS, bin_profile, r_signed
+from .status import RUN_STATUSES
+from .tables import atomic_file
+
 REQUIRED_ATTRS = (
     "solver", "solver_version", "case", "family", "level", "status", "reason", "wall_s", "cores",
     "n_elements", "n_steps", "dt", "dt_limit", "U_target", "U_measured", "git_commit",
@@ -79,11 +80,30 @@ def make_result(attrs, **profiles):
     missing = [a for a in REQUIRED_ATTRS if a not in attrs]
     if missing:
         raise ValueError(f"result lacks attributes {missing}")
-    if attrs["status"] not in STATUSES:
-        raise ValueError(f"status {attrs['status']!r} not in {STATUSES}")
+    if attrs["status"] not in RUN_STATUSES:
+        raise ValueError(f"status {attrs['status']!r} not in {RUN_STATUSES}")
     ds.attrs.update({k: _netcdf_safe(v) for k, v in attrs.items()})
     ds.attrs["units"] = "SI: lengths m, velocities m/s, times s, stresses Pa"
     return ds
+
+
+CURVE_POINTS = 401  # xi = r/R from -1 to 1, where the reference curves are sampled for figures
+
+
+def with_reference(ds, scene):
+    """ds with the run's own reference, as the config defined it when the run was written: the
+    curve binned like the run (`u_reference`, 40 sections), the curve itself and any further
+    curves of the figure sampled at xi (`curve_<name>`), and the reference's name (`reference`);
+    analysis reads these instead of rebuilding the case from today's config."""
+    name, profile = reference_profile(scene)
+    binned, _ = bin_profile(profile, scene.geometry.R)
+    xi = np.linspace(-1, 1, CURVE_POINTS)
+    out = ds.assign_coords(xi=("xi", xi, {"units": "1", "long_name": "r/R, signed"}))
+    out["u_reference"] = ("section", binned, {"units": "m/s", "long_name": f"{name}, binned"})
+    for label, curve in [(name, profile)] + list(extra_profiles(scene)):
+        out[f"curve_{label}"] = ("xi", curve(np.abs(xi)), {"units": "m/s", "long_name": label})
+    out.attrs["reference"] = name
+    return out
 
 
 def _netcdf_safe(value):
@@ -98,17 +118,8 @@ def _netcdf_safe(value):
 
 def write_atomic(ds, path):
     """Write to a temporary file in the same folder, then rename: never a half-written result."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    os.close(fd)
-    try:
+    with atomic_file(path) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def read_result(path):

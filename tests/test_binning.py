@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from analysis import binning
+from pipebench import binning
 from analysis.errors import profile_errors
 
 R = 0.02

@@ -80,6 +80,8 @@ def test_settled_allows_scatter_but_not_a_trend():
 
 
 @pytest.mark.solver
+@pytest.mark.openfoam
+@pytest.mark.yade
 def test_laminar_case_has_no_turbulence_or_dispersion(config, tmp_path):
     scene = build_scene(config, "cs10_cmc", "cfd_dem", "L0")
     case = tmp_path / "case"
@@ -95,6 +97,8 @@ def test_laminar_case_has_no_turbulence_or_dispersion(config, tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.openfoam
+@pytest.mark.yade
 def test_turbulent_case_has_sst_and_dispersion(config, tmp_path):
     scene = build_scene(config, "cs30_re7800", "cfd_dem", "L0")
     case = tmp_path / "case"
@@ -112,6 +116,8 @@ def test_turbulent_case_has_sst_and_dispersion(config, tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.openfoam
+@pytest.mark.yade
 def test_tiny_laminar_pipe_run_conserves_particles(config, tmp_path):
     settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
     config["presets"]["smoke"]["cfd_dem"]["particle_laden"] = dict(settings, **TINY)

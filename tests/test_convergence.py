@@ -86,14 +86,14 @@ def test_convergence_rows_use_three_finest_ok_levels():
     res = [4, 8, 12, 16]
     u = [0.2 - 0.05 * (4 / n) ** 2 for n in res]  # u_centre = 0.2 - C h^2, h = 1/resolution
     runs = [_run("re100", f"L{i}", n, ui) for i, (n, ui) in enumerate(zip(res, u))]
-    runs.append(_run("re100", "L4", 24, math.nan, status="timeout"))
+    runs.append(_run("re100", "L4", 24, math.nan, status="over_budget"))
     errs = [0.1 * (4 / n) ** 2 for n in res] + [math.nan]
     (row,) = convergence_rows(runs, errs)
     assert row["n_levels"] == 4 and row["levels"] == "L0;L1;L2;L3"
     assert row["gci_levels"] == "L1;L2;L3" and row["finest_level"] == "L3"
     assert row["p"] == pytest.approx(2.0) and row["scalar_ext"] == pytest.approx(0.2)
     assert row["order_of_error"] == pytest.approx(2.0) and row["gci_flag"] == "monotonic"
-    assert row["finest_wall_s"] == 16.0 and "L4: timeout" in row["reason"]
+    assert row["finest_wall_s"] == 16.0 and "L4: over_budget" in row["reason"]
     assert cell_size(runs[0]) == pytest.approx(0.25)
 
 

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis import dem_contact as dc
+from verification.dem import contact as dc
+from verification.dem.run import _adapter
 from references import hertz
 
 
@@ -66,6 +67,7 @@ def _check(rows):
 
 
 @pytest.mark.solver
+@pytest.mark.lammps
 def test_lammps_granular_impacts_match_hertz(tmp_path):
     from solver_adapters.lammps.granular import run_impacts
 
@@ -73,6 +75,7 @@ def test_lammps_granular_impacts_match_hertz(tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.openfoam
 def test_dpmfoam_impacts_match_hertz(tmp_path):
     from solver_adapters.openfoam.dem_contact import run_impacts
 
@@ -82,6 +85,7 @@ def test_dpmfoam_impacts_match_hertz(tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.lammps
 def test_a_failed_lammps_run_becomes_a_row(tmp_path, monkeypatch):
     from solver_adapters.lammps import granular
 
@@ -102,9 +106,10 @@ def _angular_balance(r):
 
 
 @pytest.mark.solver
-@pytest.mark.parametrize("code", ["lammps", "yade"])
+@pytest.mark.parametrize("code", [pytest.param("lammps", marks=pytest.mark.lammps),
+                                  pytest.param("yade", marks=pytest.mark.yade)])
 def test_oblique_sliding_rebound(code, tmp_path):
-    rows = dc._adapter(code).run_oblique(OBLIQUE, tmp_path)
+    rows = _adapter(code).run_oblique(OBLIQUE, tmp_path)
     for r in rows:
         assert r["status"] == "ok", r
         _angular_balance(r)
@@ -114,6 +119,7 @@ def test_oblique_sliding_rebound(code, tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.openfoam
 def test_dpmfoam_oblique_friction_is_recorded(tmp_path):
     """DPMFoam's wallSpringSliderDashpot resets the tangential spring after each slip step and
     adds its dashpot outside the Coulomb cap: the tangential impulse is 1.54 times the sliding

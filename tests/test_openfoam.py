@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from analysis.binning import bin_profile
+from pipebench.binning import bin_profile
 from analysis.errors import profile_errors
 from pipebench.pipeline import run_case
 from pipebench.result import REQUIRED_ATTRS, read_result
@@ -11,7 +11,7 @@ from pipebench.scene import build_scene
 from references.profiles import reference_profile
 from solver_adapters import openfoam
 
-pytestmark = pytest.mark.solver
+pytestmark = [pytest.mark.solver, pytest.mark.openfoam]
 
 
 def test_laminar_case_holds_no_turbulence(config, tmp_path):
@@ -43,13 +43,13 @@ def test_newtonian_wedge_matches_parabola(config, tmp_path):
     assert (out.parent / "log.simpleFoam").exists() and "status=ok" in (tmp_path / "run.log").read_text()
 
 
-def test_timeout_is_a_recorded_result(config, tmp_path):
+def test_over_budget_is_a_recorded_result(config, tmp_path):
     config["presets"]["smoke"]["openfoam"]["laminar"].update(budget_s=1.5, max_iterations=10**7)
     # a yield-stress case at the finest smoke level needs thousands of iterations: not 1.5 s
     out = tmp_path / "result.nc"
     run_case(config, "openfoam", "bingham_ty7", "L2", out)
     ds = read_result(out)
-    assert ds.attrs["status"] == "timeout" and "budget" in ds.attrs["reason"]
+    assert ds.attrs["status"] == "over_budget" and "budget" in ds.attrs["reason"]
     assert np.isnan(ds["u_liquid"].values).all() and ds.sizes["section"] == 40
 
 

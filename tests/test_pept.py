@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 from analysis import pept
-from analysis.binning import bin_profile, concentration_profile
+from pipebench.binning import bin_profile, concentration_profile
 from pipebench.result import REQUIRED_ATTRS, read_result, write_atomic
 
 R, U, L = 0.02, 0.1, 0.1  # pipe radius (m), bulk velocity (m/s), periodic section (m)

@@ -99,7 +99,7 @@ def test_measured_profiles_interpolate_to_the_case_re():
 
     if data_path() is None:
         pytest.skip("../shared/reference-data not present")
-    from analysis.binning import bin_profile
+    from pipebench.binning import bin_profile
 
     label, curve = measured_profile(108000)
     assert "74345" in label and "144580" in label

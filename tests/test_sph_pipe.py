@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.binning import bin_profile
+from pipebench.binning import bin_profile
 from analysis.errors import profile_errors
 from pipebench.pipeline import run_case
 from pipebench.result import REQUIRED_ATTRS
@@ -137,6 +137,7 @@ def test_lattice_fills_the_kernel_support_beyond_the_wall(config, layout):
 
 
 @pytest.mark.solver
+@pytest.mark.lammps
 def test_smoke_pipe_run_records_a_sensible_result(config, tmp_path):
     """Re 20 at D/dp 10 through the workflow's run_case with the smoke budget (30 s)."""
     ds = run_case(config, "sph", "newt_re20", "L0", tmp_path / "result.nc")
@@ -165,6 +166,7 @@ def test_smoke_pipe_run_records_a_sensible_result(config, tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.lammps
 def test_density_check_ends_the_run_as_unstable(config, tmp_path):
     """The monitor's density check on a real run: with the limit lowered below the run's own
     variation it must trip at the first chunk with status unstable and say why."""
@@ -259,6 +261,7 @@ def test_start_is_a_seeded_jitter_of_the_fluid_lattice(config, tmp_path):
 
 
 @pytest.mark.solver
+@pytest.mark.lammps
 def test_yield_stress_pipe_keeps_its_density_with_the_stiffened_sound_speed(config, tmp_path):
     """Bingham tau_y = 7 Pa at D/dp 10, smoke budget (30 s): the viscous bound sets dt, so c0 is
     4.9 times 10 U_max at no cost in steps. Measured over the first 4 500 steps: density

@@ -12,7 +12,7 @@ from scipy import integrate
 from solver_adapters.lammps import plugin, sph_verify
 from solver_adapters.lammps.sph_cases import SPHFluid, channel, kernel_table, lattice, particles, pipe, run_input
 
-pytestmark = pytest.mark.solver
+pytestmark = [pytest.mark.solver, pytest.mark.lammps]
 
 
 @pytest.fixture(scope="module", autouse=True)

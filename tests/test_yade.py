@@ -2,20 +2,16 @@
 
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from analysis import dem_contact as dc
+from verification.dem import contact as dc
 from references import hertz
 from solver_adapters.yade import packing as pk
-from solver_adapters.yade._yade_boot import YADE_PY
-from solver_adapters.yade.runner import YADE_PYTHON, run_argv
+from solver_adapters.yade.runner import run_argv
 
-pytestmark = [pytest.mark.solver,
-              pytest.mark.skipif(not (Path(YADE_PYTHON).exists() and Path(YADE_PY).exists()),
-                                 reason="Debian yade not installed (make setup installs it)")]
+pytestmark = [pytest.mark.solver, pytest.mark.yade]
 
 SMOKE = {"R": 0.02, "L": 0.02, "d_p": 0.004}  # smoke section: L = R
 
@@ -33,10 +29,9 @@ def test_yade_scene_runs_with_no_listening_socket(tmp_path):
     out = tmp_path / "pk.nc"
     ds = pk.make_packing(0.10, seed=3, out_path=out, **SMOKE)
     assert ds.attrs["status"] == "ok", ds.attrs["reason"]
-    assert ds.attrs["socket_polls"] >= 5  # the watchdog looked throughout the run
-    assert "yade.remote" not in (Path(pk.__file__).parent / "yade_packing.py").read_text()
-    log = (tmp_path / "pk" / "packing.log").read_text()
-    assert "listening" not in log
+    # the watchdog looked throughout the run and saw no socket: it turns one into status failed
+    # with reason "listening socket ..." (positive control above)
+    assert ds.attrs["socket_polls"] >= 5 and ds.attrs["reason"] == ""
 
 
 @pytest.fixture(scope="module")

@@ -23,7 +23,7 @@ rule figure:
         from analysis.figures import make_figure
 
         pending = [p for case in params.cases for p in case_pending(case)]
-        for case, solver, why in pending:
+        for case, solver, _, why in pending:
             print(f"{wildcards.fig}: {case} lists solver {solver!r}, {why}")
         make_figure(wildcards.fig, config, params.cases, list(input.runs), pending,
                     output.png, output.svg, output.csv, pept=list(input.pept))

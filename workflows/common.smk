@@ -1,5 +1,6 @@
 # Helpers shared by the rule files: which runs a figure needs, budgets, pending solvers.
 from pipebench.config import FIGURE_FAMILIES, custom_case_names, levels, regime_settings
+from pipebench.status import NOT_AVAILABLE, NOT_RUN
 from solver_adapters import PENDING, available
 
 FIGURES = sorted(FIGURE_FAMILIES)
@@ -28,10 +29,11 @@ def case_runs(case):
 
 
 def case_pending(case):
-    """(case, solver, why) for solvers the case lists that have no adapter yet or that
-    solvers_to_run leaves out."""
+    """(case, solver, status, why) for solvers the case lists that have no adapter yet
+    (not_available) or that solvers_to_run leaves out (not_run)."""
     c = config["cases"][case]
-    return [(case, s, pending_reason(s)) for s in c["solvers"] if not selected(s)]
+    return [(case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s))
+            for s in c["solvers"] if not selected(s)]
 
 
 def pending_reason(solver):

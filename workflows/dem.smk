@@ -1,6 +1,6 @@
 # DEM verification (issue 6): head-on and oblique impacts in YADE, LAMMPS granular and DPMFoam
 # against Hertz theory (`dem_contact`), and YADE packings of the pipe section (`packings`).
-from analysis.dem_contact import code_tables, dem_settings, packing_paths
+from verification.dem.run import code_tables, dem_settings, packing_paths
 
 
 rule dem_contact_code:
@@ -19,7 +19,7 @@ rule dem_contact_code:
         mem_mb=2000,
         runtime=lambda w: int(dem_settings(config)["contact"].get("budget_s", 600) / 60) + 2,
     run:
-        from analysis.dem_contact import run_code
+        from verification.dem.run import run_code
 
         run_code(wildcards.code, params.sweep, f"results/dem/contact/{wildcards.code}_runs",
                  output.contact, output.oblique, params.sweep.get("budget_s", 600), log[0])
@@ -44,7 +44,8 @@ rule dem_contact:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.dem_contact import OBLIQUE_COLUMNS, combine, contact_figure
+        from analysis.dem_contact import combine, contact_figure
+        from verification.dem.contact import OBLIQUE_COLUMNS
 
         oblique = combine(list(input.oblique), output.oblique, OBLIQUE_COLUMNS)
         table = combine(list(input.contact), output.csv)

@@ -37,6 +37,7 @@ import numpy as np
 from foamlib import FoamCase
 
 from pipebench.runner import RunRecord
+from pipebench.status import OVER_BUDGET
 from solver_adapters.openfoam.dem_contact import read_parcels
 from solver_adapters.openfoam.run import _fatal_excerpt, _version, run_utility
 
@@ -182,7 +183,7 @@ def run(scene, case_dir, budget_s):
         out.jumps.append(jump)
         ok, msg, jump = loop.chunk(jump, chunk_steps, chunk_steps // WRITES_PER_CHUNK)
         if not ok:
-            return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+            return _end(out, msg, start, OVER_BUDGET if "budget" in msg else "failed")
         if msg:
             return _end(out, msg, start, "unstable")
         _keep_latest(case_dir)
@@ -197,7 +198,7 @@ def run(scene, case_dir, budget_s):
         window_steps = max(every, int(left() / (1.3 * loop.step_s)) // every * every)
     ok, msg, jump = _sample_window(loop, jump, window_steps, window_chunk, every)
     if not ok:
-        return _end(out, msg, start, "timeout" if "budget" in msg else "failed")
+        return _end(out, msg, start, OVER_BUDGET if "budget" in msg else "failed")
     if msg:
         return _end(out, msg, start, "unstable")
     out.jumps.append(jump)

@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 from foamlib import FoamCase
 
-from analysis.binning import (bin_eulerian, bin_lagrangian, concentration_profile, r_signed,
+from pipebench.binning import (bin_eulerian, bin_lagrangian, concentration_profile, r_signed,
                               section_quadrature)
 from pipebench.result import base_attrs, make_result
 from solver_adapters.openfoam.dem_contact import read_parcels

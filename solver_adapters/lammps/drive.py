@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.binning import bin_lagrangian
+from pipebench.binning import bin_lagrangian
 
 RESERVE_S = 2.0  # kept from the budget for writing the samples
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import dem_contact as dc
+from verification.dem import contact as dc
 from pipebench.runner import run_logged
 
 CODE = "lammps"

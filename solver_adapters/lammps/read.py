@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.binning import bin_lagrangian
+from pipebench.binning import bin_lagrangian
 from pipebench.result import base_attrs, make_result
 
 CONTROL_ATTRS = ("c0", "c0_mach", "coefh", "dp", "h", "t_dev", "mu_max", "n_wall_layers", "control_time",

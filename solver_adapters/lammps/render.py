@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.binning import bin_profile
+from pipebench.binning import bin_profile
 
 from .pipe import (box_half_width, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
                    reference_profile, wall_layer_types)

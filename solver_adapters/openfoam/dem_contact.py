@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from foamlib import FoamFile
 
-from analysis import dem_contact as dc
+from verification.dem import contact as dc
 from pipebench.runner import run_logged
 from references import hertz
 
@@ -292,7 +292,7 @@ def run_impacts(cases, work_dir, budget_s=600):
 
 
 def run_oblique(cases, work_dir, budget_s=600):
-    """Oblique wall impacts: rows of analysis.dem_contact.OBLIQUE_COLUMNS. The spin comes from
+    """Oblique wall impacts: rows of verification.dem.contact.OBLIQUE_COLUMNS. The spin comes from
     the parcel's angularMomentum L: omega = L / (m d^2 / 10)."""
     rows, work_dir = [], Path(work_dir)
     for i, case in enumerate(cases):

@@ -18,7 +18,7 @@ import numpy as np
 from foamlib import FoamCase
 from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
 
-from analysis.binning import bin_eulerian, section_quadrature
+from pipebench.binning import bin_eulerian, section_quadrature
 from pipebench.result import base_attrs, make_result
 from references.turbulent import friction_factor, reichardt
 

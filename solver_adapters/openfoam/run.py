@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pipebench.runner import RunRecord, run_logged
+from pipebench.status import OVER_BUDGET
 
 from .foamdict import write_dict
 
@@ -167,7 +168,7 @@ def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5):
                 stop_requested, out.converged = True, True
             if time.perf_counter() - start > budget_s:
                 os.killpg(proc.pid, signal.SIGKILL)
-                out.status, out.reason = "timeout", f"no steady state within the budget of {budget_s:.0f} s"
+                out.status, out.reason = OVER_BUDGET, f"no steady state within the budget of {budget_s:.0f} s"
         proc.wait()
     finally:
         log.close()
@@ -177,7 +178,7 @@ def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5):
     out.n_steps = len(out.gradient)
     out.iteration_error = monitor.iteration_error
     out.solver_version = _version(log_path)
-    if out.status in ("unstable", "timeout"):
+    if out.status in ("unstable", OVER_BUDGET):
         return out
     if proc.returncode != 0:
         out.status = "failed"

@@ -1,11 +1,11 @@
-"""YADE contact verification: impact cases -> one YADE process -> table rows (analysis/dem_contact)."""
+"""YADE contact verification: impact cases -> one YADE process -> table rows (verification/dem/contact.py)."""
 
 from __future__ import annotations
 
 import math
 import time
 
-from analysis import dem_contact as dc
+from verification.dem import contact as dc
 from references import hertz
 from solver_adapters.yade.runner import run_scene
 
@@ -48,7 +48,7 @@ def run_impacts(cases, work_dir, budget_s=600):
 
 
 def run_oblique(cases, work_dir, budget_s=600):
-    """Oblique wall impacts: rows of analysis.dem_contact.OBLIQUE_COLUMNS."""
+    """Oblique wall impacts: rows of verification.dem.contact.OBLIQUE_COLUMNS."""
     params = [scene_params(c) for c in cases]
     record, result = run_scene("contact", {"impacts": params}, work_dir, budget_s)
     if result is None:

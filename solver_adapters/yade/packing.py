@@ -79,7 +79,7 @@ def make_packing(C_s, R, L, d_p, seed, out_path, rho_s=1014.0, settle_s=0.0, bud
     params = dict(GROWTH, R=R, L=L, d=d_p, n=n, seed=int(seed), rho=rho_s,
                   overlap_tol=OVERLAP_TOL / 2, settle_s=settle_s, **PAPER_CONTACT)
     if settle_s > 0:
-        from analysis import dem_contact as dc
+        from verification.dem import contact as dc
         from solver_adapters.yade.contact import normal_damping_ratio
 
         params["betan"] = normal_damping_ratio(PAPER_CONTACT["e"])

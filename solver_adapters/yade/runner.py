@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from pipebench.runner import check_name
+from pipebench.status import OVER_BUDGET
 
 YADE_PYTHON = "/usr/bin/python3.11"
 SCENE_DIR = Path(__file__).resolve().parent
@@ -135,7 +136,7 @@ def run_scene(scene, params, work_dir, budget_s):
     if record["listening"]:
         record.update(status="failed", reason=f"listening socket {record['listening']}: killed")
     elif record["timed_out"]:
-        record.update(status="timeout", reason=f"wall time over {budget_s} s")
+        record.update(status=OVER_BUDGET, reason=f"wall time over {budget_s} s")
     elif record["returncode"] != 0 or not result_path.exists():
         tail = (work_dir / f"{scene}.log").read_text().strip().splitlines()[-3:]
         record.update(status="failed", reason=f"rc {record['returncode']}: {' | '.join(tail)}")

@@ -1,0 +1,105 @@
+"""Import layering, read from the source (every import statement, also those inside functions):
+no cycle between modules, analysis/ never imports solver_adapters/, pipebench/ never analysis/."""
+
+import ast
+
+from conftest import ROOT
+
+PACKAGES = ("pipebench", "analysis", "solver_adapters", "references", "reports", "verification")
+FORBIDDEN = [("analysis", "solver_adapters"), ("pipebench", "analysis")]
+
+
+def module_name(path):
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def modules():
+    found = {}
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            found[module_name(path)] = path
+    return found
+
+
+def imports(name, path, known):
+    """Project modules that module `name` imports, each resolved to the deepest known module."""
+    is_package = path.name == "__init__.py"
+    targets = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            candidates = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = name.split(".") if is_package else name.split(".")[:-1]
+                anchor = anchor[:len(anchor) - (node.level - 1)]
+                base = ".".join(anchor + ([base] if base else []))
+            candidates = [f"{base}.{alias.name}" for alias in node.names] + [base]
+        else:
+            continue
+        for candidate in candidates:
+            parts = candidate.split(".")
+            while parts and ".".join(parts) not in known:
+                parts.pop()
+            if parts:
+                targets.add(".".join(parts))
+                break
+    targets.discard(name)
+    return targets
+
+
+def graph():
+    known = modules()
+    return {name: imports(name, path, known) for name, path in known.items()}
+
+
+def cycles(edges):
+    """Strongly connected components of more than one module (Tarjan)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in edges.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(edges):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_walk_sees_the_imports_it_must_judge():
+    edges = graph()
+    assert "pipebench.binning" in edges["pipebench.result"]
+    assert "verification.dem.contact" in edges["solver_adapters.yade.contact"]
+    assert "solver_adapters.yade.contact" in edges["verification.dem.run"]  # inside a function
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_no_import_cycle():
+    assert cycles(graph()) == []
+
+
+def test_no_forbidden_arrow():
+    bad = [(src, dst) for src, targets in graph().items() for dst in sorted(targets)
+           for low, high in FORBIDDEN
+           if src.split(".")[0] == low and dst.split(".")[0] == high]
+    assert bad == []

@@ -1,0 +1,1 @@
+"""Verification rooms: solver checks against theory that are not pipe-flow runs."""
