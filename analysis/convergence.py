@@ -211,7 +211,7 @@ CONVERGENCE_COLUMNS = [
     "solver", "family", "case", "n_levels", "levels", "resolutions", "finest_level",
     "finest_rms_error", "finest_wall_s", "order_of_error", "order_of_error_fine", "order_flag",
     "gci_scalar", "gci_levels", "scalar_fine", "scalar_ext", "p", "e_a21", "e_ext21",
-    "gci_fine21", "gci_flag", "reason",
+    "gci_fine21", "gci_flag", "stale", "reason",
 ]
 
 
@@ -240,6 +240,8 @@ def _case_row(runs, scalar):
                 key=lambda t: -t[0])  # coarse to fine, like the ladders L0, L1, ...
     skipped = [f"{ds.attrs['level']}: {ds.attrs['status']}" for ds, _ in runs
                if ds.attrs["status"] != "ok"]
+    row["stale"] = "; ".join(f"{ds.attrs['level']}: {ds.attrs['stale']}" for ds, _ in runs
+                             if ds.attrs.get("stale"))
     row.update(n_levels=len(ok), levels=";".join(str(d.attrs["level"]) for _, d, _ in ok),
                resolutions=";".join(str(d.attrs.get("resolution", "")) for _, d, _ in ok))
     if ok:

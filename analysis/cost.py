@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipebench.provenance import stale_reason
 from pipebench.result import read_result
 from references import paper_tables
 
 from .summary import write_csv_atomic
 
 COLUMNS = ["source", "method", "flow", "level", "elements", "steps", "wall_h", "cores",
-           "hardware", "status", "note"]
+           "hardware", "status", "stale", "note"]
 PAPER_METHOD = {"openfoam": "cfd_dem", "sph": "sph_dem", "cfd_dem": "cfd_dem", "sph_dem": "sph_dem"}
 
 
@@ -32,20 +33,23 @@ def paper_rows():
     return rows
 
 
-def measured_rows(results, flow):
+def measured_rows(results, flow, config):
     rows = []
     for path in results:
         a = read_result(path).attrs
         rows.append({"source": "measured", "method": a["solver"], "flow": flow, "level": a["level"],
                      "elements": a["n_elements"], "steps": a["n_steps"],
                      "wall_h": a["wall_s"] / 3600, "cores": a["cores"], "hardware": "this machine",
-                     "status": a["status"], "note": f"case {a['case']}, {a.get('mesh', '')}"})
+                     "status": a["status"], "stale": stale_reason(config, a),
+                     "note": f"case {a['case']}, {a.get('mesh', '')}"})
     return rows
 
 
 def model_row(measured, flow):
-    """Extrapolate wall time to the paper's element count; None with fewer than two ok levels."""
-    ok = [r for r in measured if r["status"] == "ok" and r["elements"] and r["steps"]]
+    """Extrapolate wall time to the paper's element count; None with fewer than two ok levels
+    (a stale run, made with other settings than today's, does not count)."""
+    ok = [r for r in measured
+          if r["status"] == "ok" and not r["stale"] and r["elements"] and r["steps"]]
     if len(ok) < 2:
         return None
     method = ok[0]["method"]
@@ -63,8 +67,8 @@ def model_row(measured, flow):
                     f"elements*steps ~ elements^{b_steps[0]:.2f}"}
 
 
-def make_table3(single_phase_results, out_csv):
-    measured = measured_rows(single_phase_results, "single_phase")
+def make_table3(single_phase_results, out_csv, config):
+    measured = measured_rows(single_phase_results, "single_phase", config)
     rows = paper_rows() + measured
     # one cost model per solver: OpenFOAM and SPH ladders must not share a fit
     for method in sorted({r["method"] for r in measured}):

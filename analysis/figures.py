@@ -26,6 +26,7 @@ from pipebench.result import read_result  # noqa: E402
 from .summary import (PARTICLE_FAMILIES, binned_measured, binned_reference,  # noqa: E402
                       pending_row, result_row, write_csv_atomic)
 
+STALE_TAG = " [STALE: other settings than today's]"
 STATUS_MARKERS = {"ok": "o", "failed": "x", "unstable": "X", "timeout": "s", "over_budget": "D"}
 
 
@@ -76,6 +77,7 @@ def _profile_panel(ax, config, case, runs):
                  f"rms {100 * row['rms_error']:.2f} %")
         if scene.turbulence is not None:
             label += f", f/f_Colebrook-1 {100 * row['friction_error']:+.1f} %"
+        label += STALE_TAG if row.get("stale") else ""
         ax.plot(r, ds["u_liquid"].values / scene.U, "-o", ms=2, lw=1, alpha=shade, label=label)
     for ds in data:
         if "u_liquid" in ds:
@@ -113,7 +115,7 @@ def _particle_panels(ax_u, ax_c, case, runs):
     for row, ds in runs:
         a = ds.attrs
         r = ds["r_signed"].values
-        tag = f"{a['solver']} {a['level']}"
+        tag = f"{a['solver']} {a['level']}" + (STALE_TAG if row.get("stale") else "")
         if a["status"] != "ok":
             why = str(a["reason"])[:90]
             for ax in (ax_u, ax_c):
@@ -215,6 +217,8 @@ def make_figure(figure, config, cases, results, pending, png, svg, csv_path, pep
     for ax in flat[n:]:
         ax.axis("off")
     notes = sorted({f"{s}: {why}" for _, s, why in pending})
+    notes += [f"STALE {r['solver']} {r['case']} {r['level']}: {r['stale']}"
+              for r in rows if r.get("stale")]
     title = f"{figure}: " + ", ".join(cases)
     if notes:
         title += "\n" + "\n".join(notes)

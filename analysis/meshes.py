@@ -30,5 +30,6 @@ def mesh_agreement_rows(config, pair_levels, run_path):
                 "wedge_friction_factor": dw.attrs.get("friction_factor", math.nan),
                 "ogrid_friction_factor": do.attrs.get("friction_factor", math.nan),
                 "wedge_wall_s": rw["wall_s"], "ogrid_wall_s": ro["wall_s"],
+                "stale": "; ".join(f"{r['case']}: {r['stale']}" for r in (rw, ro) if r["stale"]),
             })
     return rows

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import json
 import math
 from pathlib import Path
 
@@ -337,7 +338,8 @@ def _result_attrs(vel, R, length, case, family, U_target, profiles, source):
         "level": "data", "resolution": "", "status": "ok", "reason": "", "wall_s": math.nan,
         "cores": 1, "n_elements": len(vel), "n_steps": 0,
         "dt_limit": "median sampling interval", "U_target": U_target, "U_measured": U_measured,
-        "git_commit": git_commit(), "config_hash": source_hash(source), "R": R,
+        "git_commit": git_commit(), "config_hash": source_hash(source),
+        "config_settings": json.dumps({"source": str(source)}), "R": R,
         "section_length": length, "source": str(source), "n_tracers_liquid": tracers["liquid"],
         "n_tracers_particle": tracers["particle"],
         "observation_time_s": float(vel["dt_weight"].sum()),

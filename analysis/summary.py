@@ -8,6 +8,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from pipebench.provenance import stale_reason
 from pipebench.result import read_result
 from pipebench.scene import build_scene
 from references.measured import measured_profile
@@ -30,7 +31,7 @@ COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_eleme
            "cores", "n_steps", "status", "rms_error", "wall_error", "max_error", "flow_rate_error",
            "turbulence", "friction_factor", "friction_factor_colebrook", "friction_factor_blasius",
            "friction_error", "y_plus_first_cell", "rms_error_measured", "measured_reference",
-           ] + STEPPED_COLUMNS + PARTICLE_COLUMNS + ["reason"]
+           ] + STEPPED_COLUMNS + PARTICLE_COLUMNS + ["stale", "reason"]
 PARTICLE_FAMILIES = ("particle_laden_laminar", "particle_laden_turbulent")
 
 
@@ -48,7 +49,7 @@ def result_row(figure, config, path):
     row = {"figure": figure, "family": a["family"], "case": a["case"], "solver": a["solver"],
            "level": a["level"], "resolution": a.get("resolution", ""),
            "n_elements": a["n_elements"], "wall_s": a["wall_s"], "cores": a["cores"],
-           "status": a["status"], "reason": a["reason"]}
+           "status": a["status"], "reason": a["reason"], "stale": stale_reason(config, a)}
     errors = {"rms_error": math.nan, "wall_error": math.nan, "max_error": math.nan}
     row["n_steps"] = a.get("n_steps", "")
     row["turbulence"] = a.get("turbulence", "")
@@ -64,6 +65,7 @@ def result_row(figure, config, path):
         if scene.turbulence is not None:
             row.update(turbulent_columns(scene, ds))
     row.update({k: errors[k] for k in ("rms_error", "wall_error", "max_error")})
+    ds.attrs["stale"] = row["stale"]  # tables built from the datasets (convergence) carry it on
     return row, ds
 
 

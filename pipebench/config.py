@@ -145,7 +145,12 @@ def custom_case_names(config):
     return sorted(n for n, c in config["cases"].items() if builtin.get(n) != c)
 
 
+def config_settings(*parts):
+    """The config pieces that define a run as canonical JSON: what config_hash hashes, stored in
+    every result so that a changed field can be named later (pipebench.provenance)."""
+    return json.dumps(parts, sort_keys=True, default=str)
+
+
 def config_hash(*parts):
     """Stable short hash of the config pieces that define a run."""
-    blob = json.dumps(parts, sort_keys=True, default=str).encode()
-    return hashlib.sha256(blob).hexdigest()[:16]
+    return hashlib.sha256(config_settings(*parts).encode()).hexdigest()[:16]

@@ -3,6 +3,9 @@
 Dimension `section` (40), coordinate `r_signed` (section centroid radius over R, negative below
 the centreline), variables u_liquid, u_liquid_std (and u_particle, u_particle_std, c_over_cs when
 particles exist), and the attributes in REQUIRED_ATTRS. Files are written atomically.
+`config_settings` is the JSON of what `config_hash` hashes (case entry, preset settings,
+resolution), so that a result whose hash no longer matches today's config can name the field
+that changed (pipebench.provenance).
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ STATUSES = ("ok", "failed", "unstable", "timeout", "over_budget")
 REQUIRED_ATTRS = (
     "solver", "solver_version", "case", "family", "level", "status", "reason", "wall_s", "cores",
     "n_elements", "n_steps", "dt", "dt_limit", "U_target", "U_measured", "git_commit",
-    "config_hash",
+    "config_hash", "config_settings",
 )
 VARIABLE_UNITS = {
     "u_liquid": ("m/s", "section mean axial liquid velocity"),
@@ -49,6 +52,7 @@ def base_attrs(scene):
         "status": "failed", "reason": "", "wall_s": np.nan, "cores": 1, "n_elements": 0,
         "n_steps": 0, "dt": np.nan, "dt_limit": "", "U_target": scene.U, "U_measured": np.nan,
         "git_commit": git_commit(), "config_hash": scene.config_hash,
+        "config_settings": scene.config_settings,
         "R": scene.geometry.R, "section_length": scene.geometry.length,
         "rheology": scene.rheology.kind, "turbulence": scene.turbulence.model if scene.turbulence else "laminar",
         "wall_shear_stress_ref": scene.wall_shear_stress,

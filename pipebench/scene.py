@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from references import laminar, turbulent
-from .config import config_hash, level_index, regime_of, regime_settings
+from .config import config_hash, config_settings, level_index, regime_of, regime_settings
 
 PIPE_DIAMETER = 0.040  # m, SPEC section 1
 GRAVITY = (0.0, -9.81, 0.0)  # m/s2, across the pipe; flow along +x
@@ -73,6 +73,7 @@ class Scene:
     turbulence: Optional[Turbulence] = None
     particles: Optional[Particles] = None
     config_hash: str = ""
+    config_settings: str = ""  # JSON of the hashed (case, settings, resolution)
     reynolds: dict = field(default_factory=dict)
 
     @property
@@ -151,13 +152,14 @@ def build_scene(config, case_name, solver, level):
     tau_w = laminar.hb_wall_shear_stress(case["U"], R, rheology.K, rheology.n, rheology.tau_y)
     reynolds = reynolds_numbers(rheology, case["U"], PIPE_DIAMETER, tau_w)
     particles = case.get("particles")
+    hashed = (case, settings, ladder[index])
     return Scene(
         case=case_name, family=case["family"], solver=solver, level=level,
         resolution=ladder[index], settings=dict(settings), rheology=rheology, U=case["U"],
         geometry=Geometry(R=R, length=section_length(settings, R, ladder[index], solver)),
         turbulence=turbulence_of(case, reynolds["Re"].value),
         particles=Particles(**particles) if particles else None,
-        config_hash=config_hash(case, settings, ladder[index]),
+        config_hash=config_hash(*hashed), config_settings=config_settings(*hashed),
         reynolds=reynolds,
     )
 

@@ -42,7 +42,7 @@ rule table3:
     run:
         from analysis.cost import make_table3
 
-        make_table3(list(input), output[0])
+        make_table3(list(input), output[0], config)
 
 
 rule smoke_table:
