@@ -6,7 +6,7 @@ SNAKE    := $(VENV)/bin/snakemake
 STAMP    := $(VENV)/.pipebench-installed
 CORES    ?= 2
 
-.PHONY: setup system smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph
+.PHONY: setup system smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph archive restore
 
 setup: system $(STAMP) sph-plugin
 
@@ -34,6 +34,14 @@ sph-cost: $(STAMP)
 
 verify-sph: setup
 	nice -n 10 $(PY) scripts/verify_sph.py
+
+# campaign/{preset}/: finished runs kept in the repository (pipebench/campaign.py); restore takes
+# the workflow's configfiles (CONFIGFILES="a.yaml b.yaml") to judge which archived runs are stale
+archive: $(STAMP)
+	$(PY) -m pipebench.campaign archive --preset $(or $(PRESET),default)
+
+restore: $(STAMP)
+	$(PY) -m pipebench.campaign restore --preset $(or $(PRESET),default) $(if $(CONFIGFILES),--configfile $(CONFIGFILES))
 
 smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES)

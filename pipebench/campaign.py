@@ -1,0 +1,191 @@
+"""Campaign archive: finished runs kept in the repository, restored on a new machine.
+
+    python -m pipebench.campaign archive --preset default
+    python -m pipebench.campaign restore --preset default [--configfile extra.yaml ...]
+
+`archive` copies each run's result.nc, the tail of its monitor.jsonl, the tails of its solver
+logs and its Snakemake log line (never the case directory) from
+results/runs/{preset}/{solver}/{case}/{level}/ to campaign/{preset}/{solver}/{case}/{level}/,
+with a manifest.json (git commit, config_hash, date, cores, wall time, status) and an index.csv
+of all manifests of the preset. `restore` copies back every archived run whose config_hash is
+today's (the same config the workflow gets: built-in matrix, configfiles, preset) and lists the
+others as stale with the fields that changed; the run rules have no inputs, so a restored
+result.nc and its log leave Snakemake no job for that run, and downstream tables rebuild.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import json
+import os
+import shutil
+import sys
+import tempfile
+from collections import deque
+from pathlib import Path
+
+from .config import builtin_config, load_yaml, merge, validate_config
+from .provenance import stale_reason
+from .result import git_commit, read_result
+
+MONITOR_LINES = 20  # last monitor records: the run's final state and how it got there
+LOG_LINES = 200  # solver log tail: the end of the run and any error
+RESULT = "result.nc"
+MANIFEST = "manifest.json"
+INDEX_COLUMNS = ["solver", "case", "level", "status", "config_hash", "git_commit", "date",
+                 "cores", "wall_s", "reason"]
+
+
+def tail(path, n):
+    with open(path, errors="replace") as fh:
+        return "".join(deque(fh, maxlen=n))
+
+
+def _write_atomic(path, text):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+
+
+def _copy_atomic(src, dest):
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".part")
+    os.close(fd)
+    shutil.copyfile(src, tmp)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, dest)
+
+
+def run_dirs(root):
+    """{solver}/{case}/{level} folders under root that hold a result.nc, sorted."""
+    return sorted(p.parent for p in Path(root).glob(f"*/*/*/{RESULT}"))
+
+
+def rule_log(results, preset, rel):
+    """The Snakemake rule's log of a run (workflows/*.smk `log:`), a declared output."""
+    return Path(results) / "logs" / "runs" / preset / f"{rel}.log"
+
+
+def archive(preset, results="results", campaign="campaign"):
+    """Copy every finished run of the preset into the campaign; returns the manifests."""
+    source = Path(results) / "runs" / preset
+    dest_root = Path(campaign) / preset
+    commit = git_commit()
+    manifests = []
+    for run in run_dirs(source):
+        rel = run.relative_to(source)
+        dest = dest_root / rel
+        a = read_result(run / RESULT).attrs
+        _copy_atomic(run / RESULT, dest / RESULT)
+        if (run / "monitor.jsonl").exists():
+            _write_atomic(dest / "monitor_tail.jsonl", tail(run / "monitor.jsonl", MONITOR_LINES))
+        logs = sorted(p for p in run.iterdir() if p.is_file() and
+                      (p.suffix == ".log" or p.name.startswith("log.")))
+        for log in logs:
+            _write_atomic(dest / "logs" / f"{log.name}.tail", tail(log, LOG_LINES))
+        if rule_log(results, preset, rel).exists():
+            _copy_atomic(rule_log(results, preset, rel), dest / "run.log")
+        manifest = {
+            "preset": preset, "solver": a["solver"], "case": a["case"], "level": a["level"],
+            "status": a["status"], "reason": a["reason"], "config_hash": a["config_hash"],
+            "git_commit": a["git_commit"], "archived_at_commit": commit,
+            "date": datetime.datetime.fromtimestamp((run / RESULT).stat().st_mtime,
+                                                    datetime.timezone.utc).isoformat(timespec="seconds"),
+            "cores": a["cores"], "wall_s": a["wall_s"], "logs": [p.name for p in logs],
+        }
+        _write_atomic(dest / MANIFEST, json.dumps(manifest, indent=1, default=str) + "\n")
+        manifests.append(manifest)
+    write_index(dest_root)
+    return manifests
+
+
+def write_index(dest_root):
+    """index.csv: one row per archived run of the preset (old and new sittings alike)."""
+    rows = [json.loads(p.read_text()) for p in sorted(Path(dest_root).glob(f"*/*/*/{MANIFEST}"))]
+    if not rows:
+        return
+    fd, tmp = tempfile.mkstemp(dir=dest_root, prefix=".index.csv.", suffix=".part")
+    with os.fdopen(fd, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=INDEX_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, Path(dest_root) / "index.csv")
+
+
+def workflow_config(preset, configfiles=()):
+    """The config the Snakefile builds: built-in matrix, then each configfile, then the preset."""
+    config = builtin_config()
+    for path in configfiles:
+        config = merge(config, load_yaml(path))
+    config["preset"] = preset
+    return validate_config(config)
+
+
+def restore(preset, config, results="results", campaign="campaign", force=False):
+    """Copy archived runs whose config_hash is today's into results/runs/; returns
+    (restored, kept, stale): kept are runs already present with the same hash (left alone
+    unless force), stale are (run, reason) not restored."""
+    source = Path(campaign) / preset
+    dest_root = Path(results) / "runs" / preset
+    restored, kept, stale = [], [], []
+    for run in run_dirs(source):
+        rel = run.relative_to(source)
+        reason = stale_reason(config, read_result(run / RESULT).attrs)
+        if reason:
+            stale.append((str(rel), reason))
+            continue
+        dest = dest_root / rel
+        if (dest / RESULT).exists() and not force:
+            present = read_result(dest / RESULT).attrs
+            if present["config_hash"] == read_result(run / RESULT).attrs["config_hash"]:
+                kept.append(str(rel))
+                continue
+        for path in sorted(p for p in run.rglob("*") if p.is_file() and p.name != RESULT):
+            name = "restored_from.json" if path.name == MANIFEST else path.relative_to(run)
+            if path.name != "run.log":
+                _copy_atomic(path, dest / "archived" / name)
+        if (run / "run.log").exists():
+            _copy_atomic(run / "run.log", rule_log(results, preset, rel))
+        else:
+            _write_atomic(rule_log(results, preset, rel), f"{rel}: restored from {run}\n")
+        _copy_atomic(run / RESULT, dest / RESULT)  # last: its presence means the run is complete
+        restored.append(str(rel))
+    return restored, kept, stale
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m pipebench.campaign", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("action", choices=("archive", "restore"))
+    parser.add_argument("--preset", default="default")
+    parser.add_argument("--results", default="results")
+    parser.add_argument("--campaign", default="campaign")
+    parser.add_argument("--configfile", nargs="*", default=[],
+                        help="restore: the same --configfile files the workflow is given")
+    parser.add_argument("--force", action="store_true",
+                        help="restore: overwrite runs already present with the same hash")
+    args = parser.parse_args(argv)
+    if args.action == "archive":
+        manifests = archive(args.preset, args.results, args.campaign)
+        size = sum(p.stat().st_size for p in (Path(args.campaign) / args.preset).rglob("*")
+                   if p.is_file())
+        print(f"archived {len(manifests)} runs of preset {args.preset!r} into "
+              f"{Path(args.campaign) / args.preset} ({size / 1e6:.2f} MB in all)")
+        return 0
+    config = workflow_config(args.preset, args.configfile)
+    restored, kept, stale = restore(args.preset, config, args.results, args.campaign, args.force)
+    print(f"restored {len(restored)} runs of preset {args.preset!r}, {len(kept)} already present, "
+          f"{len(stale)} stale (not restored)")
+    for rel, reason in stale:
+        print(f"stale {rel}: {reason}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""Campaign archive and restore on real smoke-size OpenFOAM runs: a restored campaign leaves
+Snakemake no run job, and a case whose U changed is stale, listed and not restored."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from conftest import ROOT
+
+pytestmark = pytest.mark.solver
+
+CASES = {"arch_a": 0.00125, "arch_b": 0.001}
+
+
+def write_cases(path, **U):
+    """Laminar water cases for OpenFOAM on a two-level smoke ladder (8 and 16 cells: seconds)."""
+    path.write_text(yaml.safe_dump({"cases": {name: {
+        "family": "laminar_newtonian", "fluid": {"rho": 1000, "mu": 1.0e-3}, "U": u,
+        "solvers": ["openfoam"]} for name, u in U.items()},
+        "presets": {"smoke": {"openfoam": {"laminar": {"ladder": [8, 16]}}}}}))
+    return path
+
+
+def snakemake(tmp_path, configfile, *args):
+    done = subprocess.run([sys.executable, "-m", "snakemake", "custom", "--configfile",
+                           str(configfile), "--config", "preset=smoke", "--cores", "2",
+                           "--snakefile", str(ROOT / "Snakefile"), "--directory", str(tmp_path),
+                           *args], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done.stdout + done.stderr
+
+
+def campaign(tmp_path, *args):
+    done = subprocess.run([sys.executable, "-m", "pipebench.campaign", *args],
+                          capture_output=True, text=True, cwd=tmp_path,
+                          env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done.stdout
+
+
+def run_jobs(dry_run_output):
+    """The (case, level) of every openfoam_run job a dry run lists."""
+    return sorted(line.split("/")[4:6] for line in dry_run_output.splitlines()
+                  if line.strip().startswith("output: results/runs/"))
+
+
+def test_archive_restore_round_trip_and_stale_case(tmp_path):
+    same = write_cases(tmp_path / "cases.yaml", **CASES)
+    snakemake(tmp_path, same)
+    out = campaign(tmp_path, "archive", "--preset", "smoke")
+    assert out.startswith("archived 4 runs of preset 'smoke'")
+    run = tmp_path / "campaign" / "smoke" / "openfoam" / "arch_a" / "L1"
+    manifest = json.loads((run / "manifest.json").read_text())
+    assert manifest["status"] == "ok" and len(manifest["config_hash"]) == 16
+    assert manifest["wall_s"] > 0 and manifest["git_commit"] and manifest["date"]
+    assert (run / "logs" / "log.simpleFoam.tail").stat().st_size > 0
+    assert not (run / "case").exists()
+    assert len((tmp_path / "campaign" / "smoke" / "index.csv").read_text().splitlines()) == 5
+
+    # a fresh machine: no results, no Snakemake records
+    shutil.rmtree(tmp_path / "results")
+    shutil.rmtree(tmp_path / ".snakemake")
+    out = campaign(tmp_path, "restore", "--preset", "smoke", "--configfile", str(same))
+    assert "restored 4 runs" in out and "0 stale" in out
+    dry = snakemake(tmp_path, same, "--dry-run")
+    assert run_jobs(dry) == [] and "rule figure:" in dry  # tables rebuild, no solver runs
+
+    # one case's U changed: its archived runs are stale, the other case's restore
+    shutil.rmtree(tmp_path / "results")
+    changed = write_cases(tmp_path / "changed.yaml", arch_a=0.0015, arch_b=CASES["arch_b"])
+    out = campaign(tmp_path, "restore", "--preset", "smoke", "--configfile", str(changed))
+    assert "restored 2 runs" in out and "2 stale" in out
+    assert "stale openfoam/arch_a/L0: changed case.U: 0.00125 -> 0.0015" in out
+    assert run_jobs(snakemake(tmp_path, changed, "--dry-run")) == [
+        ["arch_a", "L0"], ["arch_a", "L1"]]
