@@ -48,9 +48,11 @@ smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES) --report results/report.html
 	@echo "smoke: results/figures/fig06.png results/tables/fig06.csv results/report.html"
 
+# the browser test opens the report the smoke target just built: seconds, no second smoke run
 test: setup
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q -m "not browser" tests
 	$(MAKE) --no-print-directory smoke
+	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m browser tests/test_report_browser.py
 
 clean:
 	rm -rf results .snakemake

@@ -15,6 +15,8 @@ from snakemake.utils import validate
 
 # absolute, so that --directory elsewhere still finds the built-in case matrix
 configfile: os.path.join(workflow.basedir, "workflows", "config", "config.yaml")
+# the report's first page: Paper vs PipeBench (rule paper_comparison, workflows/report.smk)
+report: "workflows/report/workflow.rst"
 
 
 try:
@@ -41,6 +43,7 @@ rule all:
         "results/tables/convergence_sph.csv",
         "results/tables/mesh_agreement_openfoam.csv",
         "results/tables/dem_contact.csv",
+        "results/tables/paper_vs_pipebench_all.csv",
 
 
 rule smoke:

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from .config import builtin_config, load_yaml, merge, validate_config
 from .provenance import stale_reason
-from .result import git_commit, read_result
+from .result import git_commit, read_result, write_text_atomic
 
 MONITOR_LINES = 20  # last monitor records: the run's final state and how it got there
 LOG_LINES = 200  # solver log tail: the end of the run and any error
@@ -41,15 +41,6 @@ INDEX_COLUMNS = ["solver", "case", "level", "status", "config_hash", "git_commit
 def tail(path, n):
     with open(path, errors="replace") as fh:
         return "".join(deque(fh, maxlen=n))
-
-
-def _write_atomic(path, text):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
 
 
 def _copy_atomic(src, dest):
@@ -83,11 +74,12 @@ def archive(preset, results="results", campaign="campaign"):
         a = read_result(run / RESULT).attrs
         _copy_atomic(run / RESULT, dest / RESULT)
         if (run / "monitor.jsonl").exists():
-            _write_atomic(dest / "monitor_tail.jsonl", tail(run / "monitor.jsonl", MONITOR_LINES))
+            write_text_atomic(tail(run / "monitor.jsonl", MONITOR_LINES),
+                              dest / "monitor_tail.jsonl")
         logs = sorted(p for p in run.iterdir() if p.is_file() and
                       (p.suffix == ".log" or p.name.startswith("log.")))
         for log in logs:
-            _write_atomic(dest / "logs" / f"{log.name}.tail", tail(log, LOG_LINES))
+            write_text_atomic(tail(log, LOG_LINES), dest / "logs" / f"{log.name}.tail")
         if rule_log(results, preset, rel).exists():
             _copy_atomic(rule_log(results, preset, rel), dest / "run.log")
         manifest = {
@@ -98,7 +90,7 @@ def archive(preset, results="results", campaign="campaign"):
                                                     datetime.timezone.utc).isoformat(timespec="seconds"),
             "cores": a["cores"], "wall_s": a["wall_s"], "logs": [p.name for p in logs],
         }
-        _write_atomic(dest / MANIFEST, json.dumps(manifest, indent=1, default=str) + "\n")
+        write_text_atomic(json.dumps(manifest, indent=1, default=str) + "\n", dest / MANIFEST)
         manifests.append(manifest)
     write_index(dest_root)
     return manifests
@@ -153,7 +145,7 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
         if (run / "run.log").exists():
             _copy_atomic(run / "run.log", rule_log(results, preset, rel))
         else:
-            _write_atomic(rule_log(results, preset, rel), f"{rel}: restored from {run}\n")
+            write_text_atomic(f"{rel}: restored from {run}\n", rule_log(results, preset, rel))
         _copy_atomic(run / RESULT, dest / RESULT)  # last: its presence means the run is complete
         restored.append(str(rel))
     return restored, kept, stale

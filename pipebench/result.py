@@ -115,6 +115,17 @@ def write_atomic(ds, path):
             os.unlink(tmp)
 
 
+def write_text_atomic(text, path):
+    """A text file written like write_atomic: whole or not at all."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+
+
 def read_result(path):
     with xr.open_dataset(path, engine="netcdf4") as ds:
         return ds.load()

@@ -56,3 +56,32 @@ interpretations:
   - what: "Driving"
     choice: "axially periodic sections driven to the bulk velocity U instead of a 4 m pipe"
     why: "fully developed flow at the 3 m station; the paper's SPH did the same"
+
+# The paper's verdict per figure and method (its section 5 text, shortened), beside which the
+# report's first page puts this project's measured error; solver: the harness's method for it.
+paper_results:
+  verdict_rms_error: {agrees: 0.03, deviates: 0.10}  # RMS profile error over U: green / amber / red beyond
+  fig06:
+    openfoam: {method: CFD, result: "excellent adherence to the parabolic profiles, Re 20-1000"}
+    sph: {method: SPH, result: "very good agreement; minor overestimation near the wall (approximate no-slip)"}
+  fig07:
+    openfoam: {method: CFD, result: "excellent, matches theory across almost the whole section, n 0.6-1.4"}
+    sph: {method: SPH, result: "very good in the centre, significant deviations near the wall"}
+  fig08:
+    openfoam: {method: CFD, result: "excellent agreement, tau_y 1-7 Pa, plug region included"}
+    sph: {method: SPH, result: "excellent in the plug; underestimates the velocity near the wall"}
+  fig09:
+    openfoam: {method: CFD, result: "excellent accuracy, n 0.6-1.4"}
+    sph: {method: SPH, result: "excellent accuracy, n 0.6-1.4"}
+  fig10:
+    openfoam: {method: CFD, result: "coincides with the 1/7 power law and PEPT (Re 4500-108000)"}
+    sph: {method: SPH, result: "good at Re 4500; deviations in the wall region at higher Re"}
+  fig11:
+    cfd_dem: {method: CFD-DEM, result: "velocity reasonable; particle distribution wrong at 10 vol% (too symmetric), good at 30 vol%"}
+    sph_dem: {method: SPH-DEM, result: "particle velocity and concentration good at 10 and 30 vol%"}
+  fig12:
+    cfd_dem: {method: CFD-DEM, result: "close match with PEPT: liquid, particle velocity and concentration"}
+    sph_dem: {method: SPH-DEM, result: "particles good; liquid velocity deviates significantly away from the core"}
+  fig13:
+    cfd_dem: {method: CFD-DEM, result: "compared with SPH-DEM only (no PEPT); the two agree better than at Re 7800"}
+    sph_dem: {method: SPH-DEM, result: "compared with CFD-DEM only (no PEPT)"}

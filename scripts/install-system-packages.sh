@@ -2,7 +2,7 @@
 # Install the Debian 12 packages PipeBench needs, only those missing. As non-root, print the
 # exact command to run instead.
 set -euo pipefail
-packages=(openfoam yade python3-venv cmake g++)  # cmake, g++: the LAMMPS SPH plugin
+packages=(openfoam yade python3-venv cmake g++ chromium)  # cmake, g++: the LAMMPS SPH plugin; chromium: the report test
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

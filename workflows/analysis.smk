@@ -11,6 +11,7 @@ rule figure:
         svg="results/figures/{fig}.svg",
         csv=report("results/tables/{fig}.csv", caption="report/table.rst", category="Tables",
                    labels={"table": "{fig}"}),
+        caption="results/report/captions/{fig}.rst",  # per-run lines the captions include
     wildcard_constraints:
         fig="fig0[6-9]|fig1[0-3]|custom",
     params:
@@ -25,8 +26,12 @@ rule figure:
         pending = [p for case in params.cases for p in case_pending(case)]
         for case, solver, why in pending:
             print(f"{wildcards.fig}: {case} lists solver {solver!r}, {why}")
-        make_figure(wildcards.fig, config, params.cases, list(input.runs), pending,
-                    output.png, output.svg, output.csv, pept=list(input.pept))
+        from pipebench.result import write_text_atomic
+        from reports.paper_vs import caption_rst
+
+        rows = make_figure(wildcards.fig, config, params.cases, list(input.runs), pending,
+                           output.png, output.svg, output.csv, pept=list(input.pept))
+        write_text_atomic(caption_rst(rows, config), output.caption)
 
 
 rule table3:
@@ -49,7 +54,8 @@ rule smoke_table:
     input:
         [p for case in config.get("smoke_cases", []) for p in case_runs(case)],
     output:
-        "results/tables/smoke.csv",
+        report("results/tables/smoke.csv", caption="report/smoke_table.rst", category="Tables",
+               labels={"table": "smoke"}),
     threads: 1
     resources:
         mem_mb=1000,

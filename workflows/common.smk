@@ -54,10 +54,14 @@ def figure_outputs(fig):
     return [f"results/figures/{fig}.png", f"results/figures/{fig}.svg", f"results/tables/{fig}.csv"]
 
 
+# Figs 11-13 at smoke size: the CFD-DEM runs are CI's check of the DPMFoam adapter
+SMOKE_FIGURES = ["fig06", "fig11", "fig12", "fig13"]
+
+
 def smoke_outputs():
-    # Figs 11-13 at smoke size: the CFD-DEM runs are CI's check of the DPMFoam adapter
-    figures = [out for fig in ("fig06", "fig11", "fig12", "fig13") for out in figure_outputs(fig)]
-    return figures + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv"]
+    figures = [out for fig in SMOKE_FIGURES for out in figure_outputs(fig)]
+    return figures + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv",
+                      "results/tables/paper_vs_pipebench_smoke.csv"]
 
 
 def run_settings(wildcards):
