@@ -7,6 +7,7 @@ import math
 
 from pipebench import tables
 from pipebench.binning import bin_profile
+from pipebench.provenance import stale_reason
 from pipebench.result import read_result
 from pipebench.status import LEGACY, OK, STALE
 from references.measured import measured_profile
@@ -26,7 +27,7 @@ COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_eleme
            "cores", "n_steps", "status", "rms_error", "wall_error", "max_error", "flow_rate_error",
            "turbulence", "friction_factor", "friction_factor_colebrook", "friction_factor_blasius",
            "friction_error", "y_plus_first_cell", "rms_error_measured", "measured_reference",
-           ] + STEPPED_COLUMNS + PARTICLE_COLUMNS + ["reason"]
+           ] + STEPPED_COLUMNS + PARTICLE_COLUMNS + ["stale", "reason"]
 PARTICLE_FAMILIES = ("particle_laden_laminar", "particle_laden_turbulent")
 
 
@@ -45,7 +46,7 @@ def result_row(figure, config, path):
     row = {"figure": figure, "family": a["family"], "case": a["case"], "solver": a["solver"],
            "level": a["level"], "resolution": a.get("resolution", ""),
            "n_elements": a["n_elements"], "wall_s": a["wall_s"], "cores": a["cores"],
-           "status": a["status"], "reason": a["reason"]}
+           "status": a["status"], "reason": a["reason"], "stale": stale_reason(config, a)}
     errors = {"rms_error": math.nan, "wall_error": math.nan, "max_error": math.nan}
     row["n_steps"] = a.get("n_steps", "")
     row["turbulence"] = a.get("turbulence", "")
@@ -62,6 +63,7 @@ def result_row(figure, config, path):
         if is_turbulent(a):
             row.update(turbulent_columns(ds))
     row.update({k: errors[k] for k in ("rms_error", "wall_error", "max_error")})
+    ds.attrs["stale"] = row["stale"]  # tables built from the datasets (convergence) carry it on
     return row, ds
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from references import laminar, turbulent
-from .config import config_hash, level_index, regime_of, regime_settings
+from .config import config_hash, config_settings, level_index, regime_of, regime_settings
 from .physics import GRAVITY, PIPE_DIAMETER, LAMINAR_KINDS, Reynolds, Rheology, developed_flow, reynolds_numbers, rheology_of  # noqa: F401
 
 
@@ -48,6 +48,7 @@ class Scene:
     turbulence: Optional[Turbulence] = None
     particles: Optional[Particles] = None
     config_hash: str = ""
+    config_settings: str = ""  # JSON of the hashed (case, settings, resolution)
     reynolds: dict = field(default_factory=dict)
 
     @property
@@ -100,13 +101,14 @@ def build_scene(config, case_name, solver, level):
     settings = dict(settings, **({"mesh": case["mesh"]} if "mesh" in case else {}))
     R = PIPE_DIAMETER / 2
     particles = case.get("particles")
+    hashed = (case, settings, ladder[index])
     return Scene(
         case=case_name, family=case["family"], solver=solver, level=level,
         resolution=ladder[index], settings=dict(settings), rheology=rheology, U=case["U"],
         geometry=Geometry(R=R, length=section_length(settings, R, ladder[index], solver)),
         turbulence=turbulence_of(case, reynolds["Re"].value),
         particles=Particles(**particles) if particles else None,
-        config_hash=config_hash(case, settings, ladder[index]),
+        config_hash=config_hash(*hashed), config_settings=config_settings(*hashed),
         reynolds=reynolds,
     )
 
