@@ -147,6 +147,8 @@ def build_scene(config, case_name, solver, level):
         raise KeyError(f"level {level} is beyond the ladder {ladder} of solver {solver!r}")
     rheology = rheology_of(case)
     settings = dict(settings, **({"mesh": case["mesh"]} if "mesh" in case else {}))
+    if solver == "openfoam" and case.get("openfoam_ranks", 1) > 1:
+        settings["ranks"] = case["openfoam_ranks"]
     R = PIPE_DIAMETER / 2
     tau_w = laminar.hb_wall_shear_stress(case["U"], R, rheology.K, rheology.n, rheology.tau_y)
     reynolds = reynolds_numbers(rheology, case["U"], PIPE_DIAMETER, tau_w)

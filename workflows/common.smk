@@ -65,6 +65,11 @@ def run_settings(wildcards):
     return regime_settings(dict(config, preset=wildcards.preset), wildcards.solver, c["family"]) or {}
 
 
+def openfoam_ranks(wildcards):
+    """MPI ranks of an OpenFOAM run: the case's openfoam_ranks, 1 (serial) by default."""
+    return config["cases"][wildcards.case].get("openfoam_ranks", 1)
+
+
 def run_minutes(wildcards):
     return max(1, int(run_settings(wildcards).get("budget_s", 600) / 60) + 2)
 

@@ -15,10 +15,16 @@ rule openfoam_run:
         settings=run_settings,
     log:
         "results/logs/runs/{preset}/{solver}/{case}/{level}.log",
-    threads: 1
+    threads: openfoam_ranks
     resources:
         mem_mb=2000,
         runtime=run_minutes,
+        # MPI runs (case field openfoam_ranks > 1): a cluster executor books `tasks` ranks of
+        # one CPU each on one node and leaves the launch to the adapter's mpirun
+        mpi=lambda w: "mpirun" if openfoam_ranks(w) > 1 else "",
+        tasks=openfoam_ranks,
+        cpus_per_task=1,
+        nodes=1,
     run:
         from pipebench.pipeline import run_case
 

@@ -105,7 +105,8 @@ def read(scene, case_dir, run):
     """Normalized Dataset of a finished (or failed) run."""
     attrs = base_attrs(scene)
     attrs.update({
-        "status": run.status, "reason": run.reason, "wall_s": run.wall_s, "cores": 1,
+        "status": run.status, "reason": run.reason, "wall_s": run.wall_s,
+        "cores": getattr(run, "cores", 1),
         "n_steps": run.n_steps, "dt": 1.0,
         "dt_limit": "steady SIMPLE: one pseudo-time step per iteration",
         "solver_version": run.solver_version, "converged": int(run.converged),

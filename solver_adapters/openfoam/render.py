@@ -41,8 +41,17 @@ def render(scene, case_dir):
     write_turbulence(case_dir, scene)
     write_fv_options(case_dir, scene)
     write_fields(case_dir, scene)
+    if scene.settings.get("ranks", 1) > 1:
+        write_decomposition(case_dir, scene.settings["ranks"])
     (case_dir / "case.foam").touch()
     return case_dir
+
+
+def write_decomposition(case_dir, ranks):
+    """PT-Scotch decomposition into `ranks` subdomains; the controlDict loads its library."""
+    write_dict(case_dir / "system" / "decomposeParDict",
+               {"numberOfSubdomains": int(ranks), "method": "ptscotch"})
+    write_dict(case_dir / "system" / "controlDict", {"libs": ["libptscotchDecomp.so"]})
 
 
 def write_control_dict(case_dir, scene):

@@ -41,6 +41,7 @@ class FoamRun(RunRecord):
     converged: bool = False
     gradient: list = field(default_factory=list)
     iteration_error: float = math.inf
+    cores: int = 1  # MPI ranks x threads (simpleFoam runs one thread per rank)
 
 
 def _spawn(argv, case_dir, log_path):
@@ -51,13 +52,15 @@ def _spawn(argv, case_dir, log_path):
     return proc, log
 
 
-def run_utility(argv, case_dir, budget_s):
-    """A short OpenFOAM utility; returns (ok, message)."""
-    outcome = run_logged(argv, case_dir, Path(case_dir) / f"log.{argv[0]}", budget_s, FOAM_ENV)
+def run_utility(argv, case_dir, budget_s, ranks=1):
+    """A short OpenFOAM utility, on `ranks` MPI ranks if > 1; returns (ok, message)."""
+    app = argv[0]
+    argv = mpi_launcher(ranks) + argv if ranks > 1 else argv
+    outcome = run_logged(argv, case_dir, Path(case_dir) / f"log.{app}", budget_s, FOAM_ENV)
     if outcome.timed_out:
-        return False, f"{argv[0]} exceeded {budget_s:.0f} s"
+        return False, f"{app} exceeded {budget_s:.0f} s"
     if outcome.returncode != 0:
-        return False, f"{argv[0]} exited {outcome.returncode}: " + _fatal_excerpt(outcome.log)
+        return False, f"{app} exited {outcome.returncode}: " + _fatal_excerpt(outcome.log)
     return True, ""
 
 
@@ -143,14 +146,26 @@ def request_write_now(case_dir):
     os.replace(tmp, path)
 
 
-def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5):
-    """Run app in case_dir under the monitor; returns FoamRun."""
+def mpi_launcher(ranks):
+    """Open MPI's mpirun (the MPI the apt OpenFOAM links) for `ranks` ranks on this node, the
+    OpenFOAM environment passed to every rank. SLURM's allocation is not read (the executor's
+    job step strips the SLURM_* variables it needs; the rule books the ranks on one node), and
+    ranks are not pinned, so that runs sharing a node do not pin onto the same cores."""
+    argv = ["mpirun", "-np", str(int(ranks)), "--oversubscribe", "--bind-to", "none",
+            "--mca", "ras", "^slurm", "--mca", "plm", "^slurm", "--mca", "mpi_yield_when_idle", "1"]
+    argv += [opt for name in FOAM_ENV for opt in ("-x", name)]
+    return argv + (["--allow-run-as-root"] if os.geteuid() == 0 else [])
+
+
+def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1):
+    """Run app in case_dir under the monitor (on `ranks` MPI ranks if > 1); returns FoamRun."""
     case_dir = Path(case_dir)
     log_path = case_dir / f"log.{app}"
     out = FoamRun(logs=[log_path.name])
     monitor = Monitor(window, tol, U, case_dir / PROBE_FILE)
     start = time.perf_counter()
-    proc, log = _spawn([app], case_dir, log_path)
+    proc, log = _spawn(mpi_launcher(ranks) + [app, "-parallel"] if ranks > 1 else [app],
+                       case_dir, log_path)
     stop_requested = False
     try:
         while proc.poll() is None:
@@ -202,18 +217,29 @@ def _version(log_path):
 
 
 def run(scene, case_dir, budget_s):
-    """blockMesh, solver, then cell centres and volumes for the reader."""
+    """blockMesh, solver, then cell centres and volumes for the reader. With settings `ranks`
+    > 1 the mesh is decomposed by PT-Scotch in parallel (redistributePar: the apt package's
+    serial scotchDecomp, which decomposePar loads, is a stub) and the last time reconstructed."""
     start = time.perf_counter()
-    ok, message = run_utility(["blockMesh"], case_dir, budget_s)
-    if not ok:
-        return FoamRun(reason=message, wall_s=time.perf_counter() - start, logs=["log.blockMesh"])
+    ranks = scene.settings.get("ranks", 1)
+    before = [(["blockMesh"], 1)]
+    after = [["postProcess", "-funcs", "(writeCellCentres writeCellVolumes)", "-latestTime"]]
+    if ranks > 1:
+        before.append((["redistributePar", "-decompose", "-parallel"], ranks))
+        after.insert(0, ["reconstructPar", "-latestTime"])
+    logs = [f"log.{argv[0]}" for argv, _ in before]
+    for argv, n in before:
+        ok, message = run_utility(argv, case_dir, budget_s, n)
+        if not ok:
+            return FoamRun(reason=message, wall_s=time.perf_counter() - start, logs=logs)
     result = run_solver(case_dir, "simpleFoam", budget_s - (time.perf_counter() - start), scene.U,
-                        tol=scene.settings.get("iteration_tolerance", 1e-5))
-    if result.status == "ok":
-        ok, message = run_utility(["postProcess", "-funcs", "(writeCellCentres writeCellVolumes)",
-                                   "-latestTime"], case_dir, 120)
+                        tol=scene.settings.get("iteration_tolerance", 1e-5), ranks=ranks)
+    for argv in after if result.status == "ok" else []:
+        ok, message = run_utility(argv, case_dir, 120)
         if not ok:
             result.status, result.reason = "failed", message
+            break
     result.wall_s = time.perf_counter() - start
-    result.logs = ["log.blockMesh"] + result.logs + ["log.postProcess"]
+    result.logs = logs + result.logs + [f"log.{argv[0]}" for argv in after]
+    result.cores = ranks
     return result

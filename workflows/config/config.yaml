@@ -99,9 +99,10 @@ cases:
   turb_re7800_sst:   {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 0.73359, turbulence_model: kOmegaSST, solvers: [openfoam]}
   turb_re12000_sst:  {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, turbulence_model: kOmegaSST, solvers: [openfoam]}
   turb_re108000_sst: {family: turbulent_newtonian, figure: fig10, fluid: {rho: 1000, mu: 1.0e-3}, U: 2.7, turbulence_model: kOmegaSST, solvers: [openfoam]}
-  # wedge against the 3D O-grid (target mesh_agreement); no figure of their own
-  newt_re100_ogrid:   {family: laminar_newtonian, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0025, mesh: ogrid, solvers: [openfoam]}
-  turb_re12000_ogrid: {family: turbulent_newtonian, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, turbulence_model: kOmegaSST, mesh: ogrid, solvers: [openfoam]}
+  # wedge against the 3D O-grid (target mesh_agreement); no figure of their own. The O-grids,
+  # the largest single-phase meshes, run on two MPI ranks
+  newt_re100_ogrid:   {family: laminar_newtonian, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0025, mesh: ogrid, openfoam_ranks: 2, solvers: [openfoam]}
+  turb_re12000_ogrid: {family: turbulent_newtonian, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, turbulence_model: kOmegaSST, mesh: ogrid, openfoam_ranks: 2, solvers: [openfoam]}
   # Fig 11: laminar particle-laden, 0.8 wt% CMC (power law n = 0.89), alginate d_p 4 mm
   cs10_cmc: {family: particle_laden_laminar, figure: fig11, fluid: {rho: 1000, K: 0.2, n: 0.89},
              particles: {d_p: 0.004, rho_s: 1014, C_s: 0.10}, U: 0.056, solvers: [cfd_dem, sph_dem]}

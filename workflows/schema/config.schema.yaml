@@ -171,6 +171,11 @@ $defs:
       mesh:
         description: OpenFOAM mesh of a single-phase case (axisymmetric wedge, or the 3D O-grid)
         enum: [wedge, ogrid]
+      openfoam_ranks:
+        description: MPI ranks of the case's OpenFOAM runs (single phase; decomposePar with scotch, mpirun, reconstructPar); 1 runs serial
+        type: integer
+        minimum: 1
+        maximum: 256
       turbulence_model:
         description: RAS model of a turbulent case; default Lien-Leschziner low-Re k-epsilon below Re 10000 (the paper has k-omega SST there; see the OpenFOAM README), k-epsilon above (as the paper)
         enum: [LienLeschziner, kOmegaSST, kEpsilon, kOmega, LaunderSharmaKE, SpalartAllmaras, LamBremhorstKE]
@@ -191,5 +196,5 @@ $defs:
       - if: {properties: {family: {enum: [turbulent_newtonian, particle_laden_turbulent]}}}
         else: {not: {required: [turbulence_model]}}
       - if: {properties: {family: {enum: [particle_laden_laminar, particle_laden_turbulent]}}}
-        then: {required: [particles]}
+        then: {required: [particles], properties: {openfoam_ranks: {const: 1}}}
         else: {not: {required: [particles]}}
