@@ -10,9 +10,14 @@
 set -euo pipefail
 
 packages=(slurm-wlm slurmdbd munge mariadb-server)
-daemons=(slurmd slurmctld slurmdbd mariadbd munged)  # stop order: the reverse of start
+daemons=(munged mariadbd slurmdbd slurmctld slurmd)
 
-die() { echo "local-slurm: $*" >&2; exit 1; }
+starting=""
+die() {  # a start that fails stops what it had started
+  echo "local-slurm: $*" >&2
+  if [ -n "$starting" ]; then starting=""; stop; fi
+  exit 1
+}
 
 install_missing() {
   local missing=() p
@@ -51,6 +56,8 @@ wait_for() {  # wait_for SECONDS WHAT COMMAND...: poll COMMAND until it succeeds
 start() {
   install_missing
   [ -n "$(ls -A "$dir" 2>/dev/null)" ] && die "$dir is not empty"
+  starting=1
+  trap '[ -n "$starting" ] && die "a start step failed (logs in $dir/log)"' ERR
   mkdir -p "$dir"/{munge,mysql,state,spool,log,run}
   chmod 700 "$dir" "$dir/munge"
   local ctld_port slurmd_port dbd_port db_port db_pass cpus mem_mb
@@ -150,6 +157,7 @@ EOF
   slurmd -f "$SLURM_CONF" -N localhost
   wait_for 60 "slurmd (node idle)" sh -c 'sinfo -h -n localhost -o %T | grep -qx idle'
   check_localhost_only
+  starting=""
   echo "export SLURM_CONF=$SLURM_CONF PATH=$dir/bin:\$PATH"
 }
 
@@ -159,23 +167,25 @@ check_localhost_only() {  # the daemons bind the address the host name resolves 
     pid=$(cat "$dir/run/$name.pid")
     wide=$(ss -ltnpH | grep "pid=$pid," | awk '$4 !~ /^127\.0\.0\.1:/ {print $4}' || true)
     if [ -n "$wide" ]; then
-      stop
       die "$name listened on $wide, beyond localhost (does $(hostname) resolve to 127.0.0.1?); stopped all"
     fi
   done
 }
 
-stop_pid() {  # stop_pid NAME: SIGTERM the pid in DIR/run/NAME.pid, SIGKILL after 20 s
-  local file="$dir/run/$1.pid" pid i
-  [ -s "$file" ] || return 0
-  pid=$(cat "$file")
-  case "$pid" in *[!0-9]* | "") die "bad pid file $file" ;; esac
-  if kill -0 "$pid" 2>/dev/null; then
-    kill -TERM "$pid"
-    for ((i = 0; i < 100; i++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
+stop_pids() {  # stop_pids NAME...: SIGTERM each pid in DIR/run/NAME.pid, SIGKILL after 20 s
+  local name file pid pids=() i
+  for name in "$@"; do
+    file="$dir/run/$name.pid"
+    [ -s "$file" ] || continue
+    pid=$(cat "$file")
+    case "$pid" in *[!0-9]* | "") die "bad pid file $file" ;; esac
+    kill -0 "$pid" 2>/dev/null && kill -TERM "$pid" && pids+=("$pid")
+  done
+  for pid in "${pids[@]}"; do
+    for ((i = 0; i < 200; i++)); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -0 "$pid" 2>/dev/null && kill -KILL "$pid"
-  fi
-  rm -f "$file"
+  done
+  for name in "$@"; do rm -f "$dir/run/$name.pid"; done
 }
 
 stop() {
@@ -189,8 +199,8 @@ stop() {
       sleep 0.2
     done
   fi
-  local name
-  for name in "${daemons[@]}"; do stop_pid "$name"; done
+  stop_pids slurmd slurmctld slurmdbd  # then what they depend on
+  stop_pids mariadbd munged
 }
 
 [ $# -eq 2 ] || die "usage: $0 start|stop DIR"
