@@ -29,6 +29,10 @@ bench-sph: setup
 bench-sph-pipe: setup
 	nice -n 10 $(PY) scripts/bench_sph_pipe.py
 
+.PHONY: plan
+plan: $(STAMP)
+	$(PY) -m analysis.plan --preset $(or $(PRESET),paper) --cores $(CORES) --nodes $(or $(NODES),1)
+
 sph-cost: $(STAMP)
 	$(PY) scripts/sph_cost.py --preset $(or $(PRESET),default)
 

@@ -17,6 +17,8 @@ from .summary import write_csv_atomic
 COLUMNS = ["source", "method", "flow", "level", "elements", "steps", "wall_h", "cores",
            "hardware", "status", "note"]
 PAPER_METHOD = {"openfoam": "cfd_dem", "sph": "sph_dem", "cfd_dem": "cfd_dem", "sph_dem": "sph_dem"}
+# the paper's single-phase rows are its CFD and SPH runs, filed under the coupled methods' names
+SINGLE_PHASE_LABEL = {"cfd_dem": "cfd", "sph_dem": "sph"}
 
 
 def paper_rows():
@@ -25,7 +27,8 @@ def paper_rows():
     for flow in ("single_phase", "particle_laden"):
         for method, v in t3[flow].items():
             for kind in ("cpu_h", "cpu_gpu_h"):
-                rows.append({"source": "paper", "method": method, "flow": flow,
+                label = SINGLE_PHASE_LABEL[method] if flow == "single_phase" else method
+                rows.append({"source": "paper", "method": label, "flow": flow,
                              "elements": v["elements"], "wall_h": v[kind], "cores": 12,
                              "hardware": t3["hardware"] if kind == "cpu_gpu_h" else "12 CPU cores",
                              "status": "reported", "note": kind})
