@@ -99,6 +99,8 @@ def build_scene(config, case_name, solver, level):
         raise KeyError(f"level {level} is beyond the ladder {ladder} of solver {solver!r}")
     rheology, _, reynolds = developed_flow(case)
     settings = dict(settings, **({"mesh": case["mesh"]} if "mesh" in case else {}))
+    if solver == "openfoam" and case.get("openfoam_ranks", 1) > 1:
+        settings["ranks"] = case["openfoam_ranks"]
     R = PIPE_DIAMETER / 2
     particles = case.get("particles")
     hashed = (case, settings, ladder[index])
