@@ -31,7 +31,7 @@ bench-sph-pipe: setup
 
 .PHONY: plan
 plan: $(STAMP)
-	$(PY) -m analysis.plan --preset $(or $(PRESET),paper) --cores $(CORES) --nodes $(or $(NODES),1)
+	$(PY) -m pipebench.plan --preset $(or $(PRESET),paper) --cores $(CORES) --nodes $(or $(NODES),1)
 
 sph-cost: $(STAMP)
 	$(PY) scripts/sph_cost.py --preset $(or $(PRESET),default)

@@ -208,7 +208,7 @@ def scalar_of(ds, name):
 
 
 CONVERGENCE_COLUMNS = [
-    "solver", "family", "case", "n_levels", "levels", "resolutions", "finest_level",
+    "solver", "scheme", "family", "case", "n_levels", "levels", "resolutions", "finest_level",
     "finest_rms_error", "finest_wall_s", "order_of_error", "order_of_error_fine", "order_flag",
     "gci_scalar", "gci_levels", "scalar_fine", "scalar_ext", "p", "e_a21", "e_ext21",
     "gci_fine21", "gci_flag", "stale", "reason",
@@ -216,7 +216,7 @@ CONVERGENCE_COLUMNS = [
 
 
 def convergence_rows(datasets, errors=None, scalar="u_centre"):
-    """One row per (solver, case) from result Datasets; only status 'ok' runs are used.
+    """One row per (solver, scheme, case) from result Datasets; only status 'ok' runs are used.
 
     errors: the RMS profile error (analysis.errors.profile_errors, as in the figure tables) of
     each dataset, same order; None reads an `rms_error` attribute where a run carries one.
@@ -227,14 +227,14 @@ def convergence_rows(datasets, errors=None, scalar="u_centre"):
         raise ValueError(f"{len(errors)} errors for {len(datasets)} datasets")
     groups = {}
     for ds, err in zip(datasets, errors):
-        key = (ds.attrs["solver"], ds.attrs["case"])
+        key = (ds.attrs["solver"], ds.attrs.get("scheme", ""), ds.attrs["case"])
         groups.setdefault(key, []).append((ds, float(err) if err not in ("", None) else math.nan))
     return [_case_row(runs, scalar) for _, runs in sorted(groups.items())]
 
 
 def _case_row(runs, scalar):
     a0 = runs[0][0].attrs
-    row = {"solver": a0["solver"], "family": a0["family"], "case": a0["case"],
+    row = {"solver": a0["solver"], "scheme": a0.get("scheme", ""), "family": a0["family"], "case": a0["case"],
            "gci_scalar": scalar}
     ok = sorted(((cell_size(ds), ds, err) for ds, err in runs if ds.attrs["status"] == "ok"),
                 key=lambda t: -t[0])  # coarse to fine, like the ladders L0, L1, ...

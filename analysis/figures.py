@@ -74,7 +74,8 @@ def _profile_panel(ax, config, case, runs):
         if ds.attrs["status"] != "ok":
             continue
         shade = 0.3 + 0.7 * (levels.index(ds.attrs["level"]) + 1) / len(levels)
-        label = (f"{ds.attrs['solver']} {ds.attrs['level']} (N={row['resolution']}): "
+        scheme = f"[{ds.attrs['scheme']}]" if ds.attrs.get("scheme") else ""
+        label = (f"{ds.attrs['solver']}{scheme} {ds.attrs['level']} (N={row['resolution']}): "
                  f"rms {100 * row['rms_error']:.2f} %")
         if turbulent:
             label += f", f/f_Colebrook-1 {100 * row['friction_error']:+.1f} %"

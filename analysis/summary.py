@@ -21,7 +21,7 @@ PARTICLE_COLUMNS = ["n_particles", "C_s_measured", "jump_window_mean", "window_s
                     "c_over_cs_upper_mean", "window_50_rms_dc", "window_25_rms_dc"]
 # time-stepped particle methods (SPH): the step and its bound, the weak compressibility, and
 # the particle-scale shear that sets the disorder error (lammps README); blank for other runs
-STEPPED_COLUMNS = ["dt", "dt_limit", "density_variation_max", "density_mean_drift", "particle_reynolds",
+STEPPED_COLUMNS = ["scheme", "dt", "dt_limit", "density_variation_max", "density_mean_drift", "particle_reynolds",
                    "cross_velocity_rms"]
 COLUMNS = ["figure", "family", "case", "solver", "level", "resolution", "n_elements", "wall_s",
            "cores", "n_steps", "status", "rms_error", "wall_error", "max_error", "flow_rate_error",

@@ -16,18 +16,16 @@ result.nc and its log leave Snakemake no job for that run, and downstream tables
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime
 import json
-import os
 import shutil
 import sys
-import tempfile
 from collections import deque
 from pathlib import Path
 
 from .config import builtin_config, load_yaml, merge, validate_config
 from .provenance import stale_reason
+from .tables import atomic_file, write_csv_atomic
 from .result import git_commit, read_result, write_text_atomic
 
 MONITOR_LINES = 20  # last monitor records: the run's final state and how it got there
@@ -44,12 +42,8 @@ def tail(path, n):
 
 
 def _copy_atomic(src, dest):
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".part")
-    os.close(fd)
-    shutil.copyfile(src, tmp)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, dest)
+    with atomic_file(dest) as tmp:
+        shutil.copyfile(src, tmp)
 
 
 def run_dirs(root):
@@ -101,13 +95,7 @@ def write_index(dest_root):
     rows = [json.loads(p.read_text()) for p in sorted(Path(dest_root).glob(f"*/*/*/{MANIFEST}"))]
     if not rows:
         return
-    fd, tmp = tempfile.mkstemp(dir=dest_root, prefix=".index.csv.", suffix=".part")
-    with os.fdopen(fd, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=INDEX_COLUMNS, extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, Path(dest_root) / "index.csv")
+    write_csv_atomic(rows, Path(dest_root) / "index.csv", INDEX_COLUMNS)
 
 
 def workflow_config(preset, configfiles=()):

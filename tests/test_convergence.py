@@ -112,7 +112,7 @@ def test_tables_are_written_per_solver(tmp_path):
     paths = write_convergence_tables(runs, [0.1, 0.03, 0.01] * 2, tmp_path)
     assert [p.name for p in paths] == ["convergence_openfoam.csv", "convergence_sph.csv"]
     lines = paths[1].read_text().splitlines()
-    assert lines[0].startswith("solver,family,case,n_levels") and lines[1].startswith("sph,")
+    assert lines[0].startswith("solver,scheme,family,case,n_levels") and lines[1].startswith("sph,")
 
 
 def test_case_without_ok_runs_still_gets_a_row():

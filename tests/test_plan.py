@@ -2,7 +2,7 @@
 
 import pytest
 
-from analysis import plan
+from pipebench import plan
 
 
 @pytest.mark.xfail(strict=True, reason="not met yet: refitted on 10-40 cells the model predicts the "

@@ -16,9 +16,10 @@ presets:
       laminar: {ladder: [8, 16, 32], budget_s: 120, max_iterations: 20000, axial_cells: 2}
       turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
     sph:
-      # CI-sized: 30 s per run, so most runs end over_budget (measured costs: lammps/README.md)
-      laminar: {ladder: [10, 15], budget_s: 30, axial_spacings: 4}
-      turbulent: {ladder: [10, 15], budget_s: 30}
+      # CI-sized: Re 20 at D/dp 10 reaches its sampled steady state within the budget, the
+      # others end over_budget with their last window (measured costs: lammps/README.md)
+      laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac}
+      turbulent: {ladder: [10, 15], budget_s: 30, scheme: edac}
     cfd_dem:
       # CI-sized (measured 44-417 s per run in the fresh-clone CI, solver_adapters/dpmfoam/README.md);
       # does not wait for sedimentation. The budget is a cap, about twice the slowest measured run
@@ -30,17 +31,10 @@ presets:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
       turbulent: {ladder: [20, 40, 80], budget_s: 900, max_iterations: 50000, axial_cells: 2, wall_grading: 10}
     sph:
-      # estimated on one core of the 2-core development machine (`make sph-cost`; measured runs:
-      # lammps/README.md): laminar Figs 6-9, 72 runs, about 30 CPU hours (Re 20 at D/dp 30
-      # 5 min, measured 2; Re 1000 at D/dp 20 1.4 h); expected over_budget at 7200 s:
-      # newt_re1000 L3, pl_n06 L3, hb_n06 L2 and L3. The runs start off the lattice (start_jitter
-      # 0.1 dp; a perfect lattice breaks up after a shear strain of about 110) and sample until
-      # the profile's standard error is a tenth of its error (lammps/README.md). Measured at D/dp
-      # 20: Re 500 over_budget at 3300 s (drive still rising), Re 1000 unstable (wall crossing):
-      # the disorder's eddy viscosity grows with U dp/nu (lammps/README.md, Particle Reynolds number).
-      # pl_n06 and hb_n06 (U dp/nu 107 and 199 at D/dp 10) cross the wall the same way at D/dp 10.
-      laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4}
-      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600}
+      # the EDAC scheme (lammps/README.md, "SPH schemes"): it holds the particles ordered where
+      # the paper's WCSPH disorder grows with U dp/nu; cost estimate per run: `make sph-cost`
+      laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac}
+      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac}
     cfd_dem:
       # waits for the sedimentation to level off (0.01 R/s over 5 s). The smoke cells (N = 4, about
       # d_p or larger) on a section twice as long: with N = 6 (core cells 0.78 d_p) the turbulent
@@ -55,9 +49,9 @@ presets:
       laminar: {ladder: [20, 40, 80, 160], budget_s: 3600, max_iterations: 200000, axial_cells: 2}
       turbulent: {ladder: [40, 80, 160], budget_s: 7200, max_iterations: 200000, axial_cells: 2, wall_grading: 10}
     sph:
-      # paper spacing 0.6 mm: D/dp = 67 (a cost-model point)
-      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400, axial_spacings: 4}
-      turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400}
+      # paper spacing 0.6 mm: D/dp = 67 (a cost-model point), the paper's WCSPH
+      laminar: {ladder: [15, 20, 30, 67], budget_s: 86400, axial_spacings: 4, scheme: paper}
+      turbulent: {ladder: [15, 20, 30, 67], budget_s: 86400, scheme: paper}
     cfd_dem:
       # N = 4 stays: finer O-grids put cells below d_p (default's note); longer section and window
       particle_laden: {ladder: [4], budget_s: 86400, wall_grading: 4, section_length_R: 4.0, axial_cell_dp: 2.5,

@@ -1,7 +1,7 @@
 """Campaign planner (`make plan PRESET=paper [CORES=N NODES=M]`): predicted core-hours and wall
 time per rule and in total, from a cost model fitted above the start-up cost.
 
-Model, per solver, on archived measured runs (analysis/measured_costs.csv, one core each):
+Model, per solver, on archived measured runs (pipebench/measured_costs.csv, one core each):
 wall = t0 + k * steps * elements^q, least squares on relative residuals, so t0 is the start-up
 cost and k elements^q the cost of one step (q = 1: a time per element-step; q < 1 where per-step
 overheads still weigh, as on the OpenFOAM wedges of a few hundred cells). Steps: SPH from the
