@@ -5,7 +5,9 @@ One periodic 3D cubic lattice (default 40^3 = 64 000 particles, small random vel
 same cutoff 2h = 2 sqrt(3) dp (coefh 1) for every style, so every style sees the same pairs:
   - sph/wendland Newtonian (Fourtakas diffusion with the hydrostatic correction for a gravity
     of 0.01, Lo-Shao viscosity), the same with Molteni-Colagrossi diffusion, and HBP (+ the
-    velocity-gradient pass), with fix sph/wendland/integrate
+    velocity-gradient pass), with fix sph/wendland/integrate; and Newtonian `scheme edac` (the
+    default preset's scheme: summation density, average pressure, transport velocity, mean
+    pressure held at zero, predicted integrator)
   - sph/taitwater/morris with fix sph (LAMMPS SPH package)
   - RHEO: pair rheo with rho/damp, fix rheo quintic, constant viscosity, tait/water pressure
 Prints pairs_per_s (unique pairs within the cutoff times steps over loop time, Newtonian
@@ -49,13 +51,15 @@ def lattice_lines(n: int, atom_style: str) -> list[str]:
             f"neighbor {SKIN} bin", "neigh_modify every 10 delay 0 check yes", "timestep 0.005"]
 
 
-def wendland_input(n: int, steps: int, hbp: bool, diffusion: str = "fourtakas") -> str:
+def wendland_input(n: int, steps: int, hbp: bool, diffusion: str = "fourtakas", edac: bool = False) -> str:
     visc = "viscosity hbp 0.1 0.8 0.05 10.0 5.0" if hbp else "viscosity newtonian 0.1"
+    scheme = " scheme edac background 8.0 bql yes mean_pressure zero" if edac else ""
     return "\n".join([f"plugin load {plugin.plugin_path()}"] + lattice_lines(n, "sph") + [
         "set group all sph/rho 1.0",
         f"pair_style sph/wendland rho0 1.0 c0 10.0 dp 1.0 coefh 1.0 delta 0.1 diffusion {diffusion} "
-        f"gravity 0.0 0.0 -0.01 {visc}",
-        "pair_coeff * *", "fix integrate all sph/wendland/integrate", f"run {steps}"]) + "\n"
+        f"gravity 0.0 0.0 -0.01 {visc}{scheme}",
+        "pair_coeff * *", "fix integrate all sph/wendland/integrate" + (" predict" if edac else ""),
+        f"run {steps}"]) + "\n"
 
 
 def taitwater_input(n: int, steps: int) -> str:
@@ -116,6 +120,7 @@ def main() -> int:
         "wendland_newtonian": (wendland_input(args.n, args.steps, False), 1),
         "wendland_newtonian_molteni": (wendland_input(args.n, args.steps, False, "molteni"), 1),
         "wendland_hbp": (wendland_input(args.n, args.steps, True), 1),
+        "wendland_edac": (wendland_input(args.n, args.steps, False, edac=True), 1),
         "sph_taitwater_morris": (taitwater_input(args.n, args.steps), 1),
         "rheo": (rheo_input(args.n, args.rheo_steps), 1),
         "wendland_newtonian_np2": (wendland_input(args.n, args.steps, False), 2),
@@ -151,6 +156,10 @@ def main() -> int:
           f"{wall['rheo'] / wall['wendland_newtonian']:.3f} mpi2_speedup "
           f"{wall['wendland_newtonian'] / wall['wendland_newtonian_np2']:.3f}")
     print(f"particle_steps_per_s {args.n ** 3 / base:.4g}")
+    # both schemes step at the same acoustic bound, so the cost per simulated R^2/nu is in the
+    # same ratio as the cost per step
+    print(f"particle_steps_per_s_edac {args.n ** 3 / per_step['wendland_edac']:.4g}")
+    print(f"edac_cost_per_step_vs_paper {per_step['wendland_edac'] / base:.3f} (same dt: the same ratio per R^2/nu)")
     return 0
 
 
