@@ -6,7 +6,7 @@ SNAKE    := $(VENV)/bin/snakemake
 STAMP    := $(VENV)/.pipebench-installed
 CORES    ?= 2
 
-.PHONY: setup system smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph archive restore
+.PHONY: setup system smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore
 
 setup: system $(STAMP) sph-plugin
 
@@ -35,6 +35,12 @@ plan: $(STAMP)
 
 sph-cost: $(STAMP)
 	$(PY) scripts/sph_cost.py --preset $(or $(PRESET),default)
+
+# the SPH scheme probe (lammps README, "SPH schemes"): about 40 CPU minutes at these sizes
+sph-probe: setup
+	nice -n 10 $(PY) scripts/sph_probe.py --scheme paper edac --re-dp 2 10 25 --d-dp 10 20 --fraction 0.1 \
+		--out results/tables/sph_probe.csv
+	$(PY) scripts/sph_probe.py --plot results/tables/sph_probe.csv --out results/tables/sph_probe.csv
 
 verify-sph: setup
 	nice -n 10 $(PY) scripts/verify_sph.py

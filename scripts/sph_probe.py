@@ -122,8 +122,16 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="extra regime setting (JSON value), e.g. --set start_jitter=0")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "tables" / "sph_probe.csv")
+    ap.add_argument("--plot", nargs="+", type=Path, metavar="CSV",
+                    help="draw the accuracy map of these probe tables (merged into --out) and stop")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
+    if a.plot:
+        rows = [r for path in a.plot for r in csv.DictReader(open(path))]
+        write_rows(rows, a.out)
+        plot(rows, a.out.with_suffix(".png"))
+        print(f"wrote {a.out} and {a.out.with_suffix('.png')}")
+        return
     extra = {k: json.loads(v) for k, v in (s.split("=", 1) for s in a.set)}
     if a.one:
         scheme, d_dp, u = a.one.rsplit(";", 2)
@@ -145,14 +153,51 @@ def main(argv=None):
                     "reason": " ".join((done.stderr or "")[-300:].split())}
                 rows.append(row)
                 print(", ".join(f"{k} {fmt(row.get(k))}" for k in COLUMNS if k in row), flush=True)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = a.out.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-    tmp.replace(a.out)
+    write_rows(rows, a.out)
     print(f"wrote {a.out}")
+
+
+def write_rows(rows, path):
+    from pipebench.tables import write_csv_atomic
+
+    write_csv_atomic(rows, path, COLUMNS)
+
+
+def plot(rows, png):
+    """The accuracy map: RMS error over U against U dp/nu, one line per scheme and D/dp; an
+    unstable point is a red cross at the top."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6))
+    keys = sorted({(r["scheme"], int(float(r["d_dp"]))) for r in rows})
+    for scheme, d in keys:
+        pts = sorted(((float(r["u_dp_nu"]), r) for r in rows
+                      if r["scheme"] == scheme and int(float(r["d_dp"])) == d), key=lambda t: t[0])
+        ok = [(u, float(r["rms_error"]), float(r["cross_velocity_rms"])) for u, r in pts if r["status"] == "ok"]
+        style = "-o" if scheme.startswith("edac") else "--s"
+        if ok:
+            line = ax.plot([p[0] for p in ok], [100 * p[1] for p in ok], style, ms=4, label=f"{scheme}, D/dp {d}")[0]
+            bx.plot([p[0] for p in ok], [100 * p[2] for p in ok], style, ms=4, color=line.get_color())
+        for u, r in pts:
+            if r["status"] != "ok":
+                ax.plot([u], [40], "rx", ms=7)
+                ax.annotate(f"{scheme} D/dp {d}: {r['status']}", (u, 40), fontsize=6, color="red")
+    ax.axhline(3, color="grey", lw=0.5)
+    ax.axhline(5, color="grey", lw=0.5, ls=":")
+    for a_, label in ((ax, "RMS error / U, %"), (bx, "cross-stream velocity RMS / U, %")):
+        a_.set_xscale("log")
+        a_.set_xlabel("U dp / nu", fontsize=8)
+        a_.set_ylabel(label, fontsize=8)
+        a_.tick_params(labelsize=7)
+    ax.set_yscale("log")
+    bx.set_yscale("log")
+    ax.legend(fontsize=6)
+    fig.suptitle("SPH probe: laminar pipe from the analytical profile, fixed analytical drive", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
 
 
 def fmt(v):
