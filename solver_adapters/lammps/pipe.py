@@ -167,9 +167,10 @@ def integrator_of(scene):
 
 
 # background 8 rho0 c0^2, not Adami's 1: the transport velocity's shift dt^2 ahat grows with it and
-# halves the disorder velocity per doubling up to 16, and the pipe goes unstable at 32 (lammps
-# README, "SPH schemes: the probe"); 8 keeps a factor 4 from that edge
-EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": True}
+# halves the disorder velocity per doubling up to 16, and the pipe goes unstable at 32; the
+# average-pressure correction changes nothing once the mean pressure is held at zero and costs
+# a pair pass (lammps README, "SPH schemes: the probe")
+EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 # fix sph/wendland/integrate's update of the density (paper) or pressure (edac): `half` lags the
 # force's pressure by dt/2, which amplifies sound at omega^2 dt/4 and which the paper's density
 # diffusion (delta 0.1 at CFL 0.2) just outweighs; EDAC's pressure diffusion does not, so it

@@ -195,6 +195,13 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
   if (GSUM)
     for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
+  // volumes and inverse densities once per particle, not divisions per pair (nsum is free
+  // once the density and the average pressure are made)
+  double *inv_rho = nsum;
+  for (int i = 0; i < nall; i++) {
+    inv_rho[i] = 1.0 / rho[i];
+    vol[i] = mass_of(i) * inv_rho[i];
+  }
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -202,8 +209,8 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
     const double *vvi = iwall ? vstar[i] : vest[i];    // viscous term: no-slip wall velocity
     const double *vci = iwall ? v[i] : vest[i];        // pressure equation: the wall's own
-    const double rhoi = rho[i], pi = p[i], mui = mu[i];
-    const double mi = mass_of(i), voli = mi / rhoi, inv_mi = 1.0 / mi;
+    const double rhoi = rho[i], inv_rhoi = inv_rho[i], pi = p[i], mui = mu[i];
+    const double mi = mass_of(i), voli = vol[i], inv_mi = 1.0 / mi;
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
     const Span js = near_pairs(ii, i);
@@ -216,11 +223,11 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
       if (rsq >= cutsq_k) continue;
       const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
       const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
-      const double rhoj = rho[j], pj = p[j];
-      const double mj = mass_of(j), volj = mj / rhoj;
+      const double rhoj = rho[j], inv_rhoj = inv_rho[j], pj = p[j];
+      const double mj = mass_of(j), volj = vol[j];
       const double vv = voli * voli + volj * volj;
-      const double rsum = rhoi + rhoj;
-      const double pij = (rhoj * pi + rhoi * pj) / rsum;
+      const double inv_rsum = 1.0 / (rhoi + rhoj), inv_reg = 1.0 / (rsq + eta2);
+      const double pij = (rhoj * pi + rhoi * pj) * inv_rsum;
 
       const double fpair = -vv * pij * F;
       double visc4 = visc0;
@@ -229,7 +236,7 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
         visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
       }
       const double mm = mi * mj;
-      const double visc = mm * visc4 * F * rsq / (rsum * (rsq + eta2));
+      const double visc = mm * visc4 * F * rsq * inv_rsum * inv_reg;
       const double *vvj = jwall ? vstar[j] : vest[j];
       double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
       double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
@@ -237,7 +244,7 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
       if (SPS) {
         double t[6];
         for (int k = 0; k < 6; k++) t[k] = (iwall ? 0.0 : taui[k]) + (jwall ? 0.0 : tau[j][k]);
-        const double sc = mm * F / (rhoi * rhoj);
+        const double sc = mm * F * inv_rhoi * inv_rhoj;
         fx += sc * (t[0] * dx + t[3] * dy + t[4] * dz);
         fy += sc * (t[3] * dx + t[1] * dy + t[5] * dz);
         fz += sc * (t[4] * dx + t[5] * dy + t[2] * dz);
@@ -248,8 +255,9 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
 
       const double *vcj = jwall ? v[j] : vest[j];
       const double vdx = (vci[0] - vcj[0]) * dx + (vci[1] - vcj[1]) * dy + (vci[2] - vcj[2]) * dz;
-      const double damp = nu_e2 * rhoi * rhoj / rsum * vv * F * rsq / (rsq + eta2) * (pi - pj);
-      dpi += rhoi / rhoj * c2 * mj * F * vdx + damp * inv_mi;
+      const double damp = nu_e2 * rhoi * rhoj * inv_rsum * vv * F * rsq * inv_reg * (pi - pj);
+      const double cdiv = c2 * F * vdx;
+      dpi += rhoi * inv_rhoj * mj * cdiv + damp * inv_mi;
       if (GSUM) {
         gxi += vv * F * dx;
         gyi += vv * F * dy;
@@ -259,7 +267,7 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
         f[j][0] -= fx;
         f[j][1] -= fy;
         f[j][2] -= fz;
-        dp_dt[j] += rhoj / rhoi * c2 * mi * F * vdx - damp / mj;
+        dp_dt[j] += rhoj * inv_rhoi * mi * cdiv - damp / mj;
         if (GSUM) {
           ahat[j][0] -= vv * F * dx;
           ahat[j][1] -= vv * F * dy;
