@@ -187,15 +187,22 @@ def plot(rows, png):
                 ax.annotate(f"{scheme} D/dp {d}: {r['status']}", (u, 40), fontsize=6, color="red")
     ax.axhline(3, color="grey", lw=0.5)
     ax.axhline(5, color="grey", lw=0.5, ls=":")
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+    ticks = sorted({float(r["u_dp_nu"]) for r in rows})
     for a_, label in ((ax, "RMS error / U, %"), (bx, "cross-stream velocity RMS / U, %")):
         a_.set_xscale("log")
+        a_.set_xticks(ticks)
+        a_.xaxis.set_major_formatter(ScalarFormatter())
+        a_.xaxis.set_minor_formatter(NullFormatter())
         a_.set_xlabel("U dp / nu", fontsize=8)
         a_.set_ylabel(label, fontsize=8)
         a_.tick_params(labelsize=7)
     ax.set_yscale("log")
     bx.set_yscale("log")
     ax.legend(fontsize=6)
-    fig.suptitle("SPH probe: laminar pipe from the analytical profile, fixed analytical drive", fontsize=8)
+    fig.suptitle("SPH probe: laminar pipe from the analytical profile, fixed analytical drive, "
+                 "0.03-0.2 R^2/nu (table: fraction)", fontsize=8)
     fig.tight_layout()
     fig.savefig(png, dpi=110)
 
