@@ -133,7 +133,7 @@ def run_impacts(cases, work_dir, budget_s=600):
 
 
 def run_oblique(cases, work_dir, budget_s=600):
-    """Oblique wall impacts: rows of analysis.dem_contact.OBLIQUE_COLUMNS."""
+    """Oblique wall impacts: rows of verification.dem.contact.OBLIQUE_COLUMNS."""
     rows, work_dir = [], Path(work_dir)
     for i, case in enumerate(cases):
         case_dir = work_dir / f"oblique_{i:03d}"
