@@ -16,10 +16,10 @@ presets:
       laminar: {ladder: [8, 16, 32], budget_s: 120, max_iterations: 20000, axial_cells: 2}
       turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
     sph:
-      # CI-sized: Re 20 at D/dp 10 reaches its sampled steady state within the budget, the
-      # others end over_budget with their last window (measured costs: lammps/README.md)
-      laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac}
-      turbulent: {ladder: [10, 15], budget_s: 30, scheme: edac}
+      # CI-sized: Re 20 at D/dp 10 reaches its steady state within the budget and is sampled
+      # for one window, the others end over_budget with their last window (lammps/README.md)
+      laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac, max_sample_windows: 1}
+      turbulent: {ladder: [10, 15], budget_s: 30, scheme: edac, max_sample_windows: 1}
     cfd_dem:
       # CI-sized (measured 44-417 s per run in the fresh-clone CI, solver_adapters/dpmfoam/README.md);
       # does not wait for sedimentation. The budget is a cap, about twice the slowest measured run
