@@ -166,10 +166,10 @@ def integrator_of(scene):
     return value
 
 
-# background 8 rho0 c0^2, not Adami's 1: the transport velocity's shift dt^2 ahat grows with it and
-# halves the disorder velocity per doubling up to 16, and the pipe goes unstable at 32; the
+# background 8 rho0 c0^2, not Adami's 1: a stronger transport velocity keeps the particles more
+# ordered, up to an edge where its shift overshoots, and 8 keeps a factor 4 from that edge; the
 # average-pressure correction changes nothing once the mean pressure is held at zero and costs
-# a pair pass (lammps README, "SPH schemes: the probe")
+# a pair pass (measured: lammps README, "SPH schemes: the probe")
 EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 # fix sph/wendland/integrate's update of the density (paper) or pressure (edac): `half` lags the
 # force's pressure by dt/2, which amplifies sound at omega^2 dt/4 and which the paper's density
