@@ -31,6 +31,7 @@ add_library(sphwendlandplugin MODULE
   pair_sph_wendland.cpp
   pair_sph_wendland_edac.cpp
   fix_sph_wendland_integrate.cpp
+  fix_sph_dem_couple.cpp
   compute_sph_wendland_atom.cpp)
 # the wheel installs its headers one level below the exported include directory
 target_include_directories(sphwendlandplugin PRIVATE ${LAMMPS_INCLUDE_DIR}/lammps)

@@ -61,7 +61,7 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0),
     n_index(1.0), tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066),
-    det_min(1.0e-3), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), edac_alpha(0.5), pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0),
+    det_min(1.0e-3), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0),
     dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
     gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr), grad(nullptr),
     tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
@@ -193,6 +193,10 @@ void PairSPHWendland::settings(int narg, char **arg)
       else if (v == "free") zero_mean = 0;
       else error->all(FLERR, "Illegal pair_style sph/wendland mean_pressure {}: use zero or free", v);
       iarg += 2;
+    } else if (kw == "porosity") {
+      need(iarg, 1, "porosity");
+      porosity = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else if (kw == "bql") {
       need(iarg, 1, "bql");
       bql = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -283,6 +287,16 @@ void PairSPHWendland::init_style()
   }
   if (scheme == SCHEME_EDAC && !wall_types.empty() && wall_model != WALL_MDBC)
     error->all(FLERR, "pair_style sph/wendland scheme edac needs wall mdbc (its wall pressure is the mDBC extrapolation)");
+  if (porosity) {
+    if (scheme == SCHEME_EDAC)
+      error->all(FLERR, "pair_style sph/wendland porosity yes is coupled to scheme wcsph only: "
+                 "the EDAC pressure equation has no porosity-rate source yet");
+    int flag, cols;
+    ieps = atom->find_custom("sph_eps", flag, cols);
+    if (ieps < 0 || flag != 1 || cols != 0)
+      error->all(FLERR, "pair_style sph/wendland porosity yes needs per-atom double d_sph_eps "
+                 "(fix property/atom d_sph_eps ghost yes, set by fix sph/dem/couple)");
+  }
   neighbor->add_request(this);
   if (comm->me == 0)
     utils::logmesg(lmp, "sph/wendland: dim {} h {:.8g} support {:.8g} B {:.8g} mDBC reach {:.8g}{}\n",
@@ -443,8 +457,9 @@ void PairSPHWendland::compute(int eflag, int vflag)
       if (is_wall[type[i]]) std::memcpy(vstar[i], v[i], 3 * sizeof(double));
 
   const double *rho = atom->rho;
+  eps = porosity ? atom->dvector[ieps] : nullptr;
   for (int i = 0; i < nall; i++) {
-    const double x = rho[i] / rho0, x2 = x * x, x4 = x2 * x2;
+    const double x = rho[i] / (rho0 * (eps ? eps[i] : 1.0)), x2 = x * x, x4 = x2 * x2;
     pressure[i] = B * (x4 * x2 * x - 1.0);    // eq. 14, gamma = 7 without pow()
     gammadot[i] = 0.0;
     shepard[i] = 0.0;
@@ -473,6 +488,7 @@ void PairSPHWendland::wall_density_and_velocity()
   const double *rho = atom->rho;
   // the extrapolated wall field: the density (WCSPH, pressure from the EOS) or the EDAC pressure
   const double *field = scheme == SCHEME_EDAC ? atom->esph : atom->rho;
+  const double *e = porosity ? atom->dvector[ieps] : nullptr;    // walls keep eps = 1
   const int *type = atom->type;
   const double *gv[3] = {atom->dvector[ighost[0]], atom->dvector[ighost[1]], atom->dvector[ighost[2]]};
   const double cutsq_k = cut * cut;
@@ -499,14 +515,15 @@ void PairSPHWendland::wall_density_and_velocity()
       // scaled by h so every matrix entry is O(1) and det_min is dimensionless
       const double fg = -kernel_f(r) * h * vol;
       double *s = node[w];
+      const double ff = e ? field[f] / e[f] : field[f];
       s[0] += wv;
-      s[16] += field[f] * wv;
+      s[16] += ff * wv;
       for (int c = 0; c < 3; c++) s[20 + 4 * c] += vest[f][c] * wv;
       for (int k = 0; k < 3; k++) {
         const double yh = y[k] / h, gk = fg * y[k];
         s[1 + k] += yh * wv;
         s[4 * (1 + k)] += gk;
-        s[17 + k] += field[f] * gk;
+        s[17 + k] += ff * gk;
         for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vest[f][c] * gk;
         for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] / h;
       }
@@ -696,7 +713,7 @@ void PairSPHWendland::effective_viscosity(int i)
     const double nut = cs_smag * cs_smag * dp * dp * rate;
     const double tr = (D[0][0] + D[1][1] + D[2][2]) / 3.0;
     const double iso = 2.0 / 3.0 * ci_sps * dp * dp * rate * rate;
-    const double r = atom->rho[i];
+    const double r = atom->rho[i] / (porosity ? atom->dvector[ieps][i] : 1.0);
     tau[i][0] = r * (2.0 * nut * (D[0][0] - tr) - iso);
     tau[i][1] = r * (2.0 * nut * (D[1][1] - tr) - iso);
     tau[i][2] = r * (2.0 * nut * (D[2][2] - tr) - iso);
@@ -751,27 +768,32 @@ void PairSPHWendland::pair_forces()
     if (pb_min <= 0.0 || gmax / pb_min > SERIES_MAX) diff = 3;
   }
   // the branches that do not depend on j become template parameters of the inner loop
-  if (walls) {
-    if (sps) pair_forces_diff<true, true>(diff);
-    else pair_forces_diff<true, false>(diff);
+  if (porosity) {
+    // the coupled scenes: walls or a periodic box, no SPS (WCSPH runs laminar coupled cases)
+    if (walls) sps ? pair_forces_diff<true, true, true>(diff) : pair_forces_diff<true, false, true>(diff);
+    else sps ? pair_forces_diff<false, true, true>(diff) : pair_forces_diff<false, false, true>(diff);
+  } else if (walls) {
+    if (sps) pair_forces_diff<true, true, false>(diff);
+    else pair_forces_diff<true, false, false>(diff);
   } else {
-    if (sps) pair_forces_diff<false, true>(diff);
-    else pair_forces_diff<false, false>(diff);
+    if (sps) pair_forces_diff<false, true, false>(diff);
+    else pair_forces_diff<false, false, false>(diff);
   }
 }
 
-template <bool WALLS, bool SPS> void PairSPHWendland::pair_forces_diff(int diff)
+template <bool WALLS, bool SPS, bool POROUS> void PairSPHWendland::pair_forces_diff(int diff)
 {
   const bool var = hbp;    // per-particle viscosity differs from mu0 (SPS acts through tau)
-  if (diff == 0) var ? pair_forces_t<WALLS, SPS, 0, true>() : pair_forces_t<WALLS, SPS, 0, false>();
-  else if (diff == 1) var ? pair_forces_t<WALLS, SPS, 1, true>() : pair_forces_t<WALLS, SPS, 1, false>();
-  else if (diff == 2) var ? pair_forces_t<WALLS, SPS, 2, true>() : pair_forces_t<WALLS, SPS, 2, false>();
-  else var ? pair_forces_t<WALLS, SPS, 3, true>() : pair_forces_t<WALLS, SPS, 3, false>();
+  if (diff == 0) var ? pair_forces_t<WALLS, SPS, 0, true, POROUS>() : pair_forces_t<WALLS, SPS, 0, false, POROUS>();
+  else if (diff == 1) var ? pair_forces_t<WALLS, SPS, 1, true, POROUS>() : pair_forces_t<WALLS, SPS, 1, false, POROUS>();
+  else if (diff == 2) var ? pair_forces_t<WALLS, SPS, 2, true, POROUS>() : pair_forces_t<WALLS, SPS, 2, false, POROUS>();
+  else var ? pair_forces_t<WALLS, SPS, 3, true, POROUS>() : pair_forces_t<WALLS, SPS, 3, false, POROUS>();
 }
 
 // DIFF: 0 none, 1 Molteni-Colagrossi, 2 Fourtakas with the hydrostatic correction by the
-// series alone, 3 Fourtakas with pow() where the series' range is exceeded
-template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void PairSPHWendland::pair_forces_t()
+// series alone, 3 Fourtakas with pow() where the series' range is exceeded. POROUS: rho is
+// the superficial density eps rho (see the header).
+template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
 {
   const int nlocal = atom->nlocal;
   double **x = atom->x;
@@ -798,6 +820,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void PairSPHWendland::pa
     const double *vvi = iwall ? vstar[i] : vest[i];
     const double *vci = iwall ? v[i] : vest[i];
     const double rhoi = rho[i], inv_rhoi = 1.0 / rhoi, pi = pressure[i];
+    const double epsi = POROUS ? eps[i] : 1.0, trhoi = POROUS ? rhoi / epsi : rhoi;
     const double mi = rmass ? rmass[i] : mass[type[i]], voli = mi * inv_rhoi;
     const double inv_pbi = 1.0 / (pi + B);
     const double mui = mu[i];
@@ -817,8 +840,9 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void PairSPHWendland::pa
       const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
       const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
       const double rhoj = rho[j], inv_rhoj = 1.0 / rhoj;
+      const double epsj = POROUS ? eps[j] : 1.0, trhoj = POROUS ? rhoj / epsj : rhoj;
       // eq. 14 for j inline: one memory stream less than reading a pressure array
-      const double xj = rhoj * inv_rho0, xj2 = xj * xj, xj7 = xj2 * xj2 * xj2 * xj;
+      const double xj = trhoj * inv_rho0, xj2 = xj * xj, xj7 = xj2 * xj2 * xj2 * xj;
       const double pj = B * (xj7 - 1.0);
       const double mj = rmass ? rmass[j] : mass[type[j]], volj = mj * inv_rhoj;
       const double rr = inv_rhoi * inv_rhoj;
@@ -832,7 +856,9 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void PairSPHWendland::pa
         const double muj = jwall ? mui : mu[j];
         visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
       }
-      const double visc = visc4 * F * rsq / ((rhoi + rhoj) * (rsq + eta2));
+      // POROUS: 2 / (eps_i + eps_j) turns eps div tau of the superficial sums into div tau
+      const double visc = visc4 * F * rsq / ((rhoi + rhoj) * (rsq + eta2)) *
+          (POROUS ? 2.0 / (epsi + epsj) : 1.0);
       const double *vvj = jwall ? vstar[j] : vest[j];
       double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
       double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
@@ -864,18 +890,19 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void PairSPHWendland::pa
         double hji = 0.0, hij = 0.0;
         if (DIFF >= 2) {
           const double gdx = g[0] * dx + g[1] * dy + g[2] * dz;    // P^H_j - P^H_i = -gdx
-          const double ixj = rho0 * inv_rhoj, ixj2 = ixj * ixj;
+          const double ixj = POROUS ? rho0 / trhoj : rho0 * inv_rhoj, ixj2 = ixj * ixj;
           const double inv_pbj = inv_B * ixj2 * ixj2 * ixj2 * ixj;    // 1 / (P_j + B)
           if (DIFF == 2) {
-            hji = rhoi * tait_series(-gdx * inv_pbi);
-            hij = rhoj * tait_series(gdx * inv_pbj);
+            hji = trhoi * tait_series(-gdx * inv_pbi);
+            hij = trhoj * tait_series(gdx * inv_pbj);
           } else {
-            hji = rhoi * tait_step(-gdx * inv_pbi);
-            hij = rhoj * tait_step(gdx * inv_pbj);
+            hji = trhoi * tait_step(-gdx * inv_pbi);
+            hij = trhoj * tait_step(gdx * inv_pbj);
           }
         }
-        drho_i -= hdiff * F * (rhoj - rhoi - hji) * volj;
-        drho_j -= hdiff * F * (rhoi - rhoj - hij) * voli;
+        // POROUS: the true density diffuses; eps turns its rate into the superficial one's
+        drho_i -= hdiff * F * (trhoj - trhoi - hji) * volj * epsi;
+        drho_j -= hdiff * F * (trhoi - trhoj - hij) * voli * epsj;
       }
       drhoi += drho_i;
       if (newton || j < nlocal) {

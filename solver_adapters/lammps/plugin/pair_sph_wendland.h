@@ -5,7 +5,12 @@
 // Smagorinsky stress, and DBC or mDBC wall particles. `scheme edac` replaces the Tait EOS and
 // continuity by the entropically damped artificial-compressibility pressure equation with a
 // summation density, the Basa-Quinlan-Lastiwka average-pressure correction and a transport
-// velocity (pair_sph_wendland_edac.cpp). Syntax: solver_adapters/lammps/README.md.
+// velocity (pair_sph_wendland_edac.cpp). `porosity yes` (WCSPH) reads a per-atom fluid volume
+// fraction eps (custom d_sph_eps, set each step by fix sph/dem/couple) and treats rho as the
+// superficial density eps rho: the Tait EOS, the density diffusion and the mDBC extrapolation
+// see the true density rho/eps, the viscous and SPS terms are scaled to the full div tau, so
+// that the coupling's reaction V_p (-grad P + div tau) leaves the fluid with eps of each
+// (Anderson-Jackson model A). Syntax: solver_adapters/lammps/README.md.
 #ifndef PIPEBENCH_PAIR_SPH_WENDLAND_H
 #define PIPEBENCH_PAIR_SPH_WENDLAND_H
 
@@ -37,6 +42,7 @@ class PairSPHWendland : public Pair {
 
   double output(int i, int which) const;
   bool edac() const { return scheme == SCHEME_EDAC; }
+  bool porous() const { return porosity; }
   // EDAC transport velocity: the background-pressure acceleration of each local atom at the
   // last force evaluation, which fix sph/wendland/integrate adds to the drift as dt^2 ahat
   double **transport_acceleration() const { return tvf ? ahat : nullptr; }
@@ -59,6 +65,8 @@ class PairSPHWendland : public Pair {
   double cs_smag, ci_sps, det_min;
   std::vector<int> wall_types;
   int scheme, bql, tvf, zero_mean;
+  int porosity, ieps;    // `porosity yes`: index of the custom d_sph_eps
+  const double *eps;     // its array, fetched at each compute (atoms may have grown)
   double edac_alpha, pb_factor;
 
   // derived
@@ -101,8 +109,8 @@ class PairSPHWendland : public Pair {
   template <bool WALLS, int DIM, bool SHEP> void gradient_sums();
   void effective_viscosity(int);
   void pair_forces();
-  template <bool WALLS, bool SPS> void pair_forces_diff(int);
-  template <bool WALLS, bool SPS, int DIFF, bool VARVISC> void pair_forces_t();
+  template <bool WALLS, bool SPS, bool POROUS> void pair_forces_diff(int);
+  template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void pair_forces_t();
 
   // scheme edac (pair_sph_wendland_edac.cpp)
   void edac_compute();

@@ -1,6 +1,7 @@
 // Registers the PipeBench SPH styles with a LAMMPS instance (`plugin load`, LAMMPS_PLUGIN_PATH
 // or the lammps.plugins entry point).
 #include "compute_sph_wendland_atom.h"
+#include "fix_sph_dem_couple.h"
 #include "fix_sph_wendland_integrate.h"
 #include "pair_sph_wendland.h"
 #include "pluginapi.h"
@@ -19,6 +20,11 @@ void *pair_creator(void *lmp)
 void *fix_creator(void *lmp, int narg, char **arg)
 {
   return new FixSPHWendlandIntegrate(static_cast<LAMMPS *>(lmp), narg, arg);
+}
+
+void *couple_creator(void *lmp, int narg, char **arg)
+{
+  return new FixSPHDEMCouple(static_cast<LAMMPS *>(lmp), narg, arg);
 }
 
 void *compute_creator(void *lmp, int narg, char **arg)
@@ -51,6 +57,9 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
                  &pair_creator, nullptr);
   register_style(reg, lmp, handle, "fix", "sph/wendland/integrate",
                  "kick-drift-kick SPH integrator with half-step density", nullptr, &fix_creator);
+  register_style(reg, lmp, handle, "fix", "sph/dem/couple",
+                 "unresolved SPH-DEM coupling: porosity, Di Felice drag, -grad P + div tau",
+                 nullptr, &couple_creator);
   register_style(reg, lmp, handle, "compute", "sph/wendland/atom",
                  "per-atom density, pressure, effective viscosity, shear rate, Shepard sum",
                  nullptr, &compute_creator);

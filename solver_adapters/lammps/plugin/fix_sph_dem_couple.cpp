@@ -1,0 +1,446 @@
+// fix sph/dem/couple: see fix_sph_dem_couple.h and solver_adapters/lammps/README.md.
+#include "fix_sph_dem_couple.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "pair_sph_wendland.h"
+#include "update.h"
+#include "utils.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+constexpr double W3D = 21.0 / (16.0 * M_PI);    // Wendland C2, 3D, support 2h
+constexpr int SELF_ITER = 40;
+
+double wendland1(double q)
+{
+  if (q >= 2.0) return 0.0;
+  const double u = 1.0 - 0.5 * q;
+  return W3D * u * u * u * u * (2.0 * q + 1.0);
+}
+
+// kappa = int int W(x) W(y) / |x - y| dx dy for h = 1: the W-weighted mean of the Stokes
+// velocity that a force F spread as F W(y) drives is kappa F / (6 pi mu h) (isotropic Oseen
+// tensor (4/3) / (8 pi mu r) = 1 / (6 pi mu r)). Radial quadrature of the potential of W.
+double self_interaction()
+{
+  const int n = 20000;
+  const double dr = 2.0 / n;
+  std::vector<double> inner(n + 1, 0.0), outer(n + 1, 0.0);
+  // inner(r) = int_0^r W s^2 ds, outer(r) = int_r^2 W s ds (trapezoid)
+  for (int k = 1; k <= n; k++) {
+    const double a = (k - 1) * dr, b = k * dr;
+    inner[k] = inner[k - 1] + 0.5 * dr * (wendland1(a) * a * a + wendland1(b) * b * b);
+  }
+  for (int k = n - 1; k >= 0; k--) {
+    const double a = k * dr, b = (k + 1) * dr;
+    outer[k] = outer[k + 1] + 0.5 * dr * (wendland1(a) * a + wendland1(b) * b);
+  }
+  double kappa = 0.0;
+  for (int k = 1; k <= n; k++) {
+    const double r = k * dr;
+    const double phi = 4.0 * M_PI * (inner[k] / r + outer[k]);
+    kappa += (k == n ? 0.5 : 1.0) * dr * wendland1(r) * phi * 4.0 * M_PI * r * r;
+  }
+  return kappa;
+}
+}    // namespace
+
+FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(1), hc(0.0), rho_f(0.0),
+    eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), ieps(-1), stage(FWD_EPS), nmax(0),
+    pair(nullptr), fdens(nullptr), fmu(nullptr), fvol(nullptr), react(nullptr), out{}
+{
+  auto need = [&](int iarg, const char *kw) {
+    if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple {}: missing value", kw);
+  };
+  for (int iarg = 3; iarg < narg; iarg += 2) {
+    const std::string kw = arg[iarg];
+    need(iarg, arg[iarg]);
+    if (kw == "fluid" || kw == "solid") {
+      const int g = group->find(arg[iarg + 1]);
+      if (g < 0) error->all(FLERR, "fix sph/dem/couple {}: no group {}", kw, arg[iarg + 1]);
+      (kw == "fluid" ? fluid_bit : solid_bit) = group->bitmask[g];
+    } else if (kw == "hc") hc = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    else if (kw == "rho_f") rho_f = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    else if (kw == "eps_min") eps_min = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    else if (kw == "self_correction") self_correction = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+    else error->all(FLERR, "Illegal fix sph/dem/couple keyword {}", kw);
+  }
+  if (!fluid_bit || !solid_bit) error->all(FLERR, "fix sph/dem/couple needs fluid GROUP and solid GROUP");
+  if (fluid_bit == solid_bit) error->all(FLERR, "fix sph/dem/couple: fluid and solid must be different groups");
+  if (hc <= 0.0) error->all(FLERR, "fix sph/dem/couple needs hc > 0, got {}", hc);
+  if (rho_f <= 0.0) error->all(FLERR, "fix sph/dem/couple needs rho_f > 0, got {}", rho_f);
+  if (eps_min <= 0.0 || eps_min >= 1.0) error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
+    error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
+  cut = 2.0 * hc;
+  alpha = W3D / (hc * hc * hc);
+  kappa = self_interaction();
+  comm_forward = 5;
+  comm_reverse = 3;
+  vector_flag = 1;
+  size_vector = 7;
+  extvector = 0;
+  global_freq = 1;
+}
+
+FixSPHDEMCouple::~FixSPHDEMCouple()
+{
+  memory->destroy(fdens);
+  memory->destroy(fmu);
+  memory->destroy(fvol);
+  memory->destroy(react);
+}
+
+int FixSPHDEMCouple::setmask()
+{
+  return PRE_FORCE | POST_FORCE;
+}
+
+void FixSPHDEMCouple::init()
+{
+  pair = dynamic_cast<PairSPHWendland *>(force->pair_match("sph/wendland", 1));
+  if (!pair || !pair->porous())
+    error->all(FLERR, "fix sph/dem/couple needs pair sph/wendland with porosity yes (alone or in hybrid)");
+  int flag, cols;
+  ieps = atom->find_custom("sph_eps", flag, cols);
+  if (ieps < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "fix sph/dem/couple needs per-atom double d_sph_eps (fix property/atom d_sph_eps ghost yes)");
+  // it reads the pair's force on the fluid: no fix may have added to it before
+  for (int k = 0; k < modify->nfix && modify->fix[k] != this; k++)
+    if (modify->fmask[k] & POST_FORCE)
+      error->all(FLERR, "fix sph/dem/couple must be defined before fix {} ({}), which adds a force",
+                 modify->fix[k]->id, modify->fix[k]->style);
+  const double need = cut + neighbor->skin;
+  if (comm->get_comm_cutoff() < need)
+    error->all(FLERR, "fix sph/dem/couple needs ghost atoms within 2 hc + skin = {}: comm_modify cutoff {}", need, need);
+  if (comm->me == 0)
+    utils::logmesg(lmp, "sph/dem/couple: hc {:.8g} support {:.8g} kappa {:.8g} self_correction {}\n",
+                   hc, cut, kappa, self_correction ? "yes" : "no");
+}
+
+void FixSPHDEMCouple::setup_pre_force(int vflag)
+{
+  pre_force(vflag);
+}
+
+void FixSPHDEMCouple::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+double FixSPHDEMCouple::w(double r) const
+{
+  return alpha / W3D * wendland1(r / hc);
+}
+
+void FixSPHDEMCouple::grow()
+{
+  if (atom->nmax <= nmax) return;
+  nmax = atom->nmax;
+  memory->destroy(fdens);
+  memory->destroy(fmu);
+  memory->destroy(fvol);
+  memory->destroy(react);
+  memory->create(fdens, nmax, 3, "sph/dem/couple:fdens");
+  memory->create(fmu, nmax, "sph/dem/couple:fmu");
+  memory->create(fvol, nmax, "sph/dem/couple:fvol");
+  memory->create(react, nmax, 3, "sph/dem/couple:react");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHDEMCouple::bounds(double *lo, double *hi) const
+{
+  double **x = atom->x;
+  const int nall = atom->nlocal + atom->nghost;
+  for (int k = 0; k < 3; k++) {
+    lo[k] = std::numeric_limits<double>::max();
+    hi[k] = -lo[k];
+  }
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < 3; k++) {
+      lo[k] = std::min(lo[k], x[i][k]);
+      hi[k] = std::max(hi[k], x[i][k]);
+    }
+}
+
+void FixSPHDEMCouple::Cells::build(double **x, int nall, const int *mask, int bit, double cell,
+                                   double *blo, double *bhi)
+{
+  size = cell;
+  long total = 1;
+  for (int k = 0; k < 3; k++) {
+    lo[k] = blo[k];
+    n[k] = std::max(1, static_cast<int>((bhi[k] - blo[k]) / cell) + 1);
+    total *= n[k];
+  }
+  head.assign(total, -1);
+  next.assign(nall, -1);
+  int d[3];
+  for (int i = 0; i < nall; i++) {
+    if (!(mask[i] & bit)) continue;
+    const int c = index(x[i], d);
+    next[i] = head[c];
+    head[c] = i;
+  }
+}
+
+int FixSPHDEMCouple::Cells::index(const double *p, int d[3]) const
+{
+  for (int k = 0; k < 3; k++) d[k] = std::min(n[k] - 1, std::max(0, static_cast<int>((p[k] - lo[k]) / size)));
+  return (d[2] * n[1] + d[1]) * n[0] + d[0];
+}
+
+// visit every atom of cells within one cell of point p
+template <class Fn> static void near(const FixSPHDEMCouple *, const double *p, const int *n,
+                                     const double *lo, double size, const std::vector<int> &head,
+                                     const std::vector<int> &next, Fn fn)
+{
+  int d[3];
+  for (int k = 0; k < 3; k++) d[k] = std::min(n[k] - 1, std::max(0, static_cast<int>((p[k] - lo[k]) / size)));
+  for (int cz = std::max(0, d[2] - 1); cz <= std::min(n[2] - 1, d[2] + 1); cz++)
+    for (int cy = std::max(0, d[1] - 1); cy <= std::min(n[1] - 1, d[1] + 1); cy++)
+      for (int cx = std::max(0, d[0] - 1); cx <= std::min(n[0] - 1, d[0] + 1); cx++)
+        for (int j = head[(cz * n[1] + cy) * n[0] + cx]; j >= 0; j = next[j]) fn(j);
+}
+
+void FixSPHDEMCouple::porosity()
+{
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  double *eps = atom->dvector[ieps];
+  double lo[3], hi[3];
+  bounds(lo, hi);
+  solid_cells.build(x, nall, mask, solid_bit, cut, lo, hi);
+  const double cutsq = cut * cut;
+  double emin = 1.0, emax = 0.0, clamped = 0.0;
+  for (int i = 0; i < nall; i++) eps[i] = 1.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & fluid_bit)) continue;
+    double solid = 0.0;
+    near(this, x[i], solid_cells.n, solid_cells.lo, solid_cells.size, solid_cells.head,
+         solid_cells.next, [&](int p) {
+           double rsq = 0.0;
+           for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[p][k]) * (x[i][k] - x[p][k]);
+           if (rsq >= cutsq) return;
+           const double r3 = radius[p] * radius[p] * radius[p];
+           solid += 4.0 / 3.0 * M_PI * r3 * w(std::sqrt(rsq));
+         });
+    double e = 1.0 - solid;
+    if (e < eps_min) {
+      e = eps_min;
+      clamped += 1.0;
+    }
+    eps[i] = e;
+    emin = std::min(emin, e);
+    emax = std::max(emax, e);
+  }
+  double loc[3] = {-emin, emax, clamped}, glob[3];
+  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(loc + 2, glob + 2, 1, MPI_DOUBLE, MPI_SUM, world);
+  out[0] = -glob[0];
+  out[1] = glob[1];
+  out[2] = glob[2];
+  stage = FWD_EPS;
+  comm->forward_comm(this, 1);
+}
+
+void FixSPHDEMCouple::pre_force(int)
+{
+  porosity();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHDEMCouple::difelice(const double wv[3], double e, double d, double rho, double mu, double f[3])
+{
+  const double wn = std::sqrt(wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]);
+  if (wn == 0.0) {
+    f[0] = f[1] = f[2] = 0.0;
+    return;
+  }
+  // eq. 21-24 with u_sup = e w: Re_p = rho d |u_sup| / mu, and C_d |u_sup| written without the
+  // division by Re_p, so that the creeping limit is exact: (0.63 sqrt|u| + 4.8 sqrt(mu/(rho d)))^2
+  const double us = e * wn;
+  const double re = std::max(rho * d * us / mu, 1e-300);
+  const double chi = 3.7 - 0.65 * std::exp(-0.5 * (1.5 - std::log10(re)) * (1.5 - std::log10(re)));
+  const double root = 0.63 * std::sqrt(us) + 4.8 * std::sqrt(mu / (rho * d));
+  const double c = M_PI / 8.0 * d * d * rho * root * root * std::pow(e, -chi) * e;    // times e w
+  for (int k = 0; k < 3; k++) f[k] = c * wv[k];
+}
+
+void FixSPHDEMCouple::post_force(int)
+{
+  grow();
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const double *rho = atom->rho, *rmass = atom->rmass, *radius = atom->radius;
+  const double *eps = atom->dvector[ieps];
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  for (int i = 0; i < nlocal; i++) {
+    fdens[i][0] = fdens[i][1] = fdens[i][2] = fmu[i] = fvol[i] = 0.0;
+    if (!(mask[i] & fluid_bit)) continue;
+    // (-grad P + div tau) = true density x the pair's acceleration (pair porosity yes)
+    const double s = rho[i] / (eps[i] * rmass[i]);
+    for (int k = 0; k < 3; k++) fdens[i][k] = s * f[i][k];
+    fmu[i] = pair->output(i, PairSPHWendland::MU_EFF);
+    fvol[i] = rmass[i] / rho[i];
+  }
+  stage = FWD_FLUID;
+  comm->forward_comm(this, 5);
+
+  double lo[3], hi[3];
+  bounds(lo, hi);
+  fluid_cells.build(x, nall, mask, fluid_bit, cut, lo, hi);
+  for (int i = 0; i < nall; i++) react[i][0] = react[i][1] = react[i][2] = 0.0;
+  const double cutsq = cut * cut;
+  double total[3] = {0.0, 0.0, 0.0}, slip_max = 0.0;
+  std::vector<int> nb;
+  std::vector<double> wt;
+  for (int p = 0; p < nlocal; p++) {
+    if (!(mask[p] & solid_bit)) continue;
+    nb.clear();
+    wt.clear();
+    double S = 0.0, uf[3] = {0, 0, 0}, fd[3] = {0, 0, 0}, e = 0.0, mu = 0.0, own = 0.0;
+    near(this, x[p], fluid_cells.n, fluid_cells.lo, fluid_cells.size, fluid_cells.head,
+         fluid_cells.next, [&](int b) {
+           double rsq = 0.0;
+           for (int k = 0; k < 3; k++) rsq += (x[p][k] - x[b][k]) * (x[p][k] - x[b][k]);
+           if (rsq >= cutsq) return;
+           const double wr = w(std::sqrt(rsq)), wb = fvol[b] * wr;
+           nb.push_back(b);
+           own += wb * wr;
+           wt.push_back(wb);
+           S += wb;
+           for (int k = 0; k < 3; k++) {
+             uf[k] += wb * v[b][k];
+             fd[k] += wb * fdens[b][k];
+           }
+           e += wb * eps[b];
+           mu += wb * fmu[b];
+         });
+    if (S <= 0.0) continue;    // no fluid within 2 hc: no coupling force
+    for (int k = 0; k < 3; k++) {
+      uf[k] /= S;
+      fd[k] /= S;
+    }
+    const double d = 2.0 * radius[p], vp = M_PI / 6.0 * d * d * d;
+    // the drag's voidage is the suspension's around the sphere: its own volume, which the
+    // fluid's eps holds at V_p W(r_pb), is given back (else a lone sphere sees 1 - V_p W(0))
+    e = std::min(1.0, (e + vp * own) / S);
+    mu /= S;
+    double fb[3], fc[3], wv[3], drag[3];
+    for (int k = 0; k < 3; k++) {
+      fb[k] = vp * fd[k];
+      wv[k] = uf[k] - v[p][k];
+    }
+    difelice(wv, e, d, rho_f, mu, drag);
+    if (self_correction) {
+      // undisturbed slip: the fluid at the sphere moved by -M f_c, M = kappa / (6 pi mu hc)
+      const double m = kappa / (6.0 * M_PI * mu * hc);
+      for (int it = 0; it < SELF_ITER; it++) {
+        double change = 0.0, size = 0.0;
+        for (int k = 0; k < 3; k++) {
+          const double wk = uf[k] + m * (fb[k] + drag[k]) - v[p][k];
+          change += (wk - wv[k]) * (wk - wv[k]);
+          size += wk * wk;
+          wv[k] = wk;
+        }
+        difelice(wv, e, d, rho_f, mu, drag);
+        if (change <= 1e-24 * size) break;
+      }
+    }
+    double s2 = 0.0;
+    for (int k = 0; k < 3; k++) {
+      fc[k] = fb[k] + drag[k];
+      f[p][k] += fc[k];
+      total[k] += fc[k];
+      s2 += wv[k] * wv[k];
+    }
+    slip_max = std::max(slip_max, std::sqrt(s2));
+    const double inv = 1.0 / S;
+    for (size_t n = 0; n < nb.size(); n++)
+      for (int k = 0; k < 3; k++) react[nb[n]][k] -= fc[k] * wt[n] * inv;
+  }
+  stage = REV_REACTION;
+  comm->reverse_comm(this);
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & fluid_bit)
+      for (int k = 0; k < 3; k++) f[i][k] += react[i][k];
+  MPI_Allreduce(total, out + 3, 3, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&slip_max, out + 6, 1, MPI_DOUBLE, MPI_MAX, world);
+}
+
+double FixSPHDEMCouple::compute_vector(int n)
+{
+  return (n >= 0 && n < 7) ? out[n] : 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixSPHDEMCouple::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  int m = 0;
+  const double *eps = atom->dvector[ieps];
+  for (int ii = 0; ii < n; ii++) {
+    const int j = list[ii];
+    if (stage == FWD_EPS) buf[m++] = eps[j];
+    else {
+      for (int k = 0; k < 3; k++) buf[m++] = fdens[j][k];
+      buf[m++] = fmu[j];
+      buf[m++] = fvol[j];
+    }
+  }
+  return m;
+}
+
+void FixSPHDEMCouple::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  double *eps = atom->dvector[ieps];
+  for (int i = first; i < first + n; i++) {
+    if (stage == FWD_EPS) eps[i] = buf[m++];
+    else {
+      for (int k = 0; k < 3; k++) fdens[i][k] = buf[m++];
+      fmu[i] = buf[m++];
+      fvol[i] = buf[m++];
+    }
+  }
+}
+
+int FixSPHDEMCouple::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < 3; k++) buf[m++] = react[i][k];
+  return m;
+}
+
+void FixSPHDEMCouple::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int ii = 0; ii < n; ii++)
+    for (int k = 0; k < 3; k++) react[list[ii]][k] += buf[m++];
+}
+
+double FixSPHDEMCouple::memory_usage()
+{
+  return static_cast<double>(nmax) * 8 * sizeof(double);
+}

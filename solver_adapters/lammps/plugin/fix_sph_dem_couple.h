@@ -1,0 +1,76 @@
+// fix sph/dem/couple: unresolved, locally averaged SPH-DEM coupling (Anderson & Jackson 1967
+// model A, as Yang et al. 2024 eq. 19-24, porosity after Robinson, Ramaioli & Luding 2014).
+//   fix ID all sph/dem/couple fluid FLUID solid SOLID hc HC rho_f RHO_F
+//       [eps_min E] [self_correction yes|no]
+// Before the pair force (pre_force) it sets each fluid particle's volume fraction
+// eps_a = 1 - sum_p V_p W(r_ap, hc) (custom d_sph_eps, read by pair sph/wendland porosity yes),
+// clamped at eps_min. After it (post_force) it gives each sphere
+//   f_p = V_p (-grad P + div tau) + f_d   (Di Felice drag, eq. 21-24)
+// from the fluid's force density, velocity, porosity and apparent viscosity interpolated at the
+// sphere with Shepard-normalised weights V_b W(r_pb, hc) (the drag's voidage without the
+// sphere's own volume), and spreads -f_p back on the same
+// fluid particles with the same weights, so momentum balances to round-off. `self_correction`
+// (default yes) takes the sphere's own steady Stokes disturbance of the averaged fluid velocity
+// out of the slip (the reaction spread over hc moves the fluid at the sphere by
+// kappa f_p / (6 pi mu hc), kappa the kernel's self-interaction), which otherwise makes a
+// sphere of d_p comparable to hc settle 30-50 % too fast. It must come before every other fix
+// that adds a force: it reads the pair's force on the fluid. Output vector: min eps, max eps,
+// fluid particles clamped, the total coupling force on the spheres (x y z), the largest slip.
+#ifndef PIPEBENCH_FIX_SPH_DEM_COUPLE_H
+#define PIPEBENCH_FIX_SPH_DEM_COUPLE_H
+
+#include "fix.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixSPHDEMCouple : public Fix {
+ public:
+  FixSPHDEMCouple(class LAMMPS *, int, char **);
+  ~FixSPHDEMCouple() override;
+  int setmask() override;
+  void init() override;
+  void setup_pre_force(int) override;
+  void setup(int) override;
+  void pre_force(int) override;
+  void post_force(int) override;
+  double compute_vector(int) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+  double memory_usage() override;
+
+  // Di Felice drag on a sphere of diameter d at slip w (fluid minus sphere velocity), porosity
+  // e, fluid density rho and viscosity mu; public so the verification can call the same law
+  static void difelice(const double w[3], double e, double d, double rho, double mu, double out[3]);
+
+ private:
+  enum Stage { FWD_EPS, FWD_FLUID, REV_REACTION };
+  int fluid_bit, solid_bit, self_correction;
+  double hc, rho_f, eps_min;
+  double cut, alpha, kappa;    // support 2 hc, W normalisation, self-interaction
+  int ieps, stage, nmax;
+  class PairSPHWendland *pair;
+  double **fdens, *fmu, *fvol, **react;
+  double out[7];
+
+  // uniform cells of size cut over the local + ghost atoms of one group (head/next lists)
+  struct Cells {
+    double lo[3], size;
+    int n[3];
+    std::vector<int> head, next;
+    void build(double **x, int nall, const int *mask, int bit, double cell, double *blo, double *bhi);
+    int index(const double *p, int d[3]) const;
+  };
+  Cells solid_cells, fluid_cells;
+  void bounds(double *lo, double *hi) const;
+  double w(double r) const;
+  void porosity();
+  void grow();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,201 @@
+"""SPH-DEM scenes: SPH fluid particles and LAMMPS granular spheres coupled by the plugin's
+`fix sph/dem/couple` (unresolved, locally averaged; solver_adapters/lammps/README.md).
+
+`box` is the periodic verification scene (no walls): a fluid lattice, spheres at given points,
+gravity on the spheres (less the buoyancy, which the fluid's hydrostatic pressure would give) and
+an opposite body force on the fluid that carries the spheres' buoyant weight, so that the total
+external force is zero and the box does not accelerate. The fluid particles carry the superficial
+mass eps rho0 dp^3 of their start porosity (`porosity`, the same formula as the plugin), so the
+start is at rest with P = 0. Every value in an input is a number formatted by `num` or a keyword
+from a fixed set.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from solver_adapters.lammps.granular import contact_law
+from solver_adapters.lammps.plugin import plugin_path
+from solver_adapters.lammps.sph_cases import num
+
+W3D = 21.0 / (16.0 * math.pi)
+SERIES_NAME, DATA_NAME = "series.txt", "box.data"
+# dump columns of the final state
+DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass")
+
+
+@dataclass(frozen=True)
+class Coupled:
+    """Fluid, spheres and coupling of one scene (SI units)."""
+
+    rho_f: float
+    mu: float
+    dp: float            # fluid particle spacing
+    c0: float
+    d: float             # sphere diameter
+    rho_s: float
+    hc: float            # coupling smoothing length (support 2 hc)
+    g: float = 9.81      # along -z
+    E: float = 4.0e5
+    nu_p: float = 0.5
+    e: float = 0.75
+    mu_fric: float = 0.4
+    self_correction: bool = True
+    eps_min: float = 0.2
+
+    @property
+    def h(self) -> float:
+        return math.sqrt(3.0) * self.dp
+
+    @property
+    def volume(self) -> float:
+        return math.pi / 6.0 * self.d**3
+
+
+def kernel(r, hc):
+    """Wendland C2 in 3D with support 2 hc (the plugin's coupling kernel)."""
+    q = np.asarray(r, dtype=float) / hc
+    u = np.clip(1.0 - 0.5 * q, 0.0, None)
+    return W3D / hc**3 * u**4 * (2.0 * q + 1.0)
+
+
+def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2):
+    """eps = 1 - sum_p V_p W(r, hc) at points (minimum image in a periodic box of sides `box`),
+    clamped at eps_min as the plugin does."""
+    points = np.asarray(points, dtype=float)
+    solid = np.zeros(len(points))
+    for s, d in zip(np.asarray(spheres, dtype=float), np.atleast_1d(diameters)):
+        dx = points - s
+        if box is not None:
+            dx -= np.asarray(box) * np.round(dx / np.asarray(box))
+        solid += math.pi / 6.0 * d**3 * kernel(np.linalg.norm(dx, axis=1), hc)
+    return np.maximum(1.0 - solid, eps_min)
+
+
+def timestep(c: Coupled, u_max: float, contacts: bool = True) -> tuple[float, dict]:
+    """The smallest of the SPH bounds (acoustic CFL 0.2, viscous 0.125 h^2/nu), the drag
+    relaxation 0.1 tau_p (tau_p = (rho_s + rho_f/2) d^2 / (18 mu)) and, where spheres can touch,
+    1/20 of the Hertz contact time at u_max (Johnson 1985); returns (dt, bounds)."""
+    m = c.rho_s * c.volume
+    m_star, r_star = m / 2, c.d / 4
+    e_star = c.E / (2 * (1 - c.nu_p**2))
+    v = max(u_max, 1e-3)
+    t_hertz = 2.868 * (m_star**2 / (r_star * e_star**2 * v)) ** 0.2
+    bounds = {"acoustic": 0.2 * c.h / (c.c0 + u_max),
+              "viscous": 0.125 * c.h**2 * c.rho_f / c.mu,
+              "drag": 0.1 * (c.rho_s + 0.5 * c.rho_f) * c.d**2 / (18 * c.mu)}
+    if contacts:
+        bounds["contact"] = t_hertz / 20
+    return min(bounds.values()), bounds
+
+
+def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1):
+    """Data file, atom_style hybrid sph sphere: id type x y z rho esph cv diameter density.
+    Type 1 the fluid lattice (n = L/dp per side), type 2 the spheres. Returns (n_fluid, eps)."""
+    n = int(round(L / c.dp))
+    if abs(n * c.dp - L) > 1e-9 * L:
+        raise ValueError(f"box side {L} is not a multiple of the fluid spacing {c.dp}")
+    g = (np.arange(n) + 0.5) * c.dp
+    pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    if fluid_jitter:
+        pts = (pts + np.random.default_rng(seed).normal(0, fluid_jitter * c.dp, pts.shape)) % L
+    spheres = np.asarray(spheres, dtype=float).reshape(-1, 3)
+    eps = porosity(pts, spheres, [c.d] * len(spheres), c.hc, box=(L, L, L), eps_min=c.eps_min)
+    m = eps * c.rho_f * c.dp**3
+    lines = ["LAMMPS data file: SPH-DEM periodic box", "",
+             f"{len(pts) + len(spheres)} atoms", "2 atom types", "",
+             f"0 {num(L)} xlo xhi", f"0 {num(L)} ylo yhi", f"0 {num(L)} zlo zhi", "",
+             "Atoms # hybrid", ""]
+    # a fluid particle is a point sphere: diameter 0 makes `density` its mass
+    for i, (p, e, mi) in enumerate(zip(pts.tolist(), eps.tolist(), m.tolist()), start=1):
+        lines.append(f"{i} 1 {p[0]!r} {p[1]!r} {p[2]!r} {e * c.rho_f!r} 0 0 0 {mi!r}")
+    for k, p in enumerate(spheres.tolist(), start=len(pts) + 1):
+        lines.append(f"{k} 2 {p[0]!r} {p[1]!r} {p[2]!r} {c.rho_f!r} 0 0 {c.d!r} {c.rho_s!r}")
+    Path(path).write_text("\n".join(lines) + "\n")
+    return len(pts), eps
+
+
+def coupling_lines(c: Coupled, fluid_pair: str, solid_type: int, n_types: int) -> list[str]:
+    """pair_style hybrid (sph/wendland among fluid and walls, granular among spheres), the
+    porosity property and the coupling fix, which must precede every force-adding fix."""
+    law = contact_law({"E": c.E, "e": c.e, "nu": c.nu_p, "mu": c.mu_fric})
+    others = f"1*{solid_type - 1}" if solid_type > 2 else "1"
+    return [f"pair_style hybrid {fluid_pair} granular",
+            "pair_coeff * * sph/wendland", f"pair_coeff {solid_type} {solid_type} granular {law}",
+            f"pair_coeff {others} {solid_type} none",
+            # ghosts within 2 hc + skin of every sphere and fluid particle
+            f"comm_modify vel yes cutoff {num(2 * c.hc + 0.3 * c.dp)}",
+            f"neighbor {num(0.3 * c.dp)} bin", "neigh_modify every 1 delay 0 check yes one 10000 page 200000",
+            f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
+            f"eps_min {num(c.eps_min)} self_correction {'yes' if c.self_correction else 'no'}"]
+
+
+def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=None, solid_velocity=None,
+        fluid_jitter=0.0, seed=1, workdir: Path | None = None) -> str:
+    """A periodic box input (the data file is written into workdir); series.txt gets, every
+    `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
+    (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped."""
+    lib = str(plugin_path())
+    if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
+        raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
+    n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed)
+    n_s = len(np.asarray(spheres).reshape(-1, 3))
+    dt, _ = timestep(c, 0.1 * c.c0, contacts=n_s > 1)
+    fluid_pair = (f"sph/wendland rho0 {num(c.rho_f)} c0 {num(c.c0)} dp {num(c.dp)} coefh 1.0 "
+                  f"delta 0.1 diffusion fourtakas viscosity newtonian {num(c.mu)} porosity yes")
+    lines = [f"plugin load {lib}", "units si", "dimension 3", "atom_style hybrid sph sphere",
+             "boundary p p p", "atom_modify map array", f"read_data {DATA_NAME}",
+             "group fluid type 1", "group solid type 2",
+             "fix eps all property/atom d_sph_eps ghost yes", "set group all d_sph_eps 1.0"]
+    lines += coupling_lines(c, fluid_pair, 2, 2)
+    if fluid_velocity is not None:
+        lines += [f"velocity fluid create {num(fluid_velocity)} {int(seed)} mom yes dist gaussian"]
+    if solid_velocity is not None:
+        lines += [f"velocity solid create {num(solid_velocity)} {int(seed) + 1} mom yes dist gaussian"]
+    lines += ["fix integrate fluid sph/wendland/integrate", "fix move solid nve/sphere"]
+    if gravity:
+        # buoyant weight on the spheres; the fluid carries the opposite total force
+        g_s = c.g * (1.0 - c.rho_f / c.rho_s)
+        weight = n_s * (c.rho_s - c.rho_f) * c.volume * c.g
+        m_fluid = float(np.sum(eps) * c.rho_f * c.dp**3)
+        lines += [f"fix weight solid gravity {num(g_s)} vector 0 0 -1",
+                  f"fix carry fluid gravity {num(weight / m_fluid)} vector 0 0 1"]
+    lines += [
+        "compute vs solid reduce ave vx vy vz",
+        "variable px atom mass*vx", "variable py atom mass*vy", "variable pz atom mass*vz",
+        "variable pa atom mass*sqrt(vx*vx+vy*vy+vz*vz)", "variable ma atom mass",
+        "compute pf fluid reduce sum v_px v_py v_pz", "compute mf fluid reduce sum v_ma",
+        "compute ptot all reduce sum v_px v_py v_pz v_pa",
+        "variable t equal time",
+        *(f"variable vs{k} equal c_vs[{i}]" for i, k in enumerate("xyz", start=1)),
+        *(f"variable uf{k} equal c_pf[{i}]/c_mf" for i, k in enumerate("xyz", start=1)),
+        *(f"variable p{i} equal c_ptot[{i}]" for i in range(1, 5)),
+        *(f"variable f{i} equal f_couple[{i}]" for i in range(1, 4)),
+        f"timestep {num(dt)}",
+        "thermo_style custom step time c_vs[3] f_couple[1] f_couple[7]", "thermo_modify flush yes",
+        f"thermo {max(1, int(steps) // 10)}",
+        f"fix series all print {int(every)} \"$(step) ${{t}} ${{vsx}} ${{vsy}} ${{vsz}} ${{ufx}} ${{ufy}} "
+        f"${{ufz}} ${{p1}} ${{p2}} ${{p3}} ${{p4}} ${{f1}} ${{f2}} ${{f3}}\" file {SERIES_NAME} screen no",
+        "compute epsa all property/atom d_sph_eps",
+        f"run {int(steps)}",
+        "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass modify sort id format float %.17g",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def read_series(path) -> dict:
+    names = ("step", "t", "vsx", "vsy", "vsz", "ufx", "ufy", "ufz", "px", "py", "pz", "pabs",
+             "eps_min", "eps_max", "clamped")
+    data = np.loadtxt(path, ndmin=2, comments="#")
+    return {k: data[:, i] for i, k in enumerate(names)}
+
+
+def read_final(path) -> dict:
+    lines = Path(path).read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+    data = np.loadtxt(lines[start:], ndmin=2)
+    return {k: data[:, i] for i, k in enumerate(DUMP_COLUMNS)}
