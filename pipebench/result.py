@@ -52,6 +52,8 @@ def base_attrs(scene):
         "family": scene.family, "level": scene.level, "resolution": scene.resolution,
         "status": "failed", "reason": "", "wall_s": np.nan, "cores": 1, "n_elements": 0,
         "n_steps": 0, "dt": np.nan, "dt_limit": "", "U_target": scene.U, "U_measured": np.nan,
+        # the step over the one its bounds give (regime setting dt_factor; 1 = at the bound)
+        "dt_factor": float(scene.settings.get("dt_factor", 1.0)),
         "git_commit": git_commit(), "config_hash": scene.config_hash,
         "config_settings": scene.config_settings,
         "R": scene.geometry.R, "section_length": scene.geometry.length,

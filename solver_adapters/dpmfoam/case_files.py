@@ -55,6 +55,19 @@ COLLISION_STEPS = 12  # collisionResolutionSteps: DEM subcycles per estimated co
 ALPHA_MAX = 0.9  # DPMFoam clips the particle fraction of a cell at this (alpha_c >= 0.1)
 
 
+def contact_of(scene):
+    """The contact properties: Table 2's, with E and e from settings `contact_E`, `contact_e`
+    where given (the stability map's DEM sweep)."""
+    s = scene.settings
+    return dict(CONTACT, **{k: float(s[f"contact_{k}"]) for k in ("E", "e") if f"contact_{k}" in s})
+
+
+def fluid_dt(settings):
+    """The fluid step, s: setting `dt` times `dt_factor` (default 1; the stability map's step
+    multiple)."""
+    return float(settings.get("dt", 1e-3)) * float(settings.get("dt_factor", 1.0))
+
+
 def field(name):
     return f"{name}.{PHASE}"
 
@@ -85,7 +98,7 @@ def render(scene, case_dir, packing):
     layout = cell_layout(scene)
     mesh_scene = dataclasses.replace(scene, settings=dict(scene.settings, axial_cells=layout["n_x"]))
     write_ogrid_block_mesh(case_dir / "system" / "blockMeshDict", mesh_scene)
-    dt = scene.settings.get("dt", 1e-3)
+    dt = fluid_dt(scene.settings)
     write_control(case_dir, dt, 0.0, dt, 1)  # replaced per chunk by run.py
     write_schemes(case_dir, scene)
     write_solution(case_dir, scene)
@@ -228,8 +241,8 @@ def particle_forces(scene):
 
 def write_cloud(case_dir, scene):
     p = scene.particles
-    contact = dict(CONTACT, d=p.d_p)
-    collision = collision_model(contact, zeta_for_restitution(CONTACT["e"]), COLLISION_STEPS)
+    contact = dict(contact_of(scene), d=p.d_p)
+    collision = collision_model(contact, zeta_for_restitution(contact["e"]), COLLISION_STEPS)
     collision["U"] = field("U")
     sub = {
         "particleForces": particle_forces(scene),
@@ -242,7 +255,7 @@ def write_cloud(case_dir, scene):
         "dispersionModel": "none" if scene.turbulence is None else "stochasticDispersionRAS",
         # the pair/wall contact model handles the wall; this only bounces strays
         "patchInteractionModel": "standardWallInteraction",
-        "standardWallInteractionCoeffs": {"type": "rebound", "e": CONTACT["e"], "mu": 0},
+        "standardWallInteractionCoeffs": {"type": "rebound", "e": contact["e"], "mu": 0},
         "heatTransferModel": "none", "surfaceFilmModel": "none",
         "stochasticCollisionModel": "none", "radiation": False,
         "collisionModel": "pairCollision", "pairCollisionCoeffs": collision,
@@ -259,7 +272,7 @@ def write_cloud(case_dir, scene):
                      # explicit: with semiImplicit the laden section ran away (module notes)
                      "sourceTerms": {"schemes": {"U": ("explicit", 1)}}},
         "constantProperties": {"parcelTypeId": 1, "rhoMin": 1e-15, "minParcelMass": 1e-15,
-                               "rho0": p.rho_s, "youngsModulus": CONTACT["E"],
+                               "rho0": p.rho_s, "youngsModulus": contact["E"],
                                "poissonsRatio": CONTACT["nu"], "constantVolume": False,
                                "alphaMax": ALPHA_MAX},
         "subModels": sub, "cloudFunctions": {},

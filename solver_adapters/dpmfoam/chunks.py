@@ -49,6 +49,7 @@ GAIN = 0.5  # share of the way to the balance jump per chunk: the chunk means ca
 # section's own +-1.5 % swings (C_s 0.3 CMC at a fixed jump), which a full step would chase
 FULL_STEP = 0.25  # corrections larger than this share are far above those swings: taken whole
 SUBCYCLES = re.compile(r"(\d+) move-collide subCycles")
+COURANT = re.compile(r"Courant Number mean: \S+ max: (\S+)")
 
 
 @dataclass
@@ -65,6 +66,7 @@ class CfdDemRun(RunRecord):
     window_U_m: list = field(default_factory=list)   # U_m at every write of the window, m/s
     dt: float = math.nan
     max_subcycles: int = 0
+    courant_max: float = 0.0  # largest fluid Courant number DPMFoam printed (the step's bound)
     n_injected: int = 0
     layout: dict = field(default_factory=dict)
 
@@ -156,7 +158,7 @@ def run(scene, case_dir, budget_s):
     case_dir = Path(case_dir)
     start = time.perf_counter()
     s = scene.settings
-    out = CfdDemRun(logs=["log.blockMesh", "log.DPMFoam"], dt=float(s.get("dt", 1e-3)))
+    out = CfdDemRun(logs=["log.blockMesh", "log.DPMFoam"], dt=rd.fluid_dt(s))
     left = lambda: budget_s - (time.perf_counter() - start)  # noqa: E731
     ok, msg = run_utility(["blockMesh"], case_dir, left())
     if ok:
@@ -269,6 +271,7 @@ def _chunk(case_dir, out, t, steps, write_every, budget_s):
     new = text[mark:]
     out.n_steps += new.count("\nTime = ")
     out.max_subcycles = max([out.max_subcycles] + [int(n) for n in SUBCYCLES.findall(new)])
+    out.courant_max = max([out.courant_max] + [float(c) for c in COURANT.findall(new)])
     if not out.n_injected:
         m = re.search(r"parcels added\s*=\s*(\d+)", new)
         out.n_injected = int(m.group(1)) if m else 0

@@ -144,12 +144,13 @@ def read(scene, case_dir, run):
         "dt_limit": "fixed fluid step `dt` (paper 1e-3 s, CFL < 0.3 at these U); DPMFoam "
                     f"subcycles collisions ({rd.COLLISION_STEPS} steps per estimated collision "
                     f"time), up to {run.max_subcycles} subcycles per step",
+        "courant_max": run.courant_max,
         "mesh": "3D O-grid (core block + 4 ring blocks), cyclic ends",
         "drag": "sphereDrag (isolated sphere, Schiller-Naumann form: Fluent's spherical law)",
         "forces": "sphereDrag, pressureGradient, virtualMass (Cvm 0.5), SaffmanMeiLiftForce, "
                   "gravity+buoyancy, pairSpringSliderDashpot/wallSpringSliderDashpot (Hertz)",
         "dispersion": "stochasticDispersionRAS" if scene.turbulence is not None else "none",
-        "contact": "E {E:g} Pa, nu {nu}, e {e}, mu {mu}".format(**rd.CONTACT),
+        "contact": "E {E:g} Pa, nu {nu}, e {e}, mu {mu}".format(**rd.contact_of(scene)),
         "n_particles": run.n_injected, "d_p": p.d_p, "rho_s": p.rho_s, "C_s_target": p.C_s,
         "steady": int(run.steady), "chunks": len(run.U_chunk),
         "jump_history": ", ".join(f"{j:.5g}" for j in run.jumps),
@@ -217,6 +218,8 @@ def read(scene, case_dir, run):
         # unsteady only: the run was cut by its budget or chunk count, not broken
         only_time = set(k for k, v in found.items() if v != "ok") <= {"check_steady", "check_flux"}
         attrs["status"] = "over_budget" if only_time and not run.steady else "failed"
+        if found["check_overlap"] != "ok":  # overlap past its limit: a DEM instability (SPEC 6)
+            attrs["status"] = "unstable"
         attrs["reason"] = "; ".join(failed)
     return make_result(attrs, u_liquid=u_l, u_liquid_std=u_l_std, u_particle=u_p,
                        u_particle_std=u_p_std, c_over_cs=c)

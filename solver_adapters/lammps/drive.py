@@ -324,6 +324,7 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         out["steps_per_s"] = out["n_steps"] / (time.perf_counter() - loop_start)
         snap = snapshot(lmp, ctl)
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
+        out["ke_ratio_max"] = max(out.get("ke_ratio_max", 0.0), snap["ke"] / checks.ke_ref)
         # the mean density creeps up through the fluid-wall continuity term (README, sound
         # speed of yield-stress fluids): the latest mean says how far it got
         out["density_mean_drift"] = snap["drho_mean"]

@@ -106,10 +106,15 @@ def viscosity_cap(scene):
     low shear by its gamma -> 0 limit tau_y m (+ K when n = 1), and grows with the shear rate
     for n > 1: the cap is the larger of that limit and eq. 16 at CAP_SPAN gamma_w. For n < 1 the
     power-law term is unbounded as gamma -> 0: eq. 16 at gamma_w / CAP_SPAN (the plug plateau)."""
-    r, g = scene.rheology, wall_shear_rate(scene)
+    r, g, m = scene.rheology, wall_shear_rate(scene), papanastasiou_m(scene)
     if r.n < 1:
-        return hbp_viscosity(r, g / CAP_SPAN)
-    return max(r.tau_y * PAPANASTASIOU_M + (r.K if r.n == 1 else 0.0), hbp_viscosity(r, g * CAP_SPAN))
+        return hbp_viscosity(r, g / CAP_SPAN, m)
+    return max(r.tau_y * m + (r.K if r.n == 1 else 0.0), hbp_viscosity(r, g * CAP_SPAN, m))
+
+
+def papanastasiou_m(scene):
+    """m of eq. 16, s: the paper's 10, or regime setting `papanastasiou_m` (stability map)."""
+    return float(scene.settings.get("papanastasiou_m", PAPANASTASIOU_M))
 
 
 def stability_bounds(h, c0, u_max, nu_max, accel):
@@ -144,7 +149,7 @@ def pipe_numbers(scene):
         mu, hbp = scene.rheology.K, None
     else:
         r = scene.rheology
-        mu, hbp = None, (r.K, r.n, r.tau_y, PAPANASTASIOU_M, viscosity_cap(scene))
+        mu, hbp = None, (r.K, r.n, r.tau_y, papanastasiou_m(scene), viscosity_cap(scene))
     drive = 2 * scene.wall_shear_stress / (rho * R)
     nu_max, accel = (hbp[4] if hbp else mu) / rho, math.hypot(drive, g)
     c0 = stiffened_sound_speed(h, c0_mach, u_max, nu_max, accel)
@@ -153,9 +158,15 @@ def pipe_numbers(scene):
         dp=dp, h=h, R=R, length=n_axial * dp, n_axial=n_axial,
         n_wall_layers=math.ceil(2 * h / dp), rho0=rho, c0=c0, c0_mach=c0_mach, u_max=u_max, mu=mu, hbp=hbp,
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
-        sps=scene.turbulence is not None, dt=min(bounds.values()), dt_bounds=bounds,
+        sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
         integrator=integrator_of(scene))
+
+
+def dt_factor(scene):
+    """The step over the tightest bound (regime setting `dt_factor`, default 1): the stability map
+    runs it at 0.5-2 to show where instability starts."""
+    return float(scene.settings.get("dt_factor", 1.0))
 
 
 def integrator_of(scene):

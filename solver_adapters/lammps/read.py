@@ -33,6 +33,8 @@ def read(scene, case_dir, run):
         "density_variation_max": out.get("density_variation_max", np.nan),
         "density_variation_run_max": out.get("density_variation_run_max", np.nan),
         "density_mean_drift": out.get("density_mean_drift", np.nan),
+        # kinetic energy over the start's, largest after any chunk (the blow-up check's number)
+        "ke_ratio_max": out.get("ke_ratio_max", np.nan),
         "steady": int(bool(out.get("steady", False))),
         "steady_change": out.get("steady_change", np.nan),
         "steady_tolerance": ctl["steady_tolerance"],
