@@ -35,6 +35,7 @@ include: "workflows/lammps.smk"
 include: "workflows/analysis.smk"
 include: "workflows/report.smk"
 include: "workflows/dem.smk"
+include: "workflows/stability.smk"
 
 
 rule all:
@@ -46,8 +47,12 @@ rule all:
         "results/tables/mesh_agreement_openfoam.csv",
         "results/tables/dem_contact.csv",
         "results/tables/paper_vs_pipebench_all.csv",
+        "results/tables/stability.csv",
+        "results/figures/stability.png",
 
 
 rule smoke:
     input:
         smoke_outputs(),
+        "results/tables/stability.csv",
+        "results/figures/stability.png",

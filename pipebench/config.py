@@ -251,11 +251,113 @@ def semantic_errors(config):
     return messages
 
 
+# Stability map (SPEC section 6): what each point parameter sets, and the solvers it applies to
+# (None: any solver that runs the base case). Settings go over the regime settings, the rest
+# into a copy of the base case.
+STABILITY_SETTINGS = {"dt_factor": ("dt_factor", ("sph", "cfd_dem")),
+                      "hbp_m": ("papanastasiou_m", ("sph",)),
+                      "E": ("contact_E", ("cfd_dem",)), "e": ("contact_e", ("cfd_dem",))}
+STABILITY_CASE_FIELDS = {"tau_y": ("fluid", "tau_y"), "n": ("fluid", "n"), "K": ("fluid", "K"),
+                         "C_s": ("particles", "C_s")}
+
+
+def stability_points(config, preset=None):
+    """{point name: point} of the preset's stability block (none when it has no block)."""
+    block = config.get("stability", {}).get(preset or config.get("preset", "default"), {})
+    return block.get("points", {})
+
+
+def stability_case(config, point):
+    """The base case with the point's parameter set (a copy), run by the point's solver only."""
+    case = copy.deepcopy(config["cases"][point["case"]])
+    name, value = point["parameter"], point["value"]
+    case["solvers"] = [point["solver"]]
+    case.pop("figure", None)
+    case.pop("openfoam_ranks", None)  # stability points run serial
+    if name in STABILITY_CASE_FIELDS:
+        group, key = STABILITY_CASE_FIELDS[name]
+        case.setdefault(group, {})[key] = value
+    elif name == "U":
+        case["U"] = value
+    elif name == "Re":  # Newtonian: U = Re mu / (rho D)
+        case["U"] = value * case["fluid"]["mu"] / (case["fluid"]["rho"] * PIPE_DIAMETER)
+    elif name == "density_ratio":
+        case["particles"]["rho_s"] = value * case["fluid"]["rho"]
+    return case
+
+
+def stability_config(config, name, preset=None):
+    """(config, solver, case name, level) that run_case runs for stability point `name`: the
+    point's case under the point's name, and the preset's regime settings for its solver with
+    the block's and the point's settings laid over them."""
+    preset = preset or config.get("preset", "default")
+    point = stability_points(config, preset)[name]
+    solver, case = point["solver"], stability_case(config, point)
+    regime = regime_of(case["family"])
+    settings = dict(config["presets"][preset].get(solver, {}).get(regime, {}))
+    settings.update(config["stability"][preset].get("settings", {}).get(solver, {}))
+    settings.update(point.get("settings", {}))
+    if point["parameter"] in STABILITY_SETTINGS:
+        settings[STABILITY_SETTINGS[point["parameter"]][0]] = point["value"]
+    out = dict(config, preset=preset, cases={name: case})
+    out["presets"] = dict(config["presets"], **{preset: dict(
+        config["presets"][preset], **{solver: {regime: settings}})})
+    return out, solver, name, point.get("level", "L0")
+
+
+def stability_errors(config):
+    """Points whose base case, solver, parameter or level do not fit, and derived cases that
+    break the case rules (schema and physics), each named with its preset and point."""
+    messages = []
+    for preset, block in config.get("stability", {}).items():
+        for name, point in block["points"].items():
+            where = f"stability point '{name}' (preset {preset})"
+            base, solver, param = point["case"], point["solver"], point["parameter"]
+            if preset not in config["presets"]:
+                messages.append(f"{where}: preset '{preset}' is not defined under presets")
+                continue
+            if base not in config["cases"]:
+                messages.append(f"{where}: field 'case' names '{base}', which is not a case")
+                continue
+            fluid, family = config["cases"][base]["fluid"], config["cases"][base]["family"]
+            applies = STABILITY_SETTINGS.get(param, (None, None))[1]
+            if applies and solver not in applies:
+                messages.append(f"{where}: parameter '{param}' does not apply to solver "
+                                f"'{solver}': must be one of {list(applies)}")
+                continue
+            if param == "Re" and "mu" not in fluid:
+                messages.append(f"{where}: parameter 'Re' needs a Newtonian base case "
+                                f"(fluid.mu); case '{base}' is {family}")
+                continue
+            if param in ("C_s", "density_ratio") and "particles" not in config["cases"][base]:
+                messages.append(f"{where}: parameter '{param}' needs a particle-laden base "
+                                f"case; case '{base}' is {family}")
+                continue
+            regime = regime_of(family)
+            offered = sorted(s for s, r in config["presets"][preset].items() if regime in r)
+            if solver not in offered:
+                messages.append(f"{where}: field 'solver' = '{solver}' has no {regime} settings "
+                                f"in preset '{preset}': must be one of {offered}")
+                continue
+            cfg, _, case_name, level = stability_config(config, name, preset)
+            ladder = cfg["presets"][preset][solver][regime]["ladder"]
+            if level_index(level) >= len(ladder):
+                messages.append(f"{where}: field 'level' = '{level}' is beyond the ladder {ladder}")
+            case = cfg["cases"][case_name]
+            found = schema_errors({"presets": {}, "cases": {case_name: case}})
+            found = found or case_physics_errors(case_name, case)
+            prefix = f"case '{case_name}'"
+            messages.extend(m.replace(prefix, f"{where}, case '{base}' with {param} = {point['value']!r}", 1)
+                            for m in found)
+    return messages
+
+
 def validate_config(config):
     """Raise ConfigError listing every violation; fill schema defaults in place. Numbers written
     as YAML 1.2 text are converted first, in place (Snakemake's config is this dict)."""
     coerce_numbers(config)
-    messages = nonfinite_errors(config) or schema_errors(config) or semantic_errors(config)
+    messages = (nonfinite_errors(config) or schema_errors(config)
+                or semantic_errors(config) + stability_errors(config))
     if messages:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(messages))
     config.setdefault("preset", "default")

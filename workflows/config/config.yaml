@@ -97,6 +97,8 @@ cases:
   # the largest single-phase meshes, run on two MPI ranks
   newt_re100_ogrid:   {family: laminar_newtonian, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0025, mesh: ogrid, openfoam_ranks: 2, solvers: [openfoam]}
   turb_re12000_ogrid: {family: turbulent_newtonian, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, turbulence_model: kOmegaSST, mesh: ogrid, openfoam_ranks: 2, solvers: [openfoam]}
+  # stability map base case (no figure): Bingham at U 0.0436 m/s, plug r_p/R 0.8 at tau_y 20 Pa
+  stab_bingham_u0436: {family: laminar_bingham, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 20}, U: 0.0436, solvers: [openfoam, sph]}
   # Fig 11: laminar particle-laden, 0.8 wt% CMC (power law n = 0.89), alginate d_p 4 mm
   cs10_cmc: {family: particle_laden_laminar, figure: fig11, fluid: {rho: 1000, K: 0.2, n: 0.89},
              particles: {d_p: 0.004, rho_s: 1014, C_s: 0.10}, U: 0.056, solvers: [cfd_dem, sph_dem]}
@@ -123,3 +125,76 @@ dem:
               e: [0.1, 0.5, 0.75, 0.99, 1.0], v: [0.01, 0.1, 1.0], full_grid: true, budget_s: 1800,
               oblique: {E: [4.0e+5, 1.0e+9], e: [0.5, 0.75, 1.0], v_n: [0.1, 1.0], vt_over_vn: [4.0, 8.0]}}
     packings: {C_s: [0.10, 0.30, 0.50], L: 0.04, seeds: [1], settle_s: 0.0}
+
+# Stability map (SPEC section 6, target `stability`): each point runs one solver on a base case
+# with one parameter set (parameters: workflows/schema/config.schema.yaml, stability_point);
+# `settings` per solver go over the preset's regime settings of that solver's points. dt_factor
+# is the step over the one the bounds give (SPH: acoustic, viscous, body force; CFD-DEM: the
+# fluid step). `expect: unstable` marks the smoke subset's deliberately unstable points.
+stability:
+  smoke:
+    # CI-sized: one coarse level, budgets of seconds; the runs are stable until their budget
+    # (over_budget) or trip a check (unstable)
+    settings:
+      openfoam: {ladder: [8], budget_s: 60}
+      sph: {ladder: [10], budget_s: 8, max_sample_windows: 1}
+      cfd_dem: {budget_s: 60, max_chunks: 1, chunk_s: 0.06, window_s: 0.06, sample_every: 6,
+                settle_window_s: 0.06}
+    points:
+      openfoam_n04: {solver: openfoam, case: pl_n06, parameter: n, value: 0.4}
+      sph_dt1: {solver: sph, case: newt_re100, parameter: dt_factor, value: 1.0}
+      # twice the acoustic bound: the density variation passes 1 % within the first check
+      sph_dt2: {solver: sph, case: newt_re100, parameter: dt_factor, value: 2.0, expect: unstable}
+      cfd_dem_dt1: {solver: cfd_dem, case: cs10_cmc, parameter: dt_factor, value: 1.0}
+      # contacts 100 times softer than the paper's 400 kPa: overlap past 5 % of d_p
+      cfd_dem_e4k: {solver: cfd_dem, case: cs30_re7800, parameter: E, value: 4.0e+3, expect: unstable}
+  default:
+    settings:
+      openfoam: {ladder: [20], budget_s: 600}
+      sph: {ladder: [10], budget_s: 1800}
+      cfd_dem: {budget_s: 1200, max_chunks: 20}
+    points:
+      # the step at 0.5-2 times the bounds' step (SPH: acoustic-bound Newtonian, viscous-bound Bingham)
+      sph_newt_dt05: {solver: sph, case: newt_re100, parameter: dt_factor, value: 0.5}
+      sph_newt_dt1: {solver: sph, case: newt_re100, parameter: dt_factor, value: 1.0}
+      sph_newt_dt15: {solver: sph, case: newt_re100, parameter: dt_factor, value: 1.5}
+      sph_newt_dt2: {solver: sph, case: newt_re100, parameter: dt_factor, value: 2.0}
+      sph_bingham_dt05: {solver: sph, case: bingham_ty5, parameter: dt_factor, value: 0.5}
+      sph_bingham_dt1: {solver: sph, case: bingham_ty5, parameter: dt_factor, value: 1.0}
+      sph_bingham_dt15: {solver: sph, case: bingham_ty5, parameter: dt_factor, value: 1.5}
+      sph_bingham_dt2: {solver: sph, case: bingham_ty5, parameter: dt_factor, value: 2.0}
+      cfd_dem_dt05: {solver: cfd_dem, case: cs30_re7800, parameter: dt_factor, value: 0.5}
+      cfd_dem_dt1: {solver: cfd_dem, case: cs30_re7800, parameter: dt_factor, value: 1.0}
+      cfd_dem_dt15: {solver: cfd_dem, case: cs30_re7800, parameter: dt_factor, value: 1.5}
+      cfd_dem_dt2: {solver: cfd_dem, case: cs30_re7800, parameter: dt_factor, value: 2.0}
+      # Papanastasiou m of the paper's eq. 16 (SPH)
+      sph_m10: {solver: sph, case: bingham_ty5, parameter: hbp_m, value: 10}
+      sph_m100: {solver: sph, case: bingham_ty5, parameter: hbp_m, value: 100}
+      sph_m1000: {solver: sph, case: bingham_ty5, parameter: hbp_m, value: 1000}
+      sph_m10000: {solver: sph, case: bingham_ty5, parameter: hbp_m, value: 10000}
+      # yield stress up to 20 Pa at U 0.0436 m/s (K 0.2): r_p/R 0.8 at 20 Pa
+      openfoam_ty5: {solver: openfoam, case: stab_bingham_u0436, parameter: tau_y, value: 5}
+      openfoam_ty10: {solver: openfoam, case: stab_bingham_u0436, parameter: tau_y, value: 10}
+      openfoam_ty20: {solver: openfoam, case: stab_bingham_u0436, parameter: tau_y, value: 20}
+      sph_ty5: {solver: sph, case: stab_bingham_u0436, parameter: tau_y, value: 5}
+      sph_ty10: {solver: sph, case: stab_bingham_u0436, parameter: tau_y, value: 10}
+      sph_ty20: {solver: sph, case: stab_bingham_u0436, parameter: tau_y, value: 20}
+      # power law n 0.4 and 1.6 (K 0.02, U 0.135)
+      openfoam_n04: {solver: openfoam, case: pl_n06, parameter: n, value: 0.4}
+      openfoam_n16: {solver: openfoam, case: pl_n06, parameter: n, value: 1.6}
+      sph_n04: {solver: sph, case: pl_n06, parameter: n, value: 0.4}
+      sph_n16: {solver: sph, case: pl_n06, parameter: n, value: 1.6}
+      # Newtonian Re 20 (slow development) and Re 108000 (expected to fail, per the paper) in SPH
+      sph_re20: {solver: sph, case: newt_re20, parameter: Re, value: 20}
+      sph_re108000: {solver: sph, case: turb_re108000, parameter: Re, value: 108000}
+      # DEM: E 400 kPa to 1 GPa, restitution 0.1 and 0.99, C_s up to 50 %, density ratio 1.0 and 2.5
+      cfd_dem_e4e5: {solver: cfd_dem, case: cs30_re7800, parameter: E, value: 4.0e+5}
+      cfd_dem_e1e7: {solver: cfd_dem, case: cs30_re7800, parameter: E, value: 1.0e+7}
+      cfd_dem_e1e9: {solver: cfd_dem, case: cs30_re7800, parameter: E, value: 1.0e+9}
+      cfd_dem_rest01: {solver: cfd_dem, case: cs30_re7800, parameter: e, value: 0.1}
+      cfd_dem_rest099: {solver: cfd_dem, case: cs30_re7800, parameter: e, value: 0.99}
+      cfd_dem_cs10: {solver: cfd_dem, case: cs30_re7800, parameter: C_s, value: 0.1}
+      cfd_dem_cs30: {solver: cfd_dem, case: cs30_re7800, parameter: C_s, value: 0.3}
+      cfd_dem_cs50: {solver: cfd_dem, case: cs30_re7800, parameter: C_s, value: 0.5}
+      cfd_dem_rho10: {solver: cfd_dem, case: cs30_re7800, parameter: density_ratio, value: 1.0}
+      cfd_dem_rho25: {solver: cfd_dem, case: cs30_re7800, parameter: density_ratio, value: 2.5}

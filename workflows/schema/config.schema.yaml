@@ -39,6 +39,11 @@ properties:
     type: object
     propertyNames: {enum: [smoke, default, paper]}
     additionalProperties: {$ref: "#/$defs/dem_preset"}
+  stability:
+    description: "stability map points per preset (SPEC section 6, target `stability`): each point is a solver, a base case and one parameter set to a value; `settings` per solver are laid over the preset's regime settings of every point of that solver (tiny levels, short budgets)"
+    type: object
+    propertyNames: {enum: [smoke, default, paper]}
+    additionalProperties: {$ref: "#/$defs/stability_preset"}
 required: [presets, cases]
 
 $defs:
@@ -82,15 +87,45 @@ $defs:
           seeds: {type: array, minItems: 1, items: {type: integer, minimum: 0, maximum: 2147483647}}
           settle_s: {description: "settling time under gravity, s (0: none)", type: number,
                      minimum: 0, maximum: 10, default: 0}
+  stability_preset:
+    type: object
+    additionalProperties: false
+    required: [points]
+    properties:
+      settings:
+        type: object
+        propertyNames: {enum: [openfoam, sph, cfd_dem, sph_dem]}
+        additionalProperties: {$ref: "#/$defs/regime_settings"}
+      points:
+        type: object
+        # point names become path components and job names
+        propertyNames: {pattern: "^[a-z0-9_]+$", maxLength: 64}
+        additionalProperties: {$ref: "#/$defs/stability_point"}
+  stability_point:
+    type: object
+    additionalProperties: false
+    required: [solver, case, parameter, value]
+    properties:
+      solver: {enum: [openfoam, sph, cfd_dem, sph_dem]}
+      case: {description: "base case (a name under cases)", type: string, pattern: "^[a-z0-9_]+$"}
+      parameter:
+        description: "what the point sets: dt_factor (sph, cfd_dem: the step over the bounds' step), hbp_m (sph: Papanastasiou m, s), E and e (cfd_dem: Young's modulus, Pa, and restitution), tau_y, n, K (fluid), U, Re (Newtonian: sets U), C_s, density_ratio (particle-laden: rho_s/rho)"
+        enum: [dt_factor, hbp_m, E, e, tau_y, n, K, U, Re, C_s, density_ratio]
+      value: {type: number}
+      level: {description: "ladder level of the point's settings", type: string, pattern: "^L[0-9]+$", default: L0}
+      expect: {description: "the verdict the point is meant to reach (the smoke subset's deliberately unstable points: unstable); tables flag a different one", enum: [ok, unstable, over_budget, failed]}
+      settings: {$ref: "#/$defs/regime_settings"}
   ladder:
     description: resolutions from coarsest (L0) to finest
     type: array
     minItems: 1
     items: {type: integer, minimum: 2, maximum: 2000}
   regime:
+    $ref: "#/$defs/regime_settings"
+    required: [ladder, budget_s]
+  regime_settings:
     type: object
     additionalProperties: false
-    required: [ladder, budget_s]
     properties:
       ladder: {$ref: "#/$defs/ladder"}
       budget_s: {type: number, exclusiveMinimum: 0, maximum: 864000}
