@@ -47,6 +47,12 @@ def preset_ladder(value, field="budget_s"):
     return {"presets": {"smoke": {"openfoam": {"laminar": {field: value}}}}}
 
 
+def point(name, preset="smoke", **fields):
+    """A config overlay with one stability point (an SPH dt_factor point unless fields say)."""
+    p = dict({"solver": "sph", "case": "newt_re100", "parameter": "dt_factor", "value": 2.0}, **fields)
+    return {"stability": {preset: {"points": {name: p}}}}
+
+
 # (overlay merged into the built-in config, the message it must give)
 BAD = [
     # numbers that are not finite: NaN passes every JSON-schema bound, so it has its own check
@@ -113,6 +119,26 @@ BAD = [
     ({"smoke_cases": ["no_such_case"]}, "config: smoke_cases names 'no_such_case', which is not a case"),
     ({"pept": {"no_such_case": "p.nc"}}, "config: pept names 'no_such_case', which is not a case"),
     ({"pept": {"newt_re20": "missing/pept.nc"}}, "config: field 'pept.newt_re20' = 'missing/pept.nc': file not found"),
+    # stability points (config `stability:`): schema, then the point against its base case
+    (point("bad_param", parameter="viscosity"), "config: field 'stability.smoke.points.bad_param.parameter' = 'viscosity' is out of range: must be one of ['dt_factor',"),
+    (point("bad_dt_nan", value=NAN), "config: field 'stability.smoke.points.bad_dt_nan.value' = nan is out of range: must be a finite number"),
+    (point("bad_level", level="top"), "config: field 'stability.smoke.points.bad_level.level' = 'top' is out of range: must be matching ^L[0-9]+$"),
+    (point("Bad-Name"), "config: name 'Bad-Name' is not allowed: names must match ^[a-z0-9_]+$"),
+    (point("bad_expect", expect="fine"), "config: field 'stability.smoke.points.bad_expect.expect' = 'fine' is out of range: must be one of ['ok', 'unstable', 'over_budget', 'failed']"),
+    ({"stability": {"smoke": {"settings": {"sph": {"dt_factor": 0}}, "points": {}}}}, "config: field 'stability.smoke.settings.sph.dt_factor' = 0 is out of range: must be > 0"),
+    ({"stability": {"smoke": {"settings": {"sph": {"colour": 1}}, "points": {}}}}, "config: field 'stability.smoke.settings.sph': Additional properties are not allowed ('colour' was unexpected)"),
+    (point("bad_dt_big", settings={"dt_factor": 500}), "config: field 'stability.smoke.points.bad_dt_big.settings.dt_factor' = 500 is out of range: must be <= 100"),
+    (point("bad_base", case="no_such_case"), "stability point 'bad_base' (preset smoke): field 'case' names 'no_such_case', which is not a case"),
+    (point("bad_of_dt", solver="openfoam"), "stability point 'bad_of_dt' (preset smoke): parameter 'dt_factor' does not apply to solver 'openfoam': must be one of ['sph', 'cfd_dem']"),
+    (point("bad_sph_e", parameter="E", value=1.0e+9), "stability point 'bad_sph_e' (preset smoke): parameter 'E' does not apply to solver 'sph': must be one of ['cfd_dem']"),
+    (point("bad_re_pl", case="pl_n06", parameter="Re", value=100), "stability point 'bad_re_pl' (preset smoke): parameter 'Re' needs a Newtonian base case (fluid.mu); case 'pl_n06' is laminar_power_law"),
+    (point("bad_cs_newt", parameter="C_s", value=0.3, solver="openfoam"), "stability point 'bad_cs_newt' (preset smoke): parameter 'C_s' needs a particle-laden base case; case 'newt_re100' is laminar_newtonian"),
+    (point("bad_dem_newt", solver="cfd_dem"), "stability point 'bad_dem_newt' (preset smoke): field 'solver' = 'cfd_dem' has no laminar settings in preset 'smoke': must be one of ['openfoam', 'sph']"),
+    (point("bad_lv", level="L5"), "stability point 'bad_lv' (preset smoke): field 'level' = 'L5' is beyond the ladder [10]"),
+    (point("bad_n_newt", parameter="n", value=0.5, solver="openfoam"), "stability point 'bad_n_newt' (preset smoke), case 'newt_re100' with n = 0.5: field 'fluid' has keys its family does not allow: ['n']"),
+    (point("bad_re_high", parameter="Re", value=5000, solver="openfoam"), "stability point 'bad_re_high' (preset smoke), case 'newt_re100' with Re = 5000: Re = 5000 (rho U D / mu) is out of range for family 'laminar_newtonian': must be <= 2100"),
+    (point("bad_tauy_plug", case="stab_bingham_u0436", solver="openfoam", parameter="tau_y", value=100), "stability point 'bad_tauy_plug' (preset smoke), case 'stab_bingham_u0436' with tau_y = 100: plug radius r_p/R"),
+    (point("bad_cs_dense", case="cs30_re7800", solver="cfd_dem", parameter="C_s", value=0.6), "stability point 'bad_cs_dense' (preset smoke), case 'cs30_re7800' with C_s = 0.6: field 'particles.C_s' = 0.6 is out of range for solver 'cfd_dem': must be <= 0.55"),
 ]
 
 
