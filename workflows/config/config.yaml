@@ -98,7 +98,7 @@ cases:
   newt_re100_ogrid:   {family: laminar_newtonian, fluid: {rho: 1000, mu: 1.0e-3}, U: 0.0025, mesh: ogrid, openfoam_ranks: 2, solvers: [openfoam]}
   turb_re12000_ogrid: {family: turbulent_newtonian, fluid: {rho: 1143, mu: 4.3e-3}, U: 1.12861, turbulence_model: kOmegaSST, mesh: ogrid, openfoam_ranks: 2, solvers: [openfoam]}
   # stability map base case (no figure): Bingham at U 0.0436 m/s, plug r_p/R 0.8 at tau_y 20 Pa
-  stab_bingham_u0436: {family: laminar_bingham, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 20}, U: 0.0436, solvers: [openfoam, sph]}
+  stab_bingham_u0436: {family: laminar_bingham, fluid: {rho: 1000, K: 0.2, n: 1, tau_y: 20}, U: 0.0436, solvers: [openfoam]}
   # Fig 11: laminar particle-laden, 0.8 wt% CMC (power law n = 0.89), alginate d_p 4 mm
   cs10_cmc: {family: particle_laden_laminar, figure: fig11, fluid: {rho: 1000, K: 0.2, n: 0.89},
              particles: {d_p: 0.004, rho_s: 1014, C_s: 0.10}, U: 0.056, solvers: [cfd_dem, sph_dem]}
