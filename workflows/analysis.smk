@@ -34,9 +34,16 @@ rule figure:
         write_text_atomic(caption_rst(rows, config), output.caption)
 
 
+def table3_cases():
+    """The cases of the paper's Table 3 rows: Re 100 single phase, C_s 30 vol% laminar."""
+    from analysis.cost import TABLE3_CASES
+
+    return list(TABLE3_CASES.values())
+
+
 rule table3:
     input:
-        case_runs("newt_re100"),
+        [p for case in table3_cases() for p in case_runs(case)],
     output:
         report("results/tables/table3.csv", caption="report/table3.rst", category="Tables",
                labels={"table": "table3"}),
@@ -47,7 +54,8 @@ rule table3:
     run:
         from analysis.cost import make_table3
 
-        make_table3(list(input), output[0], config)
+        pending = [p for case in table3_cases() for p in case_pending(case)]
+        make_table3(list(input), output[0], config, pending)
 
 
 rule smoke_table:
@@ -176,3 +184,4 @@ rule mesh_agreement:
         levels = {pair: agreement_levels(pair[0]) for pair in MESH_PAIRS}
         rows = mesh_agreement_rows(config, levels, run_path)
         write_csv_atomic(rows, output[0], columns=list(rows[0]))
+
