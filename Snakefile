@@ -46,8 +46,10 @@ rule all:
         "results/tables/mesh_agreement_openfoam.csv",
         "results/tables/dem_contact.csv",
         "results/tables/paper_vs_pipebench_all.csv",
+        cost_outputs("all"),
 
 
 rule smoke:
     input:
         smoke_outputs(),
+        cost_outputs("smoke"),

@@ -1,4 +1,4 @@
-"""Table 3 (analysis.cost) from small result files.
+"""Table 3 (analysis.cost) and error against cost (analysis.error_cost) from small result files.
 
 The result.nc files are written with the result contract's own helpers for today's config (so
 they are current, not stale, unless a test changes the config): data, not a mocked solver.
@@ -10,6 +10,8 @@ import csv
 import pytest
 
 from analysis.cost import _single_run_model, make_table3
+from analysis.error_cost import COLUMNS, error_cost_rows, make_cost_figure
+from analysis.summary import write_csv_atomic
 from pipebench.result import base_attrs, make_result, read_result, with_reference, write_atomic
 from pipebench.scene import build_scene
 from references import paper_tables
@@ -20,7 +22,7 @@ HOUR = 3600.0
 
 def write_run(root, config, case, solver, level, status="ok", error=None, tau=None, flux=0.0,
               **numbers):
-    """A result.nc of today's config for (case, solver, level); single-phase ok runs get a
+    """root/{solver}/{case}/{level}/result.nc of today's config; single-phase ok runs get a
     profile off their stored reference by `error` x U (so the RMS error is `error`)."""
     scene = build_scene(config, case, solver, level)
     attrs = base_attrs(scene)
@@ -32,7 +34,7 @@ def write_run(root, config, case, solver, level, status="ok", error=None, tau=No
         ds = with_reference(ds, scene)
         if error is not None:
             ds["u_liquid"] = ds["u_reference"] + error * scene.U
-    path = root / "runs" / solver / case / level / "result.nc"
+    path = root / solver / case / level / "result.nc"
     write_atomic(ds, path)
     return path
 
@@ -134,3 +136,63 @@ def test_sph_dem_result_gets_its_measured_row(config, tmp_path):
     assert (m["elements"], m["dem_particles"], m["steps"], m["cores"]) == (20000, 400, 4000, 2)
     assert "fluid SPH particles" in m["note"] and m["stale"]
     assert row(rows, source="cost model", method="sph_dem")["status"] == "no_model"
+
+
+def laminar_ladder(root, config):
+    """newt_re100: OpenFOAM L0-L2 converging at order 2 (RMS error and wall shear stress), SPH
+    L0 stale (written for another U) and L1 over budget; cs30_cmc CFD-DEM L0 with a 1 % flux
+    error."""
+    tau0 = 4e-4
+    paths = []
+    for k, level in enumerate(("L0", "L1", "L2")):
+        h = 1 / (8 * 2**k)
+        paths.append(write_run(root, config, "newt_re100", "openfoam", level, error=2.56 * h**2,
+                               tau=tau0 * (1 + 6.4 * h**2), n_elements=16 * 4**k, n_steps=100,
+                               wall_s=1.5 * 4**k, cores=1))
+    changed = copy.deepcopy(config)
+    changed["cases"]["newt_re100"]["U"] *= 2
+    paths.append(write_run(root, changed, "newt_re100", "sph", "L0", error=0.05, n_elements=300,
+                           n_steps=1000, dt=1e-4, wall_s=20.0, cores=1))
+    paths.append(write_run(root, config, "newt_re100", "sph", "L1", status="over_budget",
+                           reason="budget 45 s", n_elements=900, n_steps=500, wall_s=45.0,
+                           cores=2))
+    paths.append(write_run(root, config, "cs30_cmc", "cfd_dem", "L0", flux=-0.01,
+                           n_elements=2000, n_steps=900, dt=1e-3, wall_s=300.0, cores=1))
+    return paths
+
+
+def test_error_cost_figure_and_table(config, tmp_path):
+    paths = laminar_ladder(tmp_path, config)
+    png = tmp_path / "cost_laminar_newtonian.png"
+    rows, table = make_cost_figure("laminar_newtonian", config, paths, png)
+    assert png.stat().st_size > 10000 and {t["case"] for t in table} == {"newt_re100"}
+    families = ["laminar_newtonian", "particle_laden_laminar"]
+    write_csv_atomic(error_cost_rows(config, paths, families), tmp_path / "ec.csv", COLUMNS)
+    out = read_csv(tmp_path / "ec.csv")
+    of = [row(out, solver="openfoam", level=lv) for lv in ("L0", "L1", "L2")]
+    assert [float(r["error"]) for r in of] == pytest.approx([0.04, 0.01, 0.0025], rel=1e-4)
+    assert [float(r["core_s"]) for r in of] == pytest.approx([1.5, 6, 24])
+    assert {r["error_kind"] for r in of} == {"rms"} and {r["status"] for r in of} == {"ok"}
+    # GCI only at the finest level: order 2, ratio 2, Celik: 1.25 |e21 / phi1| / (2^2 - 1)
+    phi = [4e-4 * (1 + 6.4 / (8 * 2**k) ** 2) for k in (1, 2)]
+    gci = 1.25 * abs((phi[1] - phi[0]) / phi[1]) / 3
+    assert float(of[2]["gci_fine21"]) == pytest.approx(gci, rel=1e-4)
+    assert of[2]["gci_flag"] == "monotonic" and of[2]["gci_levels"] == "L0;L1;L2"
+    assert of[0]["gci_fine21"] == of[1]["gci_fine21"] == ""
+    stale = row(out, solver="sph", level="L0")
+    assert stale["stale"].startswith("changed case.U") and stale["status"] == "ok"
+    over = row(out, solver="sph", level="L1")
+    assert over["status"] == "over_budget" and over["error"] == "" and over["core_s"] == "90"
+    flux = row(out, source="measured", solver="cfd_dem")
+    assert flux["error_kind"] == "flux" and float(flux["error"]) == pytest.approx(0.01, rel=1e-6)
+    assert flux["family"] == "particle_laden_laminar"
+    # the paper's CPU costs: Re 100 for the laminar Newtonian family, C_s 30 % for the other
+    paper = {(r["family"], r["solver"]): float(r["core_s"]) for r in out if r["source"] == "paper"}
+    assert paper == pytest.approx({
+        ("laminar_newtonian", "cfd"): 0.05 * HOUR * 12, ("laminar_newtonian", "sph"): 12.6 * HOUR * 12,
+        ("particle_laden_laminar", "cfd_dem"): 23.6 * HOUR * 12,
+        ("particle_laden_laminar", "sph_dem"): 372 * HOUR * 12})
+    assert all(r["error"] == "" and "no error" in r["reason"] for r in out if r["source"] == "paper")
+    # the figure's rows are the family's: the stale and the over-budget run are in them
+    assert {(r["solver"], r["level"]) for r in rows if r["source"] == "measured"} == {
+        ("openfoam", "L0"), ("openfoam", "L1"), ("openfoam", "L2"), ("sph", "L0"), ("sph", "L1")}

@@ -185,3 +185,59 @@ rule mesh_agreement:
         rows = mesh_agreement_rows(config, levels, run_path)
         write_csv_atomic(rows, output[0], columns=list(rows[0]))
 
+
+def family_runs(family):
+    """Every run of the built-in figures of one family (Figs 12 and 13 share theirs)."""
+    return [p for fig in FIGURES if FIGURE_FAMILIES[fig] == family for p in figure_runs(fig)]
+
+
+def cost_families(scope):
+    return sorted({FIGURE_FAMILIES[f] for f in (SMOKE_FIGURES if scope == "smoke" else FIGURES)})
+
+
+def cost_outputs(scope):
+    """Error against cost (issue 17): a figure per family of the scope and the scope's table."""
+    return [f"results/figures/cost_{fam}.png" for fam in cost_families(scope)] + [
+        f"results/tables/error_cost_{scope}.csv"]
+
+
+rule cost_figure:
+    input:
+        lambda w: family_runs(w.family),
+    output:
+        png=report("results/figures/cost_{family}.png", caption="report/error_cost.rst",
+                   category="Figures", labels={"figure": "cost_{family}", "kind": "error vs cost"}),
+        caption="results/report/captions/cost_{family}.rst",
+    wildcard_constraints:
+        family="|".join(sorted(set(FIGURE_FAMILIES.values()))),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from analysis.error_cost import make_cost_figure
+        from pipebench.result import write_text_atomic
+        from reports.paper_vs import caption_rst
+
+        _, table = make_cost_figure(wildcards.family, config, list(input), output.png)
+        write_text_atomic(caption_rst(table, config), output.caption)
+
+
+rule error_cost:
+    input:
+        lambda w: [p for fam in cost_families(w.scope) for p in family_runs(fam)],
+    output:
+        report("results/tables/error_cost_{scope}.csv", caption="report/error_cost_table.rst",
+               category="Tables", labels={"table": "error_cost_{scope}"}),
+    wildcard_constraints:
+        scope="smoke|all",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from analysis.error_cost import COLUMNS, error_cost_rows
+        from analysis.summary import write_csv_atomic
+
+        rows = error_cost_rows(config, list(input), cost_families(wildcards.scope))
+        write_csv_atomic(rows, output[0], columns=COLUMNS)

@@ -9,6 +9,7 @@ rule report:
         "results/tables/mesh_agreement_openfoam.csv",
         "results/tables/dem_contact.csv",
         "results/tables/paper_vs_pipebench_all.csv",
+        cost_outputs("all"),
     output:
         "results/report.html",
     threads: 1
