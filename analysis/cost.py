@@ -18,6 +18,7 @@ import numpy as np
 from pipebench.provenance import stale_reason
 from pipebench.result import read_result
 from pipebench.status import LEGACY, OK
+from pipebench.tables import as_float
 from references import paper_tables
 
 from .summary import PARTICLE_FAMILIES, write_csv_atomic
@@ -91,10 +92,7 @@ def pending_rows(pending, config):
 
 
 def _finite(value):
-    try:
-        return math.isfinite(float(value))
-    except (TypeError, ValueError):
-        return False
+    return math.isfinite(as_float(value))
 
 
 def model_target(flow, method):

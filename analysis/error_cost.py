@@ -22,6 +22,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 
 from pipebench.config import FIGURE_FAMILIES  # noqa: E402
 from pipebench.status import OK  # noqa: E402
+from pipebench.tables import as_float, level_index  # noqa: E402
 
 from .convergence import convergence_rows  # noqa: E402
 from .cost import paper_rows  # noqa: E402
@@ -35,18 +36,6 @@ FAMILIES = sorted(set(FIGURE_FAMILIES.values()))
 GCI_SCALAR = "wall_shear_stress"  # the scalar of the convergence tables (workflows/analysis.smk)
 
 
-def _num(value):
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def _level(row):
-    level = str(row.get("level", ""))
-    return int(level[1:]) if level[1:].isdigit() else -1
-
-
 def measured_rows(config, results):
     """(error-cost rows, figure-table rows) of result paths; the figure-table rows are what the
     per-run caption lines read (reports.paper_vs.caption_rst)."""
@@ -56,17 +45,17 @@ def measured_rows(config, results):
     rows = []
     for r in table:
         particle = r["family"] in PARTICLE_FAMILIES
-        error = abs(_num(r.get("flow_rate_error"))) if particle else _num(r["rms_error"])
+        error = abs(as_float(r.get("flow_rate_error"))) if particle else as_float(r["rms_error"])
         g = gci.get((r["solver"], r.get("scheme", ""), r["case"]), {})
         finest = r["status"] == OK and g.get("finest_level") == r["level"]
-        wall, cores = _num(r["wall_s"]), _num(r["cores"])
+        wall, cores = as_float(r["wall_s"]), as_float(r["cores"])
         rows.append({
             "source": "measured", "family": r["family"], "case": r["case"], "solver": r["solver"],
             "scheme": r.get("scheme", ""), "level": r["level"], "resolution": r["resolution"],
             "n_elements": r["n_elements"], "cores": r["cores"], "wall_s": wall,
             "core_s": wall * cores, "error": error, "error_kind": "flux" if particle else "rms",
             "status": r["status"], "stale": r["stale"],
-            "gci_fine21": _num(g.get("gci_fine21")) if finest else math.nan,
+            "gci_fine21": as_float(g.get("gci_fine21")) if finest else math.nan,
             "gci_flag": g.get("gci_flag", "") if finest else "",
             "gci_levels": g.get("gci_levels", "") if finest else "",
             "reason": r["reason"]})
@@ -111,7 +100,7 @@ def draw(ax, rows):
     for i, key in enumerate(keys):
         colour = colours(i % colours.N)
         runs = sorted((r for r in measured if (r["solver"], r["scheme"], r["case"]) == key),
-                      key=_level)
+                      key=level_index)
         line = [r for r in runs if r["status"] == OK and not r["stale"]
                 and math.isfinite(r["error"]) and r["error"] > 0 and r["core_s"] > 0]
         scheme = f"[{key[1]}]" if key[1] else ""

@@ -40,3 +40,17 @@ def _fmt(value):
     if isinstance(value, float):
         return "" if math.isnan(value) else f"{value:.6g}"
     return value
+
+
+def as_float(value):
+    """A table cell as a float: NaN for a blank or a word (a CSV cell is text)."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def level_index(row):
+    """The ladder index of a row's level (L0 -> 0); -1 for a row without one (pending, data)."""
+    level = str(row.get("level", ""))
+    return int(level[1:]) if level.startswith("L") and level[1:].isdigit() else -1

@@ -10,6 +10,8 @@ from __future__ import annotations
 import csv
 import math
 
+from pipebench.tables import as_float as _float
+from pipebench.tables import level_index as _level_index
 from references import paper_tables
 
 COLUMNS = ["figure", "method", "solver", "paper_result", "cases", "status", "rms_error",
@@ -31,17 +33,6 @@ STYLE = """.. raw:: html
    </style>
 
 """ + "".join(f".. role:: {role}\n" for role in sorted(set(VERDICT_ROLES.values()))) + "\n"
-
-
-def _float(value):
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def _level_index(row):
-    return int(row["level"][1:]) if str(row.get("level", "")).startswith("L") else -1
 
 
 def finest_runs(rows):
