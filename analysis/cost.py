@@ -33,10 +33,6 @@ TABLE3_CASES = {"single_phase": "newt_re100", "particle_laden": "cs30_cmc"}
 # what n_elements counts per solver; DEM spheres are the separate dem_particles column
 ELEMENTS = {"openfoam": "cells", "cfd_dem": "fluid cells", "sph": "fluid SPH particles",
             "sph_dem": "fluid SPH particles"}
-# the paper's element count a model extrapolates to: Table 3 lists 255 592 "mesh/numerical
-# particles" for particle-laden CFD-DEM, its mesh being the 228 456 cells of the single-phase row
-# (the difference is about the DEM particle count), and the model scales cells, not particles
-MODEL_TARGET = {("particle_laden", "cfd_dem"): "single_phase"}
 
 
 def flow_of(family):
@@ -96,8 +92,9 @@ def _finite(value):
 
 
 def model_target(flow, method):
-    t3 = paper_tables()["table3"]
-    return t3[MODEL_TARGET.get((flow, method), flow)][PAPER_METHOD[method]]["elements"]
+    """The element count of the paper's row the model stands beside (Table 3 "mesh/numerical
+    particles": cells for CFD, SPH particles for SPH)."""
+    return paper_tables()["table3"][flow][PAPER_METHOD[method]]["elements"]
 
 
 def model_row(measured, flow):

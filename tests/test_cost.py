@@ -65,11 +65,11 @@ def test_table3_particle_laden_rows_from_one_cfd_dem_run_and_sph_dem_without_res
     assert float(cfd["wall_h"]) == pytest.approx(300 / HOUR)
     assert cfd["status"] == "ok" and cfd["stale"] == ""
     assert "fluid cells" in cfd["note"] and "500 DEM particles" in cfd["note"]
-    # one ok level: the element-step model at the paper's CFD cells, dt equal to the paper's
+    # one ok level: the element-step model at the paper's row's count, dt equal to the paper's
     model = row(rows, source="cost model", method="cfd_dem")
-    assert int(model["elements"]) == T3["single_phase"]["cfd_dem"]["elements"] == 228456
+    assert int(model["elements"]) == T3["particle_laden"]["cfd_dem"]["elements"] == 255592
     assert float(model["steps"]) == pytest.approx(900)
-    assert float(model["wall_h"]) == pytest.approx(300 / HOUR * 228456 / 2000, rel=1e-5)
+    assert float(model["wall_h"]) == pytest.approx(300 / HOUR * 255592 / 2000, rel=1e-5)
     assert model["status"] == "extrapolated" and "model: one ok level (L0), no fit" in model["note"]
     # SPH-DEM has no adapter yet: a row that says so, no number
     sph_dem = [r for r in rows if r["method"] == "sph_dem" and r["source"] != "paper"]
@@ -111,10 +111,11 @@ def test_table3_fits_ladders_and_leaves_stale_and_failed_runs_out(config, tmp_pa
     rows = make_table3(runs, tmp_path / "table3.csv", cfg)
     fit = row(rows, source="cost model", method="cfd_dem")
     # wall = 1e-4 s (elements*steps)^1 with elements*steps = elements^1.5: exact power laws
-    n = 228456
+    n = 255592
     assert fit["wall_h"] == pytest.approx(1e-4 * 1000 * 1000 * (n / 1000) ** 1.5 / HOUR, rel=1e-6)
     assert fit["steps"] == pytest.approx(1000 * (n / 1000) ** 0.5, rel=1e-6)
     assert "fit over 2 levels" in fit["note"] and "^1.00" in fit["note"]
+    n = 228456
     of = row(rows, source="cost model", method="openfoam")
     assert of["elements"] == T3["single_phase"]["cfd_dem"]["elements"]
     assert of["wall_h"] == pytest.approx(2 * (n / 10) ** 1.5 / HOUR, rel=1e-6)
