@@ -33,6 +33,8 @@ TABLE3_CASES = {"single_phase": "newt_re100", "particle_laden": "cs30_cmc"}
 # what n_elements counts per solver; DEM spheres are the separate dem_particles column
 ELEMENTS = {"openfoam": "cells", "cfd_dem": "fluid cells", "sph": "fluid SPH particles",
             "sph_dem": "fluid SPH particles"}
+# solvers whose steps are iterations to a steady state, not time steps (no simulated time)
+STEADY = {"openfoam": "SIMPLE iterations"}
 
 
 def flow_of(family):
@@ -59,8 +61,11 @@ def measured_rows(results, config):
     for path in results:
         a = read_result(path).attrs
         solver = a["solver"]
-        sim = a["n_steps"] * a["dt"] if _finite(a.get("dt")) else math.nan
+        steady = solver in STEADY
+        sim = a["n_steps"] * a["dt"] if _finite(a.get("dt")) and not steady else math.nan
         note = f"elements = {ELEMENTS.get(solver, 'elements')}"
+        if steady:
+            note += f"; steps = {STEADY[solver]}"
         if "n_particles" in a:
             note += f" ({a['n_particles']} DEM particles not counted)"
         if math.isfinite(sim):

@@ -116,6 +116,8 @@ def test_table3_fits_ladders_and_leaves_stale_and_failed_runs_out(config, tmp_pa
     assert fit["steps"] == pytest.approx(1000 * (n / 1000) ** 0.5, rel=1e-6)
     assert "fit over 2 levels" in fit["note"] and "^1.00" in fit["note"]
     n = 228456
+    assert "steps = SIMPLE iterations" in row(rows, source="measured", method="openfoam",
+                                              level="L0")["note"]
     of = row(rows, source="cost model", method="openfoam")
     assert of["elements"] == T3["single_phase"]["cfd_dem"]["elements"]
     assert of["wall_h"] == pytest.approx(2 * (n / 10) ** 1.5 / HOUR, rel=1e-6)
