@@ -49,6 +49,7 @@ rule all:
         "results/tables/paper_vs_pipebench_all.csv",
         "results/tables/stability.csv",
         "results/figures/stability.png",
+        cost_outputs("all"),
 
 
 rule smoke:
@@ -56,3 +57,4 @@ rule smoke:
         smoke_outputs(),
         "results/tables/stability.csv",
         "results/figures/stability.png",
+        cost_outputs("smoke"),

@@ -10,6 +10,7 @@ rule report:
         "results/tables/dem_contact.csv",
         "results/tables/paper_vs_pipebench_all.csv",
         "results/tables/stability.csv",
+        cost_outputs("all"),
     output:
         "results/report.html",
     threads: 1
