@@ -137,3 +137,20 @@ def write_text_atomic(text, path):
 def read_result(path):
     with xr.open_dataset(path, engine="netcdf4") as ds:
         return ds.load()
+
+
+def key_numbers(profile, name):
+    """Centreline (innermost section pair), near-wall, bottom and top values, and the mean of
+    each half. Near the wall means the outermost section with data in each half: no particle
+    centre comes within d_p/2 of the wall, so the outer rings hold no particle samples."""
+    held = np.isfinite(profile) & (profile != 0) if name == "c_over_cs" else np.isfinite(profile)
+    lower = [i for i in range(20) if held[i]]
+    upper = [i for i in range(20, 40) if held[i]]
+    bottom = float(profile[lower[0]]) if lower else np.nan
+    top = float(profile[upper[-1]]) if upper else np.nan
+    return {f"{name}_centre": float(np.nanmean(profile[19:21])),
+            f"{name}_wall": float(np.nanmean([bottom, top])),
+            f"{name}_bottom": bottom, f"{name}_top": top,
+            f"{name}_wall_r_over_R": float(abs(r_signed(1.0)[lower[0]])) if lower else np.nan,
+            f"{name}_lower_mean": float(np.nanmean(profile[:20])),
+            f"{name}_upper_mean": float(np.nanmean(profile[20:]))}

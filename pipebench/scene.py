@@ -120,10 +120,10 @@ def section_length(settings, R, resolution, solver=""):
     along x, so the section is `axial_cells` cells of the radial size R/resolution long; SPH
     (resolution D/dp) takes `axial_spacings` particle spacings (default 12, 3.5 kernel
     supports; the laminar presets set 4, solver_adapters/lammps/pipe.py); CFD-DEM takes
-    `section_length_R` radii (default 1), since the particles, not the cells, set the length a
+    `section_length_R` radii (default 1; SPH-DEM rounds it to whole fluid spacings), since the particles, not the cells, set the length a
     periodic section needs."""
     if solver == "sph":
         return settings.get("axial_spacings", 12) * 2 * R / resolution
-    if solver == "cfd_dem":
+    if solver in ("cfd_dem", "sph_dem"):
         return settings.get("section_length_R", 1.0) * R
     return settings.get("axial_cells", 1) * R / resolution

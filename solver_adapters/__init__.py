@@ -9,10 +9,8 @@ read(scene, case_dir, outcome)     -> one normalized xarray Dataset (pipebench.r
 from importlib import import_module
 
 ADAPTERS = {"openfoam": "solver_adapters.openfoam", "sph": "solver_adapters.lammps",
-            "cfd_dem": "solver_adapters.dpmfoam"}
-PENDING = {
-    "sph_dem": "SPH-DEM coupling in LAMMPS (after issues 4-6)",
-}
+            "cfd_dem": "solver_adapters.dpmfoam", "sph_dem": "solver_adapters.lammps.sph_dem"}
+PENDING = {}
 
 
 def available(solver):

@@ -25,7 +25,7 @@ def _body(path):
 
 
 def test_cfd_dem_is_registered():
-    assert available("cfd_dem") and not available("sph_dem")
+    assert available("cfd_dem") and available("sph_dem")
 
 
 def test_next_jump_moves_half_way_to_the_momentum_balance():

@@ -22,21 +22,29 @@ def selected(solver):
     return available(solver) and solver in config.get("solvers_to_run", [solver])
 
 
+def preset_runs(solver, case):
+    """False where the preset's settings for the solver list `cases` without this one."""
+    settings = regime_settings(config, solver, config["cases"][case]["family"]) or {}
+    return case in settings.get("cases", [case])
+
+
 def case_runs(case):
     c = config["cases"][case]
-    return [run_path(s, case, lv) for s in c["solvers"] if selected(s)
+    return [run_path(s, case, lv) for s in c["solvers"] if selected(s) and preset_runs(s, case)
             for lv in levels(config, s, c["family"])]
 
 
 def case_pending(case):
     """(case, solver, status, why) for solvers the case lists that have no adapter yet
-    (not_available) or that solvers_to_run leaves out (not_run)."""
+    (not_available), that solvers_to_run leaves out or the preset's `cases` omits (not_run)."""
     c = config["cases"][case]
-    return [(case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s))
-            for s in c["solvers"] if not selected(s)]
+    return [(case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s, case))
+            for s in c["solvers"] if not (selected(s) and preset_runs(s, case))]
 
 
-def pending_reason(solver):
+def pending_reason(solver, case=None):
+    if case is not None and available(solver) and selected(solver):
+        return f"not run here: the {config['preset']} preset runs {solver} for {regime_settings(config, solver, config['cases'][case]['family'])['cases']} only"
     if available(solver):
         return f"not run here: left out by solvers_to_run {config['solvers_to_run']}"
     return f"not implemented yet: {PENDING.get(solver, 'unknown')}"

@@ -1,4 +1,5 @@
-# LAMMPS SPH runs: one job per (case, level); the adapter renders, runs (monitored) and reads.
+# LAMMPS SPH and SPH-DEM runs: one job per (case, level); the adapter renders, runs (monitored)
+# and reads.
 
 
 rule lammps_run:
@@ -6,7 +7,7 @@ rule lammps_run:
         "results/runs/{preset}/{solver}/{case}/{level}/result.nc",
     wildcard_constraints:
         preset="smoke|default|paper",
-        solver="sph",
+        solver="sph|sph_dem",
         case="[a-z0-9_]+",
         level="L[0-9]+",
     params:

@@ -24,7 +24,7 @@ from foamlib import FoamCase
 
 from pipebench.binning import (bin_eulerian, bin_lagrangian, concentration_profile, r_signed,
                               section_quadrature)
-from pipebench.result import base_attrs, make_result
+from pipebench.result import base_attrs, key_numbers, make_result
 from solver_adapters.openfoam.dem_contact import read_parcels
 from solver_adapters.openfoam.read import cross_section_profile
 from solver_adapters.yade.packing import max_pair_overlap
@@ -78,23 +78,6 @@ def alpha_range(case_dir, times):
         clipped += int(np.sum(a <= floor * (1 + 1e-6)))
         n += a.size
     return lo, hi, clipped / max(n, 1)
-
-
-def key_numbers(profile, name):
-    """Centreline (innermost section pair), near-wall, bottom and top values, and the mean of
-    each half. Near the wall means the outermost section with data in each half: no particle
-    centre comes within d_p/2 of the wall, so the outer rings hold no particle samples."""
-    held = np.isfinite(profile) & (profile != 0) if name == "c_over_cs" else np.isfinite(profile)
-    lower = [i for i in range(20) if held[i]]
-    upper = [i for i in range(20, 40) if held[i]]
-    bottom = float(profile[lower[0]]) if lower else np.nan
-    top = float(profile[upper[-1]]) if upper else np.nan
-    return {f"{name}_centre": float(np.nanmean(profile[19:21])),
-            f"{name}_wall": float(np.nanmean([bottom, top])),
-            f"{name}_bottom": bottom, f"{name}_top": top,
-            f"{name}_wall_r_over_R": float(abs(r_signed(1.0)[lower[0]])) if lower else np.nan,
-            f"{name}_lower_mean": float(np.nanmean(profile[:20])),
-            f"{name}_upper_mean": float(np.nanmean(profile[20:]))}
 
 
 def liquid_profile(case_dir, C, R, times):

@@ -84,34 +84,76 @@ class Checks:
         r_max = float(np.hypot(snap["y"], snap["z"]).max())
         if r_max > c["R"] + c["dp"]:
             return f"a fluid particle left the pipe: r = {r_max / c['R']:.4f} R (limit R + dp)"
+        if c.get("coupled"):
+            if not snap["sphere_finite"]:
+                return "NaN or Inf in a sphere's position or velocity"
+            if snap["n_spheres"] != c["n_spheres"] or snap["spheres_out"]:
+                return f"spheres lost: {c['n_spheres'] - snap['n_spheres'] + snap['spheres_out']} left the pipe"
+            if snap["overlap"] > c["overlap_limit"]:
+                return f"sphere overlap {snap['overlap']:.3g} d_p above {c['overlap_limit']:g} d_p"
         return ""
 
 
 def snapshot(lmp, ctl):
-    """Fluid particles' cross-section position, velocity, density and the check numbers."""
+    """Fluid particles' cross-section position, velocity, density and the check numbers; for
+    SPH-DEM (ctl `coupled`) also the spheres' positions and axial velocities, the largest sphere
+    overlap, the coupling's porosity range, and the mixture flux."""
     n = lmp.get_natoms()
     types = np.array(lmp.numpy.extract_atom("type")[:n])
     f = types == 1
-    x = np.array(lmp.numpy.extract_atom("x")[:n])[f]
-    v = np.array(lmp.numpy.extract_atom("v")[:n])[f]
+    x = np.array(lmp.numpy.extract_atom("x")[:n])
+    v = np.array(lmp.numpy.extract_atom("v")[:n])
     rho = np.array(lmp.numpy.extract_atom("rho")[:n])[f]
+    coupled = bool(ctl.get("coupled"))
+    eps = np.array(lmp.numpy.extract_atom("d_sph_eps")[:n])[f] if coupled else 1.0
     if ctl.get("scheme") == "edac":
         # EDAC's density is a summation over the particles; its compressibility is the pressure
         # over rho0 c0^2 (it starts at 0), the density change a Tait fluid would need for it
         p = np.array(lmp.numpy.extract_atom("esph")[:n])[f]
         dev = p / (ctl["rho0"] * ctl["c0"] ** 2)
     else:
-        dev = rho / ctl["rho0"] - 1
+        dev = rho / (eps * ctl["rho0"]) - 1  # the true density (SPH-DEM: rho is eps rho)
+    xf, vf = x[f], v[f]
     with np.errstate(invalid="ignore"):
         worst = int(np.argmax(np.abs(dev)))  # a NaN wins argmax; the checks report it by name
-        ke = float(0.5 * np.sum(v * v))  # per unit particle mass
+        ke = float(0.5 * np.sum(vf * vf))  # per unit particle mass
         # cross-stream velocity of an axial laminar flow is all particle disorder
-        v_cross = float(np.sqrt(np.mean(v[:, 1] ** 2 + v[:, 2] ** 2)))
-    return {"y": x[:, 1], "z": x[:, 2], "u": v[:, 0], "v": v[:, 1], "w": v[:, 2], "rho": rho,
+        v_cross = float(np.sqrt(np.mean(vf[:, 1] ** 2 + vf[:, 2] ** 2)))
+    snap = {"y": xf[:, 1], "z": xf[:, 2], "u": vf[:, 0], "v": vf[:, 1], "w": vf[:, 2], "rho": rho,
             "drho": float(abs(dev[worst])), "drho_rms": float(np.sqrt(np.mean(dev**2))),
             "drho_mean": float(np.mean(dev)),
             # where the largest density deviation sits (r/R), to tell a wall layer from the bulk
-            "r_drho": float(np.hypot(x[worst, 1], x[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross}
+            "r_drho": float(np.hypot(xf[worst, 1], xf[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross,
+            "flux": float(np.mean(vf[:, 0]))}
+    if coupled:
+        snap.update(sphere_snapshot(lmp, ctl, types, x, v, n, f, eps, rho))
+    return snap
+
+
+def sphere_snapshot(lmp, ctl, types, x, v, n, f, eps, rho):
+    """The spheres' part of an SPH-DEM snapshot; the flux is the mixture's, liquid volume
+    m eps / rho plus sphere volume, over the section's volume."""
+    s = types == ctl["solid_type"]
+    mass = np.array(lmp.numpy.extract_atom("rmass")[:n])
+    radius = np.array(lmp.numpy.extract_atom("radius")[:n])[s]
+    xs, vs = x[s], v[s]
+    vol_f = mass[f] * eps / rho
+    vol_s = 4.0 / 3.0 * np.pi * radius**3
+    R, L = ctl["R"], ctl["length"]
+    flux = (np.sum(vol_f * v[f, 0]) + np.sum(vol_s * vs[:, 0])) / (np.pi * R * R * L)
+    r = np.hypot(xs[:, 1], xs[:, 2])
+    wall = float(np.max(r + radius - R, initial=0.0)) / ctl["d_p"]
+    d = xs[:, None, :] - xs[None, :, :]
+    d[..., 0] -= L * np.round(d[..., 0] / L)
+    gap = np.linalg.norm(d, axis=-1) - (radius[:, None] + radius[None, :])
+    np.fill_diagonal(gap, np.inf)
+    pair = float(max(-gap.min(), 0.0)) / ctl["d_p"] if len(xs) > 1 else 0.0
+    fix = [lmp.extract_fix("couple", 0, 1, k) for k in (0, 1, 2, 7)]
+    return {"sx": np.mod(xs[:, 0], L), "sy": xs[:, 1], "sz": xs[:, 2], "su": vs[:, 0], "flux": float(flux),
+            "n_spheres": int(s.sum()), "spheres_out": int(np.sum(r > R)),
+            "sphere_finite": bool(np.all(np.isfinite(xs)) and np.all(np.isfinite(vs))),
+            "overlap": max(pair, wall), "eps_min": fix[0], "eps_max": fix[1], "eps_clamped": fix[2],
+            "uncorrected": fix[3]}
 
 
 # The steady test looks at the last STEADY_WINDOWS window means, per quantity (flux, drive,
@@ -328,7 +370,14 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         # the mean density creeps up through the fluid-wall continuity term (README, sound
         # speed of yield-stress fluids): the latest mean says how far it got
         out["density_mean_drift"] = snap["drho_mean"]
-        flux = float(np.mean(snap["u"]))
+        flux = snap["flux"]
+        if ctl.get("coupled"):
+            out["overlap_max_over_dp"] = max(out.get("overlap_max_over_dp", 0.0), snap["overlap"])
+            out["eps_min"] = min(out.get("eps_min", 1.0), snap["eps_min"])
+            out["eps_max"] = max(out.get("eps_max", 0.0), snap["eps_max"])
+            out["eps_clamped"] = max(out.get("eps_clamped", 0.0), snap["eps_clamped"])
+            # spheres whose slip the self-induced velocity correction could not correct
+            out["self_uncorrected_max"] = max(out.get("self_uncorrected_max", 0.0), snap["uncorrected"])
         monitor.write(json.dumps({"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"],
                                   "drho_rms": snap["drho_rms"], "drho_mean": snap["drho_mean"],
                                   "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
@@ -408,10 +457,10 @@ def write_samples(case_dir, samples, out):
     if samples:
         out["density_variation_max"] = max(s["drho"] for s in samples)
         out["cross_velocity_rms"] = float(np.sqrt(np.mean([s["v_cross"] ** 2 for s in samples])))
-        out["U_measured"] = float(np.mean([np.mean(s["u"]) for s in samples]))
-    keys = ("y", "z", "u")
+        out["U_measured"] = float(np.mean([s["flux"] for s in samples]))
+    keys = ("y", "z", "u") + (("sx", "sy", "sz", "su") if samples and "sx" in samples[0] else ())
     arrays = {k: np.concatenate([s[k] for s in samples]) if samples else np.zeros(0) for k in keys}
-    np.savez(case_dir / "samples.npz", **arrays)
+    np.savez(case_dir / "samples.npz", snapshots=len(samples), **arrays)
 
 
 if __name__ == "__main__":

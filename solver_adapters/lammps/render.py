@@ -80,8 +80,9 @@ def write_data(path, p, pos, types, u):
     Path(path).write_text("\n".join(head + atoms + ["", "Velocities", ""] + vel) + "\n")
 
 
-def pair_style(p, n_wall_types=1):
-    """The sph/wendland pair style of this scene, with only the keywords it needs."""
+def pair_style(p, n_wall_types=1, porosity=False):
+    """The sph/wendland pair style of this scene, with only the keywords it needs (`porosity
+    yes` for SPH-DEM scenes, whose rho is the superficial density)."""
     visc = ("viscosity hbp " + " ".join(num(v) for v in p.hbp)) if p.hbp else f"viscosity newtonian {num(p.mu)}"
     # EDAC evolves the pressure itself: no density diffusion to configure
     pressure = "diffusion fourtakas delta 0.1"
@@ -97,17 +98,24 @@ def pair_style(p, n_wall_types=1):
         words.append("gravity " + " ".join(num(g) for g in p.gravity))
     if p.sps:
         words.append("sps yes")
+    if porosity:
+        words.append("porosity yes")
     return " ".join(words)
 
 
-def input_text(p, n_wall_types=1):
+def plugin_line():
     lib = str(plugin_path())
     if not plugin_path().exists():  # built by `make setup`, not here: parallel jobs would race
         raise FileNotFoundError(f"SPH plugin {lib} is not built: run `make setup` (or make sph-plugin)")
     if any(c.isspace() or c in "\"'$#&" for c in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
-    lines = [
-        f"plugin load {lib}", "units si", "dimension 3", "atom_style sph", "boundary p f f",
+    return f"plugin load {lib}"
+
+
+def setup_lines(p, n_wall_types, atom_style="sph"):
+    """Plugin, box, particles and the mDBC ghost-node vectors."""
+    return [
+        plugin_line(), "units si", "dimension 3", f"atom_style {atom_style}", "boundary p f f",
         "atom_modify map array", "comm_modify vel yes",  # wall ghosts' velocities enter mDBC
         f"read_data {DATA_NAME}", "group fluid type 1", f"group wall type 2:{1 + n_wall_types}",
         # mDBC ghost node: the wall particle mirrored radially across r = R
@@ -115,19 +123,33 @@ def input_text(p, n_wall_types=1):
         f"variable R equal {num(p.R)}", "variable rw atom sqrt(y*y+z*z)",
         "variable gy atom 2*(v_R-v_rw)*y/v_rw", "variable gz atom 2*(v_R-v_rw)*z/v_rw",
         "set group wall d_mdbc_gy v_gy", "set group wall d_mdbc_gz v_gz",
-        pair_style(p, n_wall_types), "pair_coeff * *",
-        # multi: per-type stencils, so the fluid-fluid pairs (2h) are not searched with the
-        # deepest wall layer's 2h + |g|max (scripts/bench_sph_pipe.py: 16 % faster at D/dp 10)
-        f"neighbor {num(0.2 * p.dp)} multi", "neigh_modify every 1 delay 0 check yes one 10000 page 200000",
-        "fix integrate fluid sph/wendland/integrate" + (" predict" if p.integrator == "predict" else ""),
-        # the driver adjusts v_drive between chunks (flux controller, drive.py)
-        f"variable drive equal {num(p.drive)}", "fix drive fluid gravity v_drive vector 1 0 0",
     ]
+
+
+# multi: per-type stencils, so the fluid-fluid pairs (2h) are not searched with the deepest wall
+# layer's 2h + |g|max (scripts/bench_sph_pipe.py: 16 % faster at D/dp 10)
+def neighbor_lines(p, style="multi"):
+    return [f"neighbor {num(0.2 * p.dp)} {style}", "neigh_modify every 1 delay 0 check yes one 10000 page 200000"]
+
+
+def fluid_motion_lines(p):
+    """The fluid's integrator and the flux-controlled drive (the driver sets v_drive)."""
+    lines = ["fix integrate fluid sph/wendland/integrate" + (" predict" if p.integrator == "predict" else ""),
+             f"variable drive equal {num(p.drive)}", "fix drive fluid gravity v_drive vector 1 0 0"]
     if p.gravity is not None:
         g = sum(c * c for c in p.gravity) ** 0.5
         lines.append(f"fix gravity fluid gravity {num(g)} vector " + " ".join(num(c / g) for c in p.gravity))
-    lines += [f"timestep {num(p.dt)}", "thermo_style custom step time ke", "thermo_modify norm no flush yes",
-              "thermo 1000"]
+    return lines
+
+
+def run_lines(p):
+    return [f"timestep {num(p.dt)}", "thermo_style custom step time ke", "thermo_modify norm no flush yes",
+            "thermo 1000"]
+
+
+def input_text(p, n_wall_types=1):
+    lines = (setup_lines(p, n_wall_types) + [pair_style(p, n_wall_types), "pair_coeff * *"]
+             + neighbor_lines(p) + fluid_motion_lines(p) + run_lines(p))
     return "\n".join(lines) + "\n"
 
 

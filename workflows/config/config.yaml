@@ -26,6 +26,12 @@ presets:
       particle_laden: {ladder: [4], budget_s: 900, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
                        chunk_s: 0.3, max_chunks: 30, flux_tolerance: 0.02, window_s: 0.9, sample_every: 10,
                        settle_rate: 0.07, settle_window_s: 0.9, max_overlap_dp: 0.05, packing_seed: 1}
+    sph_dem:
+      # CI-sized: the laminar C_s 10 % case only; its step is the Hertz contact time / 12, so the
+      # budget ends before the 2-3 R^2/nu of development (over_budget with its last window;
+      # lammps/README.md, "SPH-DEM")
+      particle_laden: {ladder: [10], budget_s: 100, section_length_R: 1.0, scheme: paper, cases: [cs10_cmc],
+                       max_sample_windows: 1, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   default:
     openfoam:
       laminar: {ladder: [10, 20, 40, 80], budget_s: 600, max_iterations: 50000, axial_cells: 2}
@@ -43,6 +49,10 @@ presets:
                        dt: 1.0e-3, chunk_s: 0.3, max_chunks: 300, flux_tolerance: 0.02, window_s: 3.0,
                        sample_every: 20, settle_rate: 0.01, settle_window_s: 5.0, max_overlap_dp: 0.05,
                        packing_seed: 1}
+    sph_dem:
+      # the paper's WCSPH (the coupling's fluid scheme); the section of cfd_dem's default
+      particle_laden: {ladder: [10, 15, 20], budget_s: 7200, section_length_R: 2.0, scheme: paper,
+                       max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   paper:
     openfoam:
       # paper mesh 1-4 mm: 5-20 cells across R; the finer levels are the harness's own
@@ -58,6 +68,10 @@ presets:
                        dt: 1.0e-3, chunk_s: 0.5, max_chunks: 1000, flux_tolerance: 0.02, window_s: 10.0,
                        sample_every: 20, settle_rate: 0.005, settle_window_s: 10.0, max_overlap_dp: 0.05,
                        packing_seed: 1}
+    sph_dem:
+      # paper spacing 0.6 mm (D/dp 67) is a cost-model point
+      particle_laden: {ladder: [20, 30, 67], budget_s: 86400, section_length_R: 4.0, scheme: paper,
+                       max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
 
 cases:
   # Fig 6: laminar Newtonian, water, U = Re mu / (rho D)

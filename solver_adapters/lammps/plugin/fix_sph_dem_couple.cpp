@@ -23,7 +23,6 @@ using namespace FixConst;
 
 namespace {
 constexpr double W3D = 21.0 / (16.0 * M_PI);    // Wendland C2, 3D, support 2h
-constexpr int SELF_ITER = 40;
 
 double wendland1(double q)
 {
@@ -93,7 +92,7 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   comm_forward = 5;
   comm_reverse = 3;
   vector_flag = 1;
-  size_vector = 7;
+  size_vector = 8;
   extvector = 0;
   global_freq = 1;
 }
@@ -311,7 +310,7 @@ void FixSPHDEMCouple::post_force(int)
   fluid_cells.build(x, nall, mask, fluid_bit, cut, lo, hi);
   for (int i = 0; i < nall; i++) react[i][0] = react[i][1] = react[i][2] = 0.0;
   const double cutsq = cut * cut;
-  double total[3] = {0.0, 0.0, 0.0}, slip_max = 0.0;
+  double total[3] = {0.0, 0.0, 0.0}, slip_max = 0.0, uncorrected = 0.0;
   std::vector<int> nb;
   std::vector<double> wt;
   for (int p = 0; p < nlocal; p++) {
@@ -353,18 +352,42 @@ void FixSPHDEMCouple::post_force(int)
     }
     difelice(wv, e, d, rho_f, mu, drag);
     if (self_correction) {
-      // undisturbed slip: the fluid at the sphere moved by -M f_c, M = kappa / (6 pi mu hc)
+      // undisturbed slip w = b + M beta(|w|) w, b = u_f - v_p + M f_b, M = kappa / (6 pi mu hc):
+      // w is parallel to b and |w| (1 - M beta(|w|)) = |b|, solved by bracketing and bisection.
+      // Where M beta reaches 1 (a dense suspension with hc near d_p: the sphere's own
+      // disturbance would match its slip) there is no such w: the slip stays uncorrected and
+      // the sphere is counted in the output vector.
       const double m = kappa / (6.0 * M_PI * mu * hc);
-      for (int it = 0; it < SELF_ITER; it++) {
-        double change = 0.0, size = 0.0;
-        for (int k = 0; k < 3; k++) {
-          const double wk = uf[k] + m * (fb[k] + drag[k]) - v[p][k];
-          change += (wk - wv[k]) * (wk - wv[k]);
-          size += wk * wk;
-          wv[k] = wk;
+      double b[3], bn = 0.0;
+      for (int k = 0; k < 3; k++) {
+        b[k] = uf[k] - v[p][k] + m * fb[k];
+        bn += b[k] * b[k];
+      }
+      bn = std::sqrt(bn);
+      if (bn > 0.0) {
+        const double unit[3] = {b[0] / bn, b[1] / bn, b[2] / bn};
+        auto excess = [&](double sl) {
+          double wk[3] = {unit[0] * sl, unit[1] * sl, unit[2] * sl}, fk[3];
+          difelice(wk, e, d, rho_f, mu, fk);
+          const double beta = std::sqrt(fk[0] * fk[0] + fk[1] * fk[1] + fk[2] * fk[2]) / sl;
+          return sl * (1.0 - m * beta) - bn;
+        };
+        double lo = bn, hi = bn;
+        bool found = false;
+        for (int it = 0; it < 60 && !found; it++) {
+          hi *= 2.0;
+          found = excess(hi) > 0.0;
+          if (!found) lo = hi;
         }
-        difelice(wv, e, d, rho_f, mu, drag);
-        if (change <= 1e-24 * size) break;
+        if (found) {
+          for (int it = 0; it < 100 && hi - lo > 1e-14 * hi; it++) {
+            const double mid = 0.5 * (lo + hi);
+            (excess(mid) > 0.0 ? hi : lo) = mid;
+          }
+          for (int k = 0; k < 3; k++) wv[k] = unit[k] * 0.5 * (lo + hi);
+          difelice(wv, e, d, rho_f, mu, drag);
+        } else
+          uncorrected += 1.0;
       }
     }
     double s2 = 0.0;
@@ -386,11 +409,12 @@ void FixSPHDEMCouple::post_force(int)
       for (int k = 0; k < 3; k++) f[i][k] += react[i][k];
   MPI_Allreduce(total, out + 3, 3, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&slip_max, out + 6, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&uncorrected, out + 7, 1, MPI_DOUBLE, MPI_SUM, world);
 }
 
 double FixSPHDEMCouple::compute_vector(int n)
 {
-  return (n >= 0 && n < 7) ? out[n] : 0.0;
+  return (n >= 0 && n < 8) ? out[n] : 0.0;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -15,7 +15,8 @@
 // kappa f_p / (6 pi mu hc), kappa the kernel's self-interaction), which otherwise makes a
 // sphere of d_p comparable to hc settle 30-50 % too fast. It must come before every other fix
 // that adds a force: it reads the pair's force on the fluid. Output vector: min eps, max eps,
-// fluid particles clamped, the total coupling force on the spheres (x y z), the largest slip.
+// fluid particles clamped, the total coupling force on the spheres (x y z), the largest slip,
+// the spheres whose slip the self-correction could not correct.
 #ifndef PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 #define PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 
@@ -54,7 +55,7 @@ class FixSPHDEMCouple : public Fix {
   int ieps, stage, nmax;
   class PairSPHWendland *pair;
   double **fdens, *fmu, *fvol, **react;
-  double out[7];
+  double out[8];
 
   // uniform cells of size cut over the local + ghost atoms of one group (head/next lists)
   struct Cells {
