@@ -327,10 +327,10 @@ def venv_bin(name: str) -> Path:
     return Path(sys.prefix) / "bin" / name
 
 
-def run_input(text: str, workdir: Path, nprocs: int = 1, budget_s: float = 300.0) -> dict:
+def run_input(text: str, workdir: Path, nprocs: int = 1, budget_s: float = 300.0, reader=None) -> dict:
     """Run an input with the wheel's lmp (under mpiexec for nprocs > 1) and read final.dump.
 
-    Returns the dump columns as arrays plus `wall_s` and `log` (the LAMMPS log text).
+    Returns the dump columns as arrays (`reader`, default read_dump) plus `wall_s` and `log`.
     """
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
@@ -346,7 +346,7 @@ def run_input(text: str, workdir: Path, nprocs: int = 1, budget_s: float = 300.0
     if outcome.returncode != 0 or outcome.timed_out:
         tail = (workdir / "run.log").read_text()[-3000:] + log[-3000:]
         raise RuntimeError(f"LAMMPS failed (rc {outcome.returncode}, timed out {outcome.timed_out}):\n{tail}")
-    return read_dump(workdir / "final.dump") | {"wall_s": outcome.wall_s, "log": log}
+    return (reader or read_dump)(workdir / "final.dump") | {"wall_s": outcome.wall_s, "log": log}
 
 
 def read_dump(path: Path) -> dict:

@@ -12,15 +12,17 @@ from a fixed set.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import integrate, optimize
 
 from solver_adapters.lammps.granular import contact_law
 from solver_adapters.lammps.plugin import plugin_path
-from solver_adapters.lammps.sph_cases import num
+from solver_adapters.lammps.sph_cases import num, run_input
 
 W3D = 21.0 / (16.0 * math.pi)
 SERIES_NAME, DATA_NAME = "series.txt", "box.data"
@@ -76,10 +78,11 @@ def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2):
     return np.maximum(1.0 - solid, eps_min)
 
 
-def timestep(c: Coupled, u_max: float, contacts: bool = True) -> tuple[float, dict]:
+def timestep(c: Coupled, u_max: float, contacts: bool = True, drag_fraction: float = 0.1) -> tuple[float, dict]:
     """The smallest of the SPH bounds (acoustic CFL 0.2, viscous 0.125 h^2/nu), the drag
-    relaxation 0.1 tau_p (tau_p = (rho_s + rho_f/2) d^2 / (18 mu)) and, where spheres can touch,
-    1/20 of the Hertz contact time at u_max (Johnson 1985); returns (dt, bounds)."""
+    relaxation drag_fraction tau_p (tau_p = (rho_s + rho_f/2) d^2 / (18 mu); the explicit drag is
+    stable below 2 tau_p) and, where spheres can touch, 1/20 of the Hertz contact time at u_max
+    (Johnson 1985); returns (dt, bounds)."""
     m = c.rho_s * c.volume
     m_star, r_star = m / 2, c.d / 4
     e_star = c.E / (2 * (1 - c.nu_p**2))
@@ -87,7 +90,7 @@ def timestep(c: Coupled, u_max: float, contacts: bool = True) -> tuple[float, di
     t_hertz = 2.868 * (m_star**2 / (r_star * e_star**2 * v)) ** 0.2
     bounds = {"acoustic": 0.2 * c.h / (c.c0 + u_max),
               "viscous": 0.125 * c.h**2 * c.rho_f / c.mu,
-              "drag": 0.1 * (c.rho_s + 0.5 * c.rho_f) * c.d**2 / (18 * c.mu)}
+              "drag": drag_fraction * (c.rho_s + 0.5 * c.rho_f) * c.d**2 / (18 * c.mu)}
     if contacts:
         bounds["contact"] = t_hertz / 20
     return min(bounds.values()), bounds
@@ -135,16 +138,23 @@ def coupling_lines(c: Coupled, fluid_pair: str, solid_type: int, n_types: int) -
 
 
 def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=None, solid_velocity=None,
-        fluid_jitter=0.0, seed=1, workdir: Path | None = None) -> str:
+        fluid_jitter=0.0, seed=1, workdir: Path | None = None, mixture_buoyancy=False, dt=None,
+        u_max=None) -> str:
     """A periodic box input (the data file is written into workdir); series.txt gets, every
     `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
-    (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped."""
+    (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped.
+
+    `mixture_buoyancy` puts the mean mixture pressure gradient of a settling suspension, (1 - eps)
+    (rho_s - rho_f) g, which a periodic box cannot hold, on the spheres as V_p times it (their
+    weight times eps), the balance that Di Felice's drag and Richardson-Zaki refer to. `dt`
+    overrides `timestep` at u_max (default 0.1 c0)."""
     lib = str(plugin_path())
     if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
     n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed)
     n_s = len(np.asarray(spheres).reshape(-1, 3))
-    dt, _ = timestep(c, 0.1 * c.c0, contacts=n_s > 1)
+    if dt is None:
+        dt, _ = timestep(c, 0.1 * c.c0 if u_max is None else u_max, contacts=n_s > 1)
     fluid_pair = (f"sph/wendland rho0 {num(c.rho_f)} c0 {num(c.c0)} dp {num(c.dp)} coefh 1.0 "
                   f"delta 0.1 diffusion fourtakas viscosity newtonian {num(c.mu)} porosity yes")
     lines = [f"plugin load {lib}", "units si", "dimension 3", "atom_style hybrid sph sphere",
@@ -159,8 +169,9 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     lines += ["fix integrate fluid sph/wendland/integrate", "fix move solid nve/sphere"]
     if gravity:
         # buoyant weight on the spheres; the fluid carries the opposite total force
-        g_s = c.g * (1.0 - c.rho_f / c.rho_s)
-        weight = n_s * (c.rho_s - c.rho_f) * c.volume * c.g
+        share = 1.0 - n_s * c.volume / L**3 if mixture_buoyancy else 1.0
+        g_s = share * c.g * (1.0 - c.rho_f / c.rho_s)
+        weight = share * n_s * (c.rho_s - c.rho_f) * c.volume * c.g
         m_fluid = float(np.sum(eps) * c.rho_f * c.dp**3)
         lines += [f"fix weight solid gravity {num(g_s)} vector 0 0 -1",
                   f"fix carry fluid gravity {num(weight / m_fluid)} vector 0 0 1"]
@@ -199,3 +210,147 @@ def read_final(path) -> dict:
     start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
     data = np.loadtxt(lines[start:], ndmin=2)
     return {k: data[:, i] for i, k in enumerate(DUMP_COLUMNS)}
+
+
+def run_box(text: str, workdir: Path, nprocs: int = 1, budget_s: float = 300.0) -> dict:
+    """Run a `box` input; returns the final dump columns, `series` (read_series, None for a run of
+    no steps), wall_s and log."""
+    out = run_input(text, workdir, nprocs=nprocs, budget_s=budget_s, reader=read_final)
+    series = Path(workdir) / SERIES_NAME
+    return out | {"series": read_series(series) if series.exists() and series.stat().st_size else None}
+
+
+# --------------------------------------------------------------------------- references
+
+
+def difelice_drag(slip, eps, d, rho, mu):
+    """|f_d| of Di Felice (1994) at slip speed |w| (Yang et al. 2024 eq. 21-24, u_sup = eps w)."""
+    us = eps * slip
+    re = max(rho * d * us / mu, 1e-300)
+    chi = 3.7 - 0.65 * math.exp(-0.5 * (1.5 - math.log10(re)) ** 2)
+    root = 0.63 * math.sqrt(us) + 4.8 * math.sqrt(mu / (rho * d))
+    return math.pi / 8 * d * d * rho * root**2 * eps ** (-chi) * eps * slip
+
+
+def terminal_velocity(c: Coupled, eps: float = 1.0) -> float:
+    """Slip at which the Di Felice drag carries the buoyant weight."""
+    weight = (c.rho_s - c.rho_f) * c.volume * c.g
+    return optimize.brentq(lambda u: difelice_drag(u, eps, c.d, c.rho_f, c.mu) - weight, 1e-12, 1e3,
+                           xtol=1e-15, rtol=1e-13)
+
+
+def viscosity_for(re_p: float, d: float, rho_f: float, rho_s: float, g: float = 9.81) -> float:
+    """The viscosity at which a lone sphere settles (Di Felice) at Re_p = rho_f U d / mu."""
+    weight = (rho_s - rho_f) * math.pi / 6 * d**3 * g
+
+    def excess(log_mu):
+        mu = math.exp(log_mu)
+        return difelice_drag(re_p * mu / (rho_f * d), 1.0, d, rho_f, mu) - weight
+
+    return math.exp(optimize.brentq(excess, math.log(1e-8), math.log(1e4), xtol=1e-14))
+
+
+def hasimoto(phi: float) -> float:
+    """Hasimoto (1959) Stokes settling factor of a simple cubic array at solid fraction phi."""
+    return 1.0 - 1.7601 * phi ** (1 / 3) + phi
+
+
+def kernel_transform(k):
+    """Fourier transform of the unit-hc kernel, int W1(r) sin(kr)/(kr) 4 pi r^2 dr."""
+    r = np.linspace(0.0, 2.0, 2001)
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    return integrate.simpson(kernel(r, 1.0) * np.sinc(np.outer(k, r) / np.pi) * 4 * np.pi * r**2, x=r, axis=-1)
+
+
+def oseen_angular(k, re_h):
+    """int_{-1}^{1} (1 - c^2) / (k^2 + c^2 Re_h^2) dc by quadrature (the plugin uses its closed form)."""
+    c = np.linspace(-1.0, 1.0, 2001)
+    k = np.atleast_1d(np.asarray(k, dtype=float))[:, None]
+    return integrate.simpson((1 - c**2) / (k**2 + (c * re_h) ** 2), x=c, axis=-1)
+
+
+@functools.cache
+def _log_k_grid():
+    k = np.exp(np.linspace(math.log(1e-8), math.log(100.0), 4001))
+    return k, kernel_transform(k) ** 2 * k**3
+
+
+def self_interaction() -> float:
+    """kappa = int int W(x) W(y) / |x - y| dx dy at hc = 1, in Fourier space (2/pi) int What^2 dk."""
+    k, w2k3 = _log_k_grid()
+    return float(2 / math.pi * integrate.simpson(w2k3 / k**2, x=np.log(k)))
+
+
+@functools.lru_cache(maxsize=4096)
+def oseen_factor(re_h: float) -> float:
+    """phi(Re_h): the W-weighted mean Oseen disturbance of a force spread as W(y, hc) in a stream
+    at Re_h = U hc / nu over its Stokes value, by quadrature independent of the plugin's."""
+    k, w2 = _log_k_grid()
+    t = np.log(k)
+    return float(integrate.simpson(w2 * oseen_angular(k, re_h), x=t) / integrate.simpson(w2 * 4 / (3 * k**2), x=t))
+
+
+def periodic_oseen_settling(c: Coupled, L: float, n_max: int = 24) -> float:
+    """Settling speed, relative to the mean fluid, of one sphere per periodic box of side L in the
+    model's linear theory: the Di Felice terminal slip plus the Oseen lattice sum of the other
+    images' disturbance (sum over k = 2 pi n / L != 0 of What(k hc)^2 (1 - k_z^2/k^2) mu k^2 /
+    (mu^2 k^4 + rho^2 U^2 k_z^2) / L^3 minus its free-space integral, which the self correction
+    removes). In the Stokes limit this is Hasimoto's 1 - 1.7601 phi^(1/3)."""
+    u_t = terminal_velocity(c)
+    weight = (c.rho_s - c.rho_f) * c.volume * c.g
+    n = np.arange(-n_max, n_max + 1)
+    kx, ky, kz = np.meshgrid(n, n, n, indexing="ij")
+    kv = 2 * math.pi / L * np.stack([kx.ravel(), ky.ravel(), kz.ravel()])
+    k2 = np.sum(kv**2, axis=0)
+    keep = k2 > 0
+    kv, k2 = kv[:, keep], k2[keep]
+    kk = np.sqrt(k2)
+    wk = np.interp(kk * c.hc, *_transform_table())
+
+    def mobility_excess(u):
+        re_h = c.rho_f * u * c.hc / c.mu
+        lattice = np.sum(wk**2 * (1 - kv[2] ** 2 / k2) * c.mu * k2
+                         / (c.mu**2 * k2**2 + (c.rho_f * u * kv[2]) ** 2)) / L**3
+        free = self_interaction() * oseen_factor(re_h) / (6 * math.pi * c.mu * c.hc)
+        return lattice - free
+
+    return optimize.brentq(lambda u: u - u_t - mobility_excess(u) * weight, 0.2 * u_t, 2 * u_t, xtol=1e-12 * u_t)
+
+
+@functools.cache
+def _transform_table():
+    k = np.linspace(0.0, 60.0, 6001)
+    return k, kernel_transform(k)
+
+
+def random_spheres(n: int, d: float, L: float, seed: int = 1, attempts: int = 200000) -> np.ndarray:
+    """n non-overlapping sphere centres (gap >= 1e-3 d, minimum image) in a periodic cube of side L
+    by random sequential addition; raises if the attempts run out (RSA jams near 38 %)."""
+    rng = np.random.default_rng(seed)
+    pts = np.empty((0, 3))
+    for _ in range(attempts):
+        if len(pts) == n:
+            return pts
+        p = rng.uniform(0.0, L, 3)
+        dx = pts - p
+        dx -= L * np.round(dx / L)
+        if not len(pts) or np.min(np.sum(dx * dx, axis=1)) >= (1.001 * d) ** 2:
+            pts = np.vstack([pts, p])
+    raise ValueError(f"random_spheres: {n} spheres of d {d} do not fit a box of {L} in {attempts} attempts")
+
+
+def richardson_zaki_n(re_p: float) -> float:
+    """Richardson & Zaki (1954) exponent for d/D -> 0 (the data Di Felice's chi was fitted to)."""
+    if re_p < 0.2:
+        return 4.65
+    if re_p < 1.0:
+        return 4.35 * re_p**-0.03
+    if re_p < 500.0:
+        return 4.45 * re_p**-0.1
+    return 2.39
+
+
+def garside_n(re_p: float) -> float:
+    """Garside & Al-Dibouni (1977): (5.1 - n) / (n - 2.7) = 0.1 Re_p^0.9."""
+    a = 0.1 * re_p**0.9
+    return (5.1 + 2.7 * a) / (1.0 + a)

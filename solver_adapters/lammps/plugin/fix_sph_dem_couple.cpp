@@ -57,11 +57,74 @@ double self_interaction()
   }
   return kappa;
 }
+
+// g(k, R) = int_{-1}^{1} (1 - c^2) / (k^2 + c^2 R^2) dc, the angular part of the Oseen
+// response along a force parallel to the stream (R = 0: the Stokes 4 / (3 k^2)).
+double oseen_angular(double k, double re)
+{
+  const double x = re / k;    // 1 / a, a = k / R
+  if (x < 1e-2) return 4.0 / (3.0 * k * k) * (1.0 - x * x / 5.0 + 3.0 * x * x * x * x / 35.0);
+  const double a = k / re;
+  return 2.0 / (re * re) * ((1.0 + a * a) * std::atan(x) / a - 1.0);
+}
+
+// Composite Simpson weights on n + 1 (n even) equal steps h.
+double simpson_weight(int i, int n, double h)
+{
+  return h / 3.0 * ((i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0));
+}
 }    // namespace
+
+// The Oseen-regularised mobility: a force F spread as F W(y, hc) in a stream of slip U drives
+// the W-weighted mean disturbance u = F / (mu hc) (1 / 4 pi^2) int k^2 What(k)^2 g(k, Re_h) dk
+// along F (Oseen's linearisation about the slip, Re_h = U hc / nu, What the transform of the
+// unit kernel), which is kappa / (6 pi) at Re_h = 0; phi(Re_h) = u(Re_h) / u(0) is tabulated in
+// log Re_h. Returns 6 pi u(0), the Fourier-space kappa, to check against self_interaction().
+double FixSPHDEMCouple::oseen_table()
+{
+  const int nr = 2000, nk = 2000;
+  const double dr = 2.0 / nr, t0 = std::log(1e-8), t1 = std::log(100.0), dt = (t1 - t0) / nk;
+  std::vector<double> k(nk + 1), w2k3(nk + 1);
+  for (int i = 0; i <= nk; i++) {
+    k[i] = std::exp(t0 + i * dt);
+    double what = 0.0;
+    for (int j = 1; j <= nr; j++) {
+      const double r = j * dr, kr = k[i] * r;
+      const double sinc = kr < 1e-4 ? 1.0 - kr * kr / 6.0 : std::sin(kr) / kr;
+      what += simpson_weight(j, nr, dr) * wendland1(r) * sinc * 4.0 * M_PI * r * r;
+    }
+    // d k = k d t: the integrand in log k carries k^3
+    w2k3[i] = simpson_weight(i, nk, dt) * what * what * k[i] * k[i] * k[i] / (4.0 * M_PI * M_PI);
+  }
+  auto u = [&](double re) {
+    double s = 0.0;
+    for (int i = 0; i <= nk; i++) s += w2k3[i] * (re > 0.0 ? oseen_angular(k[i], re) : 4.0 / (3.0 * k[i] * k[i]));
+    return s;
+  };
+  const double u0 = u(0.0);
+  u0_table = u0;
+  phi.resize(PHI_N + 1);
+  for (int i = 0; i <= PHI_N; i++) phi[i] = u(std::exp(phi_lo + i * (phi_hi - phi_lo) / PHI_N)) / u0;
+  return 6.0 * M_PI * u0;
+}
+
+// phi(Re_h), interpolated linearly in log Re_h; below the table linearly in Re_h from phi(0) = 1,
+// above it as the Oseen far limit phi ~ 1 / Re_h.
+double FixSPHDEMCouple::oseen_factor(double re) const
+{
+  const double lo = std::exp(phi_lo), hi = std::exp(phi_hi);
+  if (re <= lo) return 1.0 + (phi[0] - 1.0) * re / lo;
+  if (re >= hi) return phi[PHI_N] * hi / re;
+  const double s = (std::log(re) - phi_lo) / (phi_hi - phi_lo) * PHI_N;
+  const int i = std::min(PHI_N - 1, static_cast<int>(s));
+  return phi[i] + (phi[i + 1] - phi[i]) * (s - i);
+}
+
 
 FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(1), hc(0.0), rho_f(0.0),
-    eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), ieps(-1), stage(FWD_EPS), nmax(0),
+    eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
+    phi_hi(std::log(1e4)), ieps(-1), stage(FWD_EPS), nmax(0),
     pair(nullptr), fdens(nullptr), fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
@@ -90,6 +153,11 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   cut = 2.0 * hc;
   alpha = W3D / (hc * hc * hc);
   kappa = self_interaction();
+  // the Fourier-space Stokes limit of the Oseen table must be the radial kappa
+  const double kappa_fourier = oseen_table();
+  if (std::fabs(kappa_fourier - kappa) > 1e-6 * kappa)
+    error->all(FLERR, "fix sph/dem/couple: Oseen table kappa {} differs from the radial kappa {}",
+               kappa_fourier, kappa);
   comm_forward = 5;
   comm_reverse = 3;
   vector_flag = 1;
@@ -129,8 +197,10 @@ void FixSPHDEMCouple::init()
   if (comm->get_comm_cutoff() < need)
     error->all(FLERR, "fix sph/dem/couple needs ghost atoms within 2 hc + skin = {}: comm_modify cutoff {}", need, need);
   if (comm->me == 0)
-    utils::logmesg(lmp, "sph/dem/couple: hc {:.8g} support {:.8g} kappa {:.8g} self_correction {}\n",
-                   hc, cut, kappa, self_correction ? "yes" : "no");
+    utils::logmesg(lmp, "sph/dem/couple: hc {:.8g} support {:.8g} kappa {:.12g} kappa_fourier {:.12g} "
+                   "self_correction {} oseen phi(Re_h 0.1 1 10 100) {:.10g} {:.10g} {:.10g} {:.10g}\n",
+                   hc, cut, kappa, 6.0 * M_PI * u0_table, self_correction ? "yes" : "no",
+                   oseen_factor(0.1), oseen_factor(1.0), oseen_factor(10.0), oseen_factor(100.0));
 }
 
 void FixSPHDEMCouple::setup_pre_force(int vflag)
@@ -353,10 +423,13 @@ void FixSPHDEMCouple::post_force(int)
     }
     difelice(wv, e, d, rho_f, mu, drag);
     if (self_correction) {
-      // undisturbed slip: the fluid at the sphere moved by -M f_c, M = kappa / (6 pi mu hc)
-      const double m = kappa / (6.0 * M_PI * mu * hc);
+      // undisturbed slip: the fluid at the sphere moved by -M f_c, M = kappa phi(Re_h) / (6 pi mu
+      // hc) with Re_h from the undisturbed slip of the previous iterate
+      const double m0 = kappa / (6.0 * M_PI * mu * hc);
       for (int it = 0; it < SELF_ITER; it++) {
         double change = 0.0, size = 0.0;
+        const double slip = std::sqrt(wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]);
+        const double m = m0 * oseen_factor(rho_f * slip * hc / mu);
         for (int k = 0; k < 3; k++) {
           const double wk = uf[k] + m * (fb[k] + drag[k]) - v[p][k];
           change += (wk - wv[k]) * (wk - wv[k]);

@@ -10,12 +10,14 @@
 // sphere with Shepard-normalised weights V_b W(r_pb, hc) (the drag's voidage without the
 // sphere's own volume), and spreads -f_p back on the same
 // fluid particles with the same weights, so momentum balances to round-off. `self_correction`
-// (default yes) takes the sphere's own steady Stokes disturbance of the averaged fluid velocity
-// out of the slip (the reaction spread over hc moves the fluid at the sphere by
-// kappa f_p / (6 pi mu hc), kappa the kernel's self-interaction), which otherwise makes a
-// sphere of d_p comparable to hc settle 30-50 % too fast. It must come before every other fix
-// that adds a force: it reads the pair's force on the fluid. Output vector: min eps, max eps,
-// fluid particles clamped, the total coupling force on the spheres (x y z), the largest slip.
+// (default yes) takes the sphere's own disturbance of the averaged fluid velocity out of the
+// slip (the reaction spread over hc moves the fluid at the sphere by kappa phi(Re_h) f_p /
+// (6 pi mu hc): kappa the kernel's self-interaction, phi the Oseen factor at Re_h = |slip| hc /
+// nu, 1 in the Stokes limit; the approach of Horwitz & Mani 2016, J. Comput. Phys. 318, and
+// Balachandar, Liu & Lakhote 2019, J. Comput. Phys. 376), which otherwise makes a sphere of d_p
+// comparable to hc settle 30-50 % too fast. It must come before every other fix that adds a
+// force: it reads the pair's force on the fluid. Output vector: min eps, max eps, fluid
+// particles clamped, the total coupling force on the spheres (x y z), the largest slip.
 #ifndef PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 #define PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 
@@ -51,6 +53,9 @@ class FixSPHDEMCouple : public Fix {
   int fluid_bit, solid_bit, self_correction;
   double hc, rho_f, eps_min;
   double cut, alpha, kappa;    // support 2 hc, W normalisation, self-interaction
+  static constexpr int PHI_N = 280;    // Oseen factor table, 40 points a decade of Re_h
+  double u0_table, phi_lo, phi_hi;      // Stokes mean disturbance, log Re_h range of the table
+  std::vector<double> phi;
   int ieps, stage, nmax;
   class PairSPHWendland *pair;
   double **fdens, *fmu, *fvol, **react;
@@ -67,6 +72,8 @@ class FixSPHDEMCouple : public Fix {
   Cells solid_cells, fluid_cells;
   void bounds(double *lo, double *hi) const;
   double w(double r) const;
+  double oseen_table();
+  double oseen_factor(double re) const;
   void porosity();
   void grow();
 };

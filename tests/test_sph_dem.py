@@ -1,0 +1,204 @@
+"""fix sph/dem/couple (SPH-DEM, unresolved) against theory, with real LAMMPS runs in the periodic
+box of sph_dem_cases. CI sizes (a few seconds each on 2 cores); the larger boxes and the
+references behind the tolerances are in solver_adapters/lammps/README.md ("SPH-DEM coupling:
+verification"). SI units: d = 4 mm spheres, rho_f 1000, rho_s 1500, fluid spacing d/2, hc 1.5 d.
+"""
+
+import re
+
+import numpy as np
+import pytest
+
+from solver_adapters.lammps import plugin
+from solver_adapters.lammps.sph_dem_cases import (Coupled, box, garside_n, hasimoto, oseen_factor,
+                                                  periodic_oseen_settling, porosity, random_spheres,
+                                                  read_final, richardson_zaki_n, run_box, self_interaction,
+                                                  terminal_velocity, timestep, viscosity_for, write_box_data)
+
+pytestmark = [pytest.mark.solver, pytest.mark.lammps]
+
+D, RHO_F, RHO_S = 0.004, 1000.0, 1500.0
+
+
+@pytest.fixture(scope="module", autouse=True)
+def built_plugin():
+    return plugin.build()
+
+
+def scene(re_p, c0_over_u=10.0, **kw):
+    """The box fluid and spheres at the viscosity that makes a lone sphere settle at Re_p."""
+    mu = viscosity_for(re_p, D, RHO_F, RHO_S)
+    u = terminal_velocity(Coupled(rho_f=RHO_F, mu=mu, dp=D / 2, c0=1.0, d=D, rho_s=RHO_S, hc=1.5 * D))
+    return Coupled(rho_f=RHO_F, mu=mu, dp=D / 2, c0=max(c0_over_u * u, 0.05), d=D, rho_s=RHO_S, hc=1.5 * D, **kw), u
+
+
+def log_line(log):
+    return next(line for line in log.splitlines() if line.startswith("sph/dem/couple:"))
+
+
+# --------------------------------------------------------------------------- the Oseen factor
+
+
+def test_oseen_table_matches_independent_quadrature(tmp_path):
+    """The plugin's Fourier-space kappa equals its radial one (the Stokes limit of the Oseen
+    integral, g -> 4/(3 k^2)) and this module's independent quadrature, and its phi(Re_h) table
+    matches scipy quadrature of the angular integral to 1e-6 (the table's log interpolation)."""
+    c, _ = scene(0.1)
+    L = 8 * D
+    out = run_box(box(c, L, [[L / 2] * 3], 0, workdir=tmp_path), tmp_path)
+    words = log_line(out["log"]).split()
+    kappa, kappa_fourier = float(words[words.index("kappa") + 1]), float(words[words.index("kappa_fourier") + 1])
+    assert abs(kappa_fourier / kappa - 1) < 1e-7 and abs(self_interaction() / kappa - 1) < 1e-7
+    phis = [float(v) for v in words[-4:]]
+    for re_h, phi in zip((0.1, 1.0, 10.0, 100.0), phis):
+        assert abs(phi - oseen_factor(re_h)) < 1e-6 * max(phi, 0.1), f"phi({re_h}) {phi} vs {oseen_factor(re_h)}"
+    assert 1 > phis[0] > phis[1] > phis[2] > phis[3] > 0
+
+
+# --------------------------------------------------------------------------- (1) single sphere
+
+# Re_p: (c0 / U, duration in viscous times (2 hc)^2 / nu, allowed drift of the last quarter); at
+# Re_p 10 the wake of the periodic image settles over about a viscous time, so the CI run stops
+# at 0.6 of it, 2 % short of the steady speed (README)
+SETTLING = {0.1: (10.0, 2.0, 0.01), 1.0: (3.0, 2.0, 0.01), 10.0: (3.0, 0.6, 0.02)}
+
+
+@pytest.mark.parametrize("re_p", sorted(SETTLING))
+def test_single_sphere_terminal_velocity(re_p, tmp_path):
+    """One sphere per periodic box of 8 d settles at the model's linear-theory speed (Di Felice
+    slip plus the Oseen lattice sum of its images, periodic_oseen_settling; Hasimoto's factor in
+    the Stokes limit) within 5 %, in a steady state (the last quarter drifts < 1 %, 2 % at Re_p 10)."""
+    c0_over_u, viscous_times, steady = SETTLING[re_p]
+    c, u_t = scene(re_p, c0_over_u)
+    L = 8 * D
+    dt, _ = timestep(c, u_t, contacts=False, drag_fraction=0.5)
+    steps = int(viscous_times * (2 * c.hc) ** 2 * c.rho_f / c.mu / dt)
+    text = box(c, L, [[L / 2] * 3], steps, every=max(1, steps // 40), dt=dt, workdir=tmp_path)
+    s = run_box(text, tmp_path)["series"]
+    last = slice(3 * len(s["t"]) // 4, None)
+    v = -np.mean(s["vsz"][last] - s["ufz"][last])    # relative to the mean fluid
+    drift = abs(s["vsz"][-1] / s["vsz"][last][0] - 1)
+    ref = periodic_oseen_settling(c, L)
+    assert drift < steady, f"Re_p {re_p}: not steady, last quarter drifts {drift:.3%}"
+    assert abs(v / ref - 1) < 0.05, (f"Re_p {re_p}: v {v:.5g} vs linear theory {ref:.5g} ({v / ref - 1:+.2%}); "
+                                    f"U_DF {u_t:.5g}, Hasimoto x U_DF {hasimoto(c.volume / L**3) * u_t:.5g}")
+    if re_p < 0.5:    # Stokes: Hasimoto applies
+        assert abs(v / (hasimoto(c.volume / L**3) * u_t) - 1) < 0.05
+
+
+# --------------------------------------------------------------------------- (2) hindered settling
+
+
+@pytest.mark.parametrize("cs", [0.1, 0.3])
+def test_hindered_settling_richardson_zaki(cs, tmp_path):
+    """Random non-overlapping spheres at solid fraction cs in a periodic box of 6 d, with the
+    mixture pressure gradient on them: the mean settling speed in the zero-volume-flux frame,
+    eps |u_f - u_s|, is U_t eps^n (Richardson & Zaki 1954, n 4.65 at Re_p 0.1) within 10 %."""
+    c, u_t = scene(0.1)
+    L = 6 * D
+    n = int(round(cs * L**3 / c.volume))
+    spheres = random_spheres(n, D, L, seed=7)
+    dt, _ = timestep(c, u_t, contacts=True, drag_fraction=0.5)
+    steps = int(1.5 * (2 * c.hc) ** 2 * c.rho_f / c.mu / dt)
+    text = box(c, L, spheres, steps, every=max(1, steps // 40), dt=dt, workdir=tmp_path, mixture_buoyancy=True)
+    s = run_box(text, tmp_path)["series"]
+    eps = 1 - n * c.volume / L**3
+    last = slice(len(s["t"]) // 2, None)
+    v = eps * -np.mean(s["vsz"][last] - s["ufz"][last])
+    ref = u_t * eps ** richardson_zaki_n(0.1)
+    assert abs(v / ref - 1) < 0.10, (f"C_s {cs}: eps|u_f - u_s| {v:.4g} vs Richardson-Zaki {ref:.4g} "
+                                     f"({v / ref - 1:+.1%}); Garside & Al-Dibouni {u_t * eps ** garside_n(0.1):.4g}")
+
+
+# --------------------------------------------------------------------------- (3) momentum
+
+
+def test_momentum_conserved_without_gravity(tmp_path):
+    """No gravity, random fluid and sphere velocities, 10 % solids: the total momentum of fluid
+    plus spheres stays at its start (zero) to 1e-10 of sum m|v| over 1000 steps."""
+    c, u_t = scene(1.0)
+    L = 6 * D
+    spheres = random_spheres(int(round(0.1 * L**3 / c.volume)), D, L, seed=3)
+    dt, _ = timestep(c, 5 * u_t, contacts=True)
+    text = box(c, L, spheres, 1000, every=100, gravity=False, fluid_velocity=0.3 * u_t, solid_velocity=u_t,
+               dt=dt, workdir=tmp_path)
+    s = run_box(text, tmp_path)["series"]
+    p = np.sqrt(s["px"] ** 2 + s["py"] ** 2 + s["pz"] ** 2)
+    assert s["step"][-1] == 1000 and np.all(s["pabs"] > 0)
+    assert np.max(p / s["pabs"]) < 1e-10, f"|P| / sum m|v| up to {np.max(p / s['pabs']):.2e}"
+    assert abs(s["pabs"][-1] / s["pabs"][0] - 1) > 1e-3    # the coupling did exchange momentum
+
+
+# --------------------------------------------------------------------------- (5) porosity
+
+
+def test_porosity_of_a_uniform_packing(tmp_path):
+    """Random spheres at 20 %: the mean fluid porosity is 1 - C_s within 1 %, and the Python
+    porosity() equals the plugin's d_sph_eps at step 0 to 1e-12."""
+    c, _ = scene(1.0)
+    L = 6 * D
+    n = int(round(0.2 * L**3 / c.volume))
+    spheres = random_spheres(n, D, L, seed=5)
+    out = run_box(box(c, L, spheres, 0, workdir=tmp_path), tmp_path)
+    fluid = out["type"] == 1
+    pts = np.stack([out["x"], out["y"], out["z"]], axis=1)[fluid]
+    expect = porosity(pts, spheres, [D] * n, c.hc, box=(L, L, L), eps_min=c.eps_min)
+    assert np.max(np.abs(out["eps"][fluid] - expect)) < 1e-12
+    cs = n * c.volume / L**3
+    assert abs(np.mean(out["eps"][fluid]) / (1 - cs) - 1) < 0.01, f"mean eps {np.mean(out['eps'][fluid]):.5f} vs {1 - cs:.5f}"
+    assert np.std(out["eps"][fluid]) > 0.01    # a real field, not a constant
+
+
+# --------------------------------------------------------------------------- (6) bad input
+
+
+def bad_input(tmp_path, change):
+    c, _ = scene(1.0)
+    L = 8 * D
+    text = box(c, L, [[L / 2] * 3], 10, workdir=tmp_path)
+    pattern, new = change
+    changed = re.sub(pattern, new, text, count=1)
+    assert changed != text
+    with pytest.raises(RuntimeError) as err:
+        run_box(changed, tmp_path)
+    return str(err.value)
+
+
+BAD = {
+    "missing group": ((r"solid solid hc", "solid grains hc"), "sph/dem/couple solid: no group grains"),
+    "hc zero": ((r" hc \S+", " hc 0"), "sph/dem/couple needs hc > 0"),
+    "after a force fix": ((r"fix couple all sph/dem/couple",
+                           "fix early all setforce NULL NULL NULL\nfix couple all sph/dem/couple"),
+                          "sph/dem/couple must be defined before fix early"),
+    "pair without porosity": ((r" porosity yes", ""), "sph/dem/couple needs pair sph/wendland with porosity yes"),
+    "edac with porosity": ((r" porosity yes", " porosity yes scheme edac wall mdbc"),
+                           "porosity yes is coupled to scheme wcsph only"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_input_is_a_lammps_error_naming_the_keyword(name, tmp_path):
+    change, message = BAD[name]
+    assert message in bad_input(tmp_path, change)
+
+
+# --------------------------------------------------------------------------- MPI
+
+
+def test_two_mpi_ranks_reproduce_serial(tmp_path):
+    """Four settling spheres in a box of 8 d split across 2 ranks: positions and velocities of
+    fluid and spheres agree with the serial run to 1e-8 relative after 200 steps, so the ghost
+    exchange of porosity, fluid fields and reaction is complete."""
+    c, u_t = scene(1.0)
+    L = 8 * D
+    spheres = [[0.3 * L, 0.5 * L, 0.5 * L], [0.52 * L, 0.45 * L, 0.5 * L], [0.5 * L, 0.2 * L, 0.8 * L],
+               [0.9 * L, 0.9 * L, 0.1 * L]]    # across the split, at it, and across the periodic seam
+    text = box(c, L, spheres, 200, every=50, workdir=tmp_path / "np1")
+    serial = run_box(text, tmp_path / "np1")
+    parallel = run_box(box(c, L, spheres, 200, every=50, workdir=tmp_path / "np2"), tmp_path / "np2", nprocs=2)
+    assert "2 MPI processor grid" in parallel["log"]
+    for key in ("x", "y", "z", "vx", "vy", "vz", "eps"):
+        scale = np.abs(serial[key]).max()
+        diff = np.abs(serial[key] - parallel[key]).max()
+        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    assert np.abs(serial["vz"][serial["type"] == 2]).min() > 0.1 * u_t    # the spheres did move
