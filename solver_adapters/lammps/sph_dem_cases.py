@@ -151,6 +151,7 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     lib = str(plugin_path())
     if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
+    Path(workdir).mkdir(parents=True, exist_ok=True)
     n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed)
     n_s = len(np.asarray(spheres).reshape(-1, 3))
     if dt is None:
