@@ -60,7 +60,7 @@ smoke: setup
 
 # the browser test opens the report the smoke target just built: seconds, no second smoke run
 test: setup
-	$(PY) -m pytest -q -m "not browser" tests
+	$(PY) -m pytest -q -m "not browser and not slow" tests
 	$(MAKE) --no-print-directory smoke
 	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m browser tests/test_report_browser.py
 

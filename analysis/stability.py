@@ -24,6 +24,7 @@ COLUMNS = ["solver", "scheme", "parameter", "value", "case", "point", "level", "
            "ke_ratio_max", "overlap_max_over_dp", "courant_max", "iteration_error", "stale"]
 # the solver's growth indicator: (column, attribute) in order of preference
 INDICATORS = {"sph": [("density_variation_max", "density_variation_run_max")],
+              "sph_dem": [("density_variation_max", "density_variation_run_max"), ("overlap_max_over_dp", None)],
               "cfd_dem": [("overlap_max_over_dp", None), ("courant_max", "courant_max")],
               "openfoam": [("iteration_error", "iteration_error")]}
 SCHEMES = {"openfoam": "SIMPLE (steady)", "cfd_dem": "DPMFoam"}
@@ -44,7 +45,7 @@ def bound_of(solver, attrs):
     dt_factor 1. OpenFOAM's SIMPLE has no time step."""
     factor = _num(attrs, "dt_factor")
     factor = factor if math.isfinite(factor) and factor > 0 else 1.0
-    if solver == "sph":
+    if solver in ("sph", "sph_dem"):
         name = str(attrs.get("dt_limit", ""))
         return name, _num(attrs, f"dt_{name}") if name else math.nan
     if solver == "cfd_dem":
@@ -67,7 +68,9 @@ def point_row(config, preset, name, path, pending=""):
     attrs = read_result(path).attrs
     cfg = stability_config(config, name, preset)[0]
     bound, bound_dt = bound_of(solver, attrs)
-    ov = max(_num(attrs, "max_overlap_pair_over_dp"), _num(attrs, "max_overlap_wall_over_dp"))
+    # cfd_dem records pair and wall overlap apart, sph_dem the larger of the two
+    overlaps = [_num(attrs, k) for k in ("max_overlap_pair_over_dp", "max_overlap_wall_over_dp", "overlap_max_over_dp")]
+    ov = max((v for v in overlaps if math.isfinite(v)), default=math.nan)
     row.update({
         "scheme": attrs.get("scheme", row["scheme"]), "resolution": attrs.get("resolution", ""),
         "status": attrs["status"], "reason": attrs.get("reason", ""), "limiting_bound": bound,

@@ -254,7 +254,7 @@ def semantic_errors(config):
 # Stability map (SPEC section 6): what each point parameter sets, and the solvers it applies to
 # (None: any solver that runs the base case). Settings go over the regime settings, the rest
 # into a copy of the base case.
-STABILITY_SETTINGS = {"dt_factor": ("dt_factor", ("sph", "cfd_dem")),
+STABILITY_SETTINGS = {"dt_factor": ("dt_factor", ("sph", "cfd_dem", "sph_dem")),
                       "hbp_m": ("papanastasiou_m", ("sph",)),
                       "E": ("contact_E", ("cfd_dem",)), "e": ("contact_e", ("cfd_dem",))}
 STABILITY_CASE_FIELDS = {"tau_y": ("fluid", "tau_y"), "n": ("fluid", "n"), "K": ("fluid", "K"),

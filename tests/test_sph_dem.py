@@ -63,7 +63,8 @@ def test_oseen_table_matches_independent_quadrature(tmp_path):
 SETTLING = {0.1: (10.0, 2.0, 0.01), 1.0: (3.0, 2.0, 0.01), 10.0: (3.0, 0.6, 0.02)}
 
 
-@pytest.mark.parametrize("re_p", sorted(SETTLING))
+# Re_p 10 needs about one viscous time of the periodic wake (33 s): not in `make test`
+@pytest.mark.parametrize("re_p", [pytest.param(r, marks=pytest.mark.slow) if r >= 10 else r for r in sorted(SETTLING)])
 def test_single_sphere_terminal_velocity(re_p, tmp_path):
     """One sphere per periodic box of 8 d settles at the model's linear-theory speed (Di Felice
     slip plus the Oseen lattice sum of its images, periodic_oseen_settling; Hasimoto's factor in
@@ -89,6 +90,7 @@ def test_single_sphere_terminal_velocity(re_p, tmp_path):
 # --------------------------------------------------------------------------- (2) hindered settling
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="the fluid resolves the neighbours' disturbances within hc, which "
                    "Di Felice's voidage term also holds: eps|u_f - u_s| is 0.71 (C_s 10 %) and 0.22 (30 %) of "
                    "Richardson-Zaki (README); only the sphere's own disturbance is corrected")

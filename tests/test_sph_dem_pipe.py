@@ -96,6 +96,7 @@ def test_neutrally_buoyant_sphere_moves_with_the_local_liquid(config, tmp_path):
     assert abs(float(np.mean(np.hypot(s["sy"], s["sz"]))) / r_s - 1) < 0.05
 
 
+@pytest.mark.slow  # the smoke target runs the same case (make smoke)
 @pytest.mark.solver
 @pytest.mark.lammps
 def test_smoke_case_runs_into_the_result_contract(config, tmp_path):

@@ -16,9 +16,9 @@ from solver_adapters import ADAPTERS
 
 from conftest import ROOT
 
-TIME_STEPPED = ("sph", "cfd_dem")
+TIME_STEPPED = ("sph", "cfd_dem", "sph_dem")
 # the cheapest smoke points that still cover every solver and hold each deliberately unstable one
-CHEAP = ("openfoam_n04", "sph_dt2", "cfd_dem_e4k")
+CHEAP = ("openfoam_n04", "sph_dt2", "cfd_dem_e4k", "sph_dem_dt3")
 
 
 def snakemake(tmp_path, *args, preset="smoke"):
@@ -86,10 +86,12 @@ def test_smoke_subset_runs_and_the_unstable_points_end_unstable(tmp_path, config
         assert r["status"] == OK or r["reason"], r
         assert r["limiting_bound"], r
     unstable = {r["point"]: r for r in table if r["expected"] == UNSTABLE}
-    assert set(unstable) == {"sph_dt2", "cfd_dem_e4k"}
+    assert set(unstable) == {"sph_dt2", "cfd_dem_e4k", "sph_dem_dt3"}
     assert all(r["status"] == UNSTABLE for r in unstable.values()), unstable
     assert "density variation" in unstable["sph_dt2"]["reason"]
     assert float(unstable["sph_dt2"]["dt"]) == pytest.approx(2 * float(unstable["sph_dt2"]["dt_limit"]), rel=1e-5)
+    assert "density variation" in unstable["sph_dem_dt3"]["reason"]
+    assert float(unstable["sph_dem_dt3"]["dt"]) == pytest.approx(3 * float(unstable["sph_dem_dt3"]["dt_limit"]), rel=1e-5)
     assert "overlap" in unstable["cfd_dem_e4k"]["reason"]
     assert float(unstable["cfd_dem_e4k"]["overlap_max_over_dp"]) > 0.05
     assert (tmp_path / "stability.png").stat().st_size > 0

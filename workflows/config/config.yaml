@@ -30,7 +30,7 @@ presets:
       # CI-sized: the laminar C_s 10 % case only; its step is the Hertz contact time / 12, so the
       # budget ends before the 2-3 R^2/nu of development (over_budget with its last window;
       # lammps/README.md, "SPH-DEM")
-      particle_laden: {ladder: [10], budget_s: 100, section_length_R: 1.0, scheme: paper, cases: [cs10_cmc],
+      particle_laden: {ladder: [10], budget_s: 60, section_length_R: 1.0, scheme: paper, cases: [cs10_cmc],
                        max_sample_windows: 1, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   default:
     openfoam:
@@ -154,6 +154,7 @@ stability:
       sph: {ladder: [10], budget_s: 8, max_sample_windows: 1}
       cfd_dem: {budget_s: 60, max_chunks: 1, chunk_s: 0.06, window_s: 0.06, sample_every: 6,
                 settle_window_s: 0.06}
+      sph_dem: {budget_s: 15, max_sample_windows: 1}
     points:
       openfoam_n04: {solver: openfoam, case: pl_n06, parameter: n, value: 0.4}
       sph_dt1: {solver: sph, case: newt_re100, parameter: dt_factor, value: 1.0}
@@ -162,12 +163,20 @@ stability:
       cfd_dem_dt1: {solver: cfd_dem, case: cs10_cmc, parameter: dt_factor, value: 1.0}
       # contacts 100 times softer than the paper's 400 kPa: overlap past 5 % of d_p
       cfd_dem_e4k: {solver: cfd_dem, case: cs30_re7800, parameter: E, value: 4.0e+3, expect: unstable}
+      # three times the contact bound (c0 is stiffened up to it): 2 % density variation at step 80
+      sph_dem_dt3: {solver: sph_dem, case: cs10_cmc, parameter: dt_factor, value: 3.0, expect: unstable}
   default:
     settings:
       openfoam: {ladder: [20], budget_s: 600}
       sph: {ladder: [10], budget_s: 1800}
       cfd_dem: {budget_s: 1200, max_chunks: 20}
+      sph_dem: {ladder: [10], budget_s: 1800, section_length_R: 1.0}
     points:
+      # SPH-DEM: the step over the contact bound, which sets it
+      sph_dem_dt05: {solver: sph_dem, case: cs10_cmc, parameter: dt_factor, value: 0.5}
+      sph_dem_dt1: {solver: sph_dem, case: cs10_cmc, parameter: dt_factor, value: 1.0}
+      sph_dem_dt15: {solver: sph_dem, case: cs10_cmc, parameter: dt_factor, value: 1.5}
+      sph_dem_dt2: {solver: sph_dem, case: cs10_cmc, parameter: dt_factor, value: 2.0}
       # the step at 0.5-2 times the bounds' step (SPH: acoustic-bound Newtonian, viscous-bound Bingham)
       sph_newt_dt05: {solver: sph, case: newt_re100, parameter: dt_factor, value: 0.5}
       sph_newt_dt1: {solver: sph, case: newt_re100, parameter: dt_factor, value: 1.0}

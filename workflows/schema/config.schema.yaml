@@ -167,7 +167,7 @@ $defs:
       settle_window_s: {description: "CFD-DEM developed test: simulated time the particle-height trend is fitted over, s", type: number, exclusiveMinimum: 0, maximum: 1000}
       sample_every: {description: "CFD-DEM sampling: fluid steps between parcel samples", type: integer, minimum: 1, maximum: 100000}
       max_overlap_dp: {description: "CFD-DEM check: largest allowed particle overlap, fraction of d_p", type: number, exclusiveMinimum: 0, maximum: 0.5}
-      dt_factor: {description: "time-stepped solvers (sph, cfd_dem): the step as a multiple of the one the bounds give (sph: the tightest of the acoustic, viscous and body-force bounds; cfd_dem: the fluid step `dt`); 1 by default, the stability map runs 0.5-2 and beyond", type: number, exclusiveMinimum: 0, maximum: 100}
+      dt_factor: {description: "time-stepped solvers (sph, cfd_dem, sph_dem): the step as a multiple of the one the bounds give (sph: the tightest of the acoustic, viscous and body-force bounds; cfd_dem: the fluid step `dt`; sph_dem: also the drag and contact bounds); 1 by default, the stability map runs 0.5-2 and beyond", type: number, exclusiveMinimum: 0, maximum: 100}
       contact_E: {description: "CFD-DEM: particles' Young's modulus, Pa (default: the paper's Table 2)", type: number, minimum: 1.0e+3, maximum: 1.0e+11}
       contact_e: {description: "CFD-DEM: restitution coefficient (default: the paper's Table 2)", type: number, minimum: 0.02, maximum: 1}
       papanastasiou_m: {description: "SPH yield-stress fluids: m of the paper's eq. 16, s (default the paper's 10)", type: number, exclusiveMinimum: 0, maximum: 1.0e+6}
