@@ -60,9 +60,9 @@ smoke: setup
 
 # the browser test opens the report the smoke target just built: seconds, no second smoke run
 test: setup
-	$(PY) -m pytest -q -m "not browser and not slow" tests
+	$(PY) -m pytest -q -m "not browser and not slow and not smoke_outputs" tests
 	$(MAKE) --no-print-directory smoke
-	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m browser tests/test_report_browser.py
+	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m "browser or smoke_outputs" tests/test_report_browser.py tests/test_stability.py
 
 clean:
 	rm -rf results .snakemake

@@ -3,8 +3,10 @@ setting dt_factor reaches every time-stepped solver, and the smoke subset's deli
 points really end `unstable` with their reason (real runs, through the workflow's own rule)."""
 
 import csv
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -67,19 +69,9 @@ def test_default_sweep_is_listed_by_a_dry_run(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
-@pytest.mark.solver
-@pytest.mark.lammps
-@pytest.mark.yade
-def test_smoke_subset_runs_and_the_unstable_points_end_unstable(tmp_path, config):
-    points = stability_points(config, "smoke")
-    paths = {n: f"results/runs/smoke/stability/{points[n]['solver']}/{n}/L0/result.nc" for n in CHEAP}
-    rc, out = snakemake(tmp_path, *paths.values())
-    assert rc == 0, out[-3000:]
-    rows = stability_rows(config, "smoke", {n: tmp_path / p for n, p in paths.items()})
-    write_stability_table(rows, tmp_path / "stability.csv")
-    stability_figure(rows, tmp_path / "stability.png")
-    with open(tmp_path / "stability.csv") as fh:
-        table = list(csv.DictReader(fh))
+def check_stability_table(table):
+    """What the smoke subset's table must hold: every solver, a reason for every non-ok row, a
+    bound for every run, and each deliberately unstable point unstable for its reason."""
     assert list(table[0]) == COLUMNS
     assert {r["solver"] for r in table} == set(ADAPTERS)
     for r in table:
@@ -94,4 +86,37 @@ def test_smoke_subset_runs_and_the_unstable_points_end_unstable(tmp_path, config
     assert float(unstable["sph_dem_dt3"]["dt"]) == pytest.approx(3 * float(unstable["sph_dem_dt3"]["dt_limit"]), rel=1e-5)
     assert "overlap" in unstable["cfd_dem_e4k"]["reason"]
     assert float(unstable["cfd_dem_e4k"]["overlap_max_over_dp"]) > 0.05
+
+
+RESULTS = Path(os.environ.get("PIPEBENCH_RESULTS", ROOT / "results"))  # where smoke wrote
+
+
+@pytest.mark.smoke_outputs
+def test_smoke_stability_map_of_make_smoke():
+    """The table `make smoke` wrote (make test runs this after it)."""
+    path = RESULTS / "tables" / "stability.csv"
+    if not path.exists():
+        if os.environ.get("PIPEBENCH_REQUIRE_REPORT"):
+            pytest.fail(f"{path} is missing: make smoke did not write it")
+        pytest.skip("no smoke stability table: run make smoke first")
+    with open(path) as fh:
+        check_stability_table(list(csv.DictReader(fh)))
+    assert (RESULTS / "figures" / "stability.png").stat().st_size > 0
+
+
+# the same points through the workflow's rule in a scratch directory (make smoke covers it in CI)
+@pytest.mark.slow
+@pytest.mark.solver
+@pytest.mark.lammps
+@pytest.mark.yade
+def test_smoke_subset_runs_and_the_unstable_points_end_unstable(tmp_path, config):
+    points = stability_points(config, "smoke")
+    paths = {n: f"results/runs/smoke/stability/{points[n]['solver']}/{n}/L0/result.nc" for n in CHEAP}
+    rc, out = snakemake(tmp_path, *paths.values())
+    assert rc == 0, out[-3000:]
+    rows = stability_rows(config, "smoke", {n: tmp_path / p for n, p in paths.items()})
+    write_stability_table(rows, tmp_path / "stability.csv")
+    stability_figure(rows, tmp_path / "stability.png")
+    with open(tmp_path / "stability.csv") as fh:
+        check_stability_table(list(csv.DictReader(fh)))
     assert (tmp_path / "stability.png").stat().st_size > 0

@@ -17,13 +17,17 @@ presets:
       turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
     sph:
       # CI-sized: Re 20 at D/dp 10 reaches its steady state within the budget and is sampled
-      # for one window, the others end over_budget with their last window (lammps/README.md)
-      laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac, max_sample_windows: 1}
-      turbulent: {ladder: [10, 15], budget_s: 30, scheme: edac, max_sample_windows: 1}
+      # for one window, Re 100 ends over_budget with its last window (lammps/README.md); Re 500
+      # and 1000 (over_budget at this size too) and the second turbulent level are left to the
+      # default preset to keep the CI inside 20 minutes
+      laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac, max_sample_windows: 1,
+                cases: [newt_re20, newt_re100]}
+      turbulent: {ladder: [10], budget_s: 30, scheme: edac, max_sample_windows: 1}
     cfd_dem:
       # CI-sized (measured 44-417 s per run in the fresh-clone CI, solver_adapters/dpmfoam/README.md);
-      # does not wait for sedimentation. The budget is a cap, about twice the slowest measured run
-      particle_laden: {ladder: [4], budget_s: 900, wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
+      # does not wait for sedimentation. The budget is a cap, about twice the slowest measured run.
+      # One laminar and one turbulent case: the CI's check of the DPMFoam adapter
+      particle_laden: {ladder: [4], budget_s: 900, cases: [cs10_cmc, cs30_re7800], wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
                        chunk_s: 0.3, max_chunks: 30, flux_tolerance: 0.02, window_s: 0.9, sample_every: 10,
                        settle_rate: 0.07, settle_window_s: 0.9, max_overlap_dp: 0.05, packing_seed: 1}
     sph_dem:
