@@ -4,16 +4,20 @@ references behind the tolerances are in solver_adapters/lammps/README.md ("SPH-D
 verification"). SI units: d = 4 mm spheres, rho_f 1000, rho_s 1500, fluid spacing d/2, hc 1.5 d.
 """
 
+import functools
+import math
 import re
 
 import numpy as np
 import pytest
+from scipy import integrate
 
 from solver_adapters.lammps import plugin
-from solver_adapters.lammps.sph_dem_cases import (Coupled, box, garside_n, hasimoto, oseen_factor,
-                                                  periodic_oseen_settling, porosity, random_spheres,
-                                                  read_final, richardson_zaki_n, run_box, self_interaction,
-                                                  terminal_velocity, timestep, viscosity_for, write_box_data)
+from solver_adapters.lammps.sph_dem_cases import (Coupled, box, garside_n, hasimoto, kernel_second_moment,
+                                                  oseen_factor, pair_mobility, periodic_oseen_settling, porosity,
+                                                  random_spheres, read_final, richardson_zaki_n, run_box,
+                                                  self_interaction, terminal_velocity, timestep, viscosity_for,
+                                                  write_box_data)
 
 pytestmark = [pytest.mark.solver, pytest.mark.lammps]
 
@@ -55,6 +59,34 @@ def test_oseen_table_matches_independent_quadrature(tmp_path):
     assert 1 > phis[0] > phis[1] > phis[2] > phis[3] > 0
 
 
+def test_pair_mobility_self_term_and_far_field(tmp_path):
+    """The plugin's pair mobility 6 pi mu hc (A, B) of M(r) = A I + B r_hat r_hat: at r = 0 the
+    self term kappa I; beyond 4 hc (the support of W * W) the Stokeslet (I + r_hat r_hat) /
+    (8 pi mu r) plus its exact degenerate quadrupole (m2 / 6) lap G, m2 = 2 <r^2>_W, to 1e-6; at
+    r = hc and 2 hc this module's scipy quadrature to 1e-6; its ball mean likewise."""
+    c, _ = scene(0.1, self_correction="pairs")
+    L = 8 * D
+    words = log_line(run_box(box(c, L, [[L / 2] * 3], 0, workdir=tmp_path), tmp_path)["log"]).split()
+    at = words.index("8") + 1    # after "r/hc 0 1 2 4 6 8"
+    values = [float(v) for v in words[at:at + 12]]
+    table = dict(zip((0, 1, 2, 4, 6, 8), zip(values[0::2], values[1::2])))
+    kappa = float(words[words.index("kappa") + 1])
+    assert abs(table[0][0] / kappa - 1) < 1e-8 and abs(table[0][1]) < 1e-12
+    m2 = 2 * kernel_second_moment()
+    for rho in (4, 6, 8):
+        a, b = table[rho]
+        assert abs(a / (0.75 / rho + m2 / (4 * rho**3)) - 1) < 1e-6, (rho, a)
+        assert abs(b / (0.75 / rho - 3 * m2 / (4 * rho**3)) - 1) < 1e-6, (rho, b)
+    assert abs(table[8][0] / (0.75 / 8) - 1) < 0.02 and abs(table[8][1] / (0.75 / 8) - 1) < 0.04
+    for rho in (1, 2):
+        ref = pair_mobility(rho)
+        assert abs(table[rho][0] / ref[0] - 1) < 1e-6 and abs(table[rho][1] / ref[1] - 1) < 1e-6, (rho, table[rho], ref)
+    rho = np.linspace(0.0, c.pair_cut, 101)
+    ab = np.array([pair_mobility(r) for r in rho])
+    mean = 3 / c.pair_cut**3 * integrate.simpson((ab[:, 0] + ab[:, 1] / 3) * rho**2, x=rho)
+    assert abs(float(words[words.index("mean") + 1]) / mean - 1) < 1e-4
+
+
 # --------------------------------------------------------------------------- (1) single sphere
 
 # Re_p: (c0 / U, duration in viscous times (2 hc)^2 / nu, allowed drift of the last quarter); at
@@ -90,30 +122,58 @@ def test_single_sphere_terminal_velocity(re_p, tmp_path):
 # --------------------------------------------------------------------------- (2) hindered settling
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the fluid resolves the neighbours' disturbances within hc, which "
-                   "Di Felice's voidage term also holds: eps|u_f - u_s| is 0.71 (C_s 10 %) and 0.22 (30 %) of "
-                   "Richardson-Zaki (README); only the sphere's own disturbance is corrected")
-@pytest.mark.parametrize("cs", [0.1, 0.3])
-def test_hindered_settling_richardson_zaki(cs, tmp_path):
-    """Random non-overlapping spheres at solid fraction cs in a periodic box of 6 d, with the
-    mixture pressure gradient on them: the mean settling speed in the zero-volume-flux frame,
-    eps |u_f - u_s|, is U_t eps^n (Richardson & Zaki 1954, n 4.65 at Re_p 0.1) within 10 %
-    (it settles within 0.05 s, a tenth of the run)."""
-    c, u_t = scene(0.1)
+@functools.cache
+def hindered(cs, correction, workdir):
+    """Random non-overlapping spheres at solid fraction cs in a periodic box of 6 d at Re_p 0.1,
+    with the mixture pressure gradient on them: the mean settling speed in the zero-volume-flux
+    frame, eps |u_f - u_s| over the second half of 0.3 viscous times, over Richardson-Zaki's
+    U_t eps^n (n 4.65), and the series."""
+    c, u_t = scene(0.1, self_correction=correction)
     L = 6 * D
     n = int(round(cs * L**3 / c.volume))
     spheres = random_spheres(n, D, L, seed=7)
     dt, _ = timestep(c, u_t, contacts=True, drag_fraction=0.5)
     steps = int(0.3 * (2 * c.hc) ** 2 * c.rho_f / c.mu / dt)
-    text = box(c, L, spheres, steps, every=max(1, steps // 20), dt=dt, workdir=tmp_path, mixture_buoyancy=True)
-    s = run_box(text, tmp_path)["series"]
+    text = box(c, L, spheres, steps, every=max(1, steps // 20), dt=dt, workdir=workdir, mixture_buoyancy=True)
+    s = run_box(text, workdir)["series"]
     eps = 1 - n * c.volume / L**3
     last = slice(len(s["t"]) // 2, None)
     v = eps * -np.mean(s["vsz"][last] - s["ufz"][last])
-    ref = u_t * eps ** richardson_zaki_n(0.1)
-    assert abs(v / ref - 1) < 0.10, (f"C_s {cs}: eps|u_f - u_s| {v:.4g} vs Richardson-Zaki {ref:.4g} "
-                                     f"({v / ref - 1:+.1%}); Garside & Al-Dibouni {u_t * eps ** garside_n(0.1):.4g}")
+    return v / (u_t * eps ** richardson_zaki_n(0.1)), u_t * eps ** garside_n(0.1) / (u_t * eps ** richardson_zaki_n(0.1)), s
+
+
+@pytest.fixture(scope="module")
+def hindered_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("hindered")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="with the pair correction eps|u_f - u_s| is 0.87 (C_s 10 %) of "
+                   "Richardson-Zaki, and at C_s 30 % the lagged pair term is unstable (README)")
+@pytest.mark.parametrize("cs", [0.1, 0.3])
+def test_hindered_settling_richardson_zaki(cs, hindered_dir):
+    """With `self_correction pairs` the mean settling speed in the zero-volume-flux frame is
+    Richardson & Zaki's U_t eps^n (n 4.65 at Re_p 0.1) within 10 %, and steady (no pair term
+    dropped over the second half)."""
+    ratio, garside, s = hindered(cs, "pairs", hindered_dir / f"pairs{cs}")
+    half = slice(len(s["t"]) // 2, None)
+    assert np.all(s["dropped"][half] == 0), f"C_s {cs}: pair terms dropped {s['dropped'][half]}"
+    assert abs(ratio - 1) < 0.10, f"C_s {cs}: eps|u_f - u_s| / Richardson-Zaki {ratio:.4f} (Garside {garside:.4f})"
+
+
+@pytest.mark.slow
+def test_pair_correction_takes_out_most_of_the_double_hindrance(hindered_dir):
+    """C_s 10 %: the own-disturbance correction settles 25-35 % below Richardson-Zaki (the fluid's
+    resolved hindrance counted again by Di Felice's voidage term); the pair correction takes at
+    least half of that error out, every sphere keeps its pair term (none dropped) and the
+    largest slip stays that of the own run within 20 % (no growing oscillation)."""
+    own, _, s_own = hindered(0.1, "own", hindered_dir / "own0.1")
+    pairs, _, s_pairs = hindered(0.1, "pairs", hindered_dir / "pairs0.1")
+    assert 0.65 < own < 0.75, f"own-corrected ratio {own:.4f}"
+    assert abs(pairs - 1) < 0.5 * abs(own - 1), f"pairs {pairs:.4f} vs own {own:.4f}"
+    half = slice(len(s_pairs["t"]) // 2, None)
+    assert np.all(s_pairs["dropped"][half] == 0) and np.all(s_pairs["pairs"][half] > 0)
+    assert np.max(s_pairs["slip_max"][half]) < 1.2 * np.max(s_own["slip_max"][half])
 
 
 # --------------------------------------------------------------------------- (3) momentum
@@ -173,6 +233,9 @@ def bad_input(tmp_path, change):
 BAD = {
     "missing group": ((r"solid solid hc", "solid grains hc"), "sph/dem/couple solid: no group grains"),
     "hc zero": ((r" hc \S+", " hc 0"), "sph/dem/couple needs hc > 0"),
+    "unknown correction": ((r"self_correction own", "self_correction both"),
+                           "sph/dem/couple self_correction must be pairs, own, yes (= own) or no, got both"),
+    "pair_cut zero": ((r"pair_cut \S+", "pair_cut 0"), "sph/dem/couple needs 0 < pair_cut <= 16"),
     "after a force fix": ((r"fix couple all sph/dem/couple",
                            "fix early all setforce NULL NULL NULL\nfix couple all sph/dem/couple"),
                           "sph/dem/couple must be defined before fix early"),
@@ -192,10 +255,11 @@ def test_bad_input_is_a_lammps_error_naming_the_keyword(name, tmp_path):
 
 
 def test_two_mpi_ranks_reproduce_serial(tmp_path):
-    """Four settling spheres in a box of 8 d split across 2 ranks: positions and velocities of
-    fluid and spheres agree with the serial run to 1e-8 relative after 200 steps, so the ghost
-    exchange of porosity, fluid fields and reaction is complete."""
-    c, u_t = scene(1.0)
+    """Four settling spheres in a box of 8 d split across 2 ranks, with the pair correction:
+    positions and velocities of fluid and spheres agree with the serial run to 1e-8 relative after
+    200 steps, so the ghost exchange of porosity, fluid fields, lagged sphere forces and reaction
+    is complete."""
+    c, u_t = scene(1.0, self_correction="pairs")
     L = 8 * D
     spheres = [[0.3 * L, 0.5 * L, 0.5 * L], [0.52 * L, 0.45 * L, 0.5 * L], [0.5 * L, 0.2 * L, 0.8 * L],
                [0.9 * L, 0.9 * L, 0.1 * L]]    # across the split, at it, and across the periodic seam
@@ -208,3 +272,4 @@ def test_two_mpi_ranks_reproduce_serial(tmp_path):
         diff = np.abs(serial[key] - parallel[key]).max()
         assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
     assert np.abs(serial["vz"][serial["type"] == 2]).min() > 0.1 * u_t    # the spheres did move
+    assert serial["series"]["pairs"][-1] > 0    # and the pair correction acted across the split
