@@ -148,8 +148,9 @@ def hindered_dir(tmp_path_factory):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with the pair correction eps|u_f - u_s| is 0.87 (C_s 10 %) of "
-                   "Richardson-Zaki, and at C_s 30 % the lagged pair term is unstable (README)")
+@pytest.mark.xfail(strict=True, reason="with the pair correction eps|u_f - u_s| is 0.87 of Richardson-Zaki at "
+                   "C_s 10 %; at C_s 30 % (M beta of the own correction 0.89) the lagged pair term grows until "
+                   "the run fails (README)")
 @pytest.mark.parametrize("cs", [0.1, 0.3])
 def test_hindered_settling_richardson_zaki(cs, hindered_dir):
     """With `self_correction pairs` the mean settling speed in the zero-volume-flux frame is

@@ -50,7 +50,7 @@ class Coupled:
     eps_min: float = 0.2
     pair_cut: float = 2.5            # `pairs`: the neighbours within pair_cut hc,
     pair_relax: float = 0.05         # the pair term's relaxation a step,
-    pair_limit: float = 1.0          # dropped above this times the own-corrected slip
+    pair_limit: float = 2.0          # dropped above this times the own-corrected slip
 
     @property
     def h(self) -> float:

@@ -200,7 +200,7 @@ void FixSPHDEMCouple::pair_mobility(double r, double &a, double &b) const
 
 FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(OWN), hc(0.0), rho_f(0.0),
-    eps_min(0.2), pair_cut(2.5), pair_limit(1.0), pair_relax(0.05), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
+    eps_min(0.2), pair_cut(2.5), pair_limit(2.0), pair_relax(0.05), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
     phi_hi(std::log(1e4)), fprev(nullptr), ieps(-1), stage(FWD_EPS), nmax(0),
     pair(nullptr), fdens(nullptr), fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
