@@ -23,9 +23,10 @@ def selected(solver):
 
 
 def preset_runs(solver, case):
-    """False where the preset's settings for the solver list `cases` without this one."""
+    """False where the preset's settings for the solver list `cases` of the built-in matrix
+    without this one; a case from a --configfile always runs."""
     settings = regime_settings(config, solver, config["cases"][case]["family"]) or {}
-    return case in settings.get("cases", [case])
+    return case in settings.get("cases", [case]) or case in custom_case_names(config)
 
 
 def case_runs(case):

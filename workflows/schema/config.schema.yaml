@@ -174,7 +174,7 @@ $defs:
       packing_seed: {description: "CFD-DEM and SPH-DEM: seed of the YADE packing used as initial positions", type: integer, minimum: 0, maximum: 1000000}
       coupling_hc_dp: {description: "SPH-DEM: smoothing length of the porosity and coupling kernel over d_p (support 2 hc)", type: number, minimum: 0.5, maximum: 4}
       contact_steps: {description: "SPH-DEM: time steps per Hertz contact time (DPMFoam's collision resolution is 12)", type: number, minimum: 5, maximum: 200}
-      cases: {description: "run this solver for these cases only (default: every case of the regime that lists it)", type: array, minItems: 1, uniqueItems: true, items: {type: string, pattern: "^[a-z0-9_]+$"}}
+      cases: {description: "run this solver for these built-in cases only (default: every case of the regime that lists it; cases from a --configfile always run)", type: array, minItems: 1, uniqueItems: true, items: {type: string, pattern: "^[a-z0-9_]+$"}}
   preset:
     type: object
     description: per solver, per regime (laminar | turbulent | particle_laden) ladders and budgets
