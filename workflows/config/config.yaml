@@ -167,7 +167,8 @@ stability:
       cfd_dem_dt1: {solver: cfd_dem, case: cs10_cmc, parameter: dt_factor, value: 1.0}
       # contacts 100 times softer than the paper's 400 kPa: overlap past 5 % of d_p
       cfd_dem_e4k: {solver: cfd_dem, case: cs30_re7800, parameter: E, value: 4.0e+3, expect: unstable}
-      # three times the contact bound (c0 is stiffened up to it): 2 % density variation at step 80
+      # three times the contact bound, up to which c0 is stiffened: the density variation passes 1 %
+      # within the first checks
       sph_dem_dt3: {solver: sph_dem, case: cs10_cmc, parameter: dt_factor, value: 3.0, expect: unstable}
   default:
     settings:

@@ -15,8 +15,8 @@
 // phi(Re_h) f_p / (6 pi mu hc): kappa the kernel's self-interaction, phi the Oseen factor at
 // Re_h = |slip| hc / nu, 1 in the Stokes limit; the approach of Horwitz & Mani 2016, J. Comput.
 // Phys. 318, and Balachandar, Liu & Lakhote 2019, J. Comput. Phys. 376), which otherwise makes
-// a sphere of d_p comparable to hc settle 30-50 % too fast. `pairs` also takes out the other
-// spheres' disturbance (pair_cut 2.5, pair_relax 0.05, pair_limit 2 by default), the idea of
+// a sphere of d_p comparable to hc settle much too fast (lammps README, "SPH-DEM"). `pairs`
+// also takes out the other spheres' disturbance (pair_cut 2.5, pair_relax 0.05, pair_limit 2 by default), the idea of
 // the pairwise-interaction extended point-particle model (Akiki, Jackson & Balachandar 2017,
 // J. Fluid Mech. 813) on the coupling kernel:
 //   u_undisturbed = u_f + M(0) f_p + sum_{q != p, r_pq < pair_cut hc} (M(x_p - x_q) - Mbar) f_q,
