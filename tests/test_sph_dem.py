@@ -5,7 +5,6 @@ verification"). SI units: d = 4 mm spheres, rho_f 1000, rho_s 1500, fluid spacin
 """
 
 import functools
-import math
 import re
 
 import numpy as np
@@ -15,9 +14,8 @@ from scipy import integrate
 from solver_adapters.lammps import plugin
 from solver_adapters.lammps.sph_dem_cases import (Coupled, box, garside_n, hasimoto, kernel_second_moment,
                                                   oseen_factor, pair_mobility, periodic_oseen_settling, porosity,
-                                                  random_spheres, read_final, richardson_zaki_n, run_box,
-                                                  self_interaction, terminal_velocity, timestep, viscosity_for,
-                                                  write_box_data)
+                                                  random_spheres, richardson_zaki_n, run_box,
+                                                  self_interaction, terminal_velocity, timestep, viscosity_for)
 
 pytestmark = [pytest.mark.solver, pytest.mark.lammps]
 

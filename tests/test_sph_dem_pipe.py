@@ -16,7 +16,6 @@ from pipebench.pipeline import run_case
 from pipebench.scene import build_scene
 from solver_adapters.lammps import sph_dem
 from solver_adapters.lammps.sph_dem_cases import porosity
-from solver_adapters.lammps.drive import snapshot  # noqa: F401  (the driver the run uses)
 
 
 def smoke(config):

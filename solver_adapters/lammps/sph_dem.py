@@ -33,7 +33,7 @@ import numpy as np
 
 from pipebench.binning import bin_lagrangian, concentration_profile
 from pipebench.result import key_numbers, make_result
-from solver_adapters.yade.packing import make_packing, max_pair_overlap
+from solver_adapters.yade.packing import make_packing
 
 from .read import read as read_fluid
 from .run import run as run_driver
@@ -130,7 +130,7 @@ def render_spheres(scene, case_dir, spheres, d, packing_C_s=None):
                 "packing_C_s": float(vol if packing_C_s is None else packing_C_s),
                 "eps_start_min": float(eps[fluid].min()), "eps_start_mean": float(eps[fluid].mean()),
                 "fluid_mass": float(np.sum(eps[fluid]) * p.rho0 * p.dp**3),
-                "overlap_limit": float(scene.settings.get("max_overlap_dp", 0.05))})
+                "overlap_limit": float(scene.settings.get("max_overlap_dp", 0.05)), "eps_floor": c.eps_min})
     (case_dir / CONTROL_NAME).write_text(json.dumps(ctl, indent=1))
     return case_dir
 
@@ -250,7 +250,7 @@ def checks(scene, ctl, out, attrs):
     found["check_overlap"] = "ok" if worst < limit else f"failed: overlap {worst:.3g} d_p above {limit}"
     clamped = out.get("eps_clamped", 0)
     found["check_porosity"] = "ok" if not clamped else \
-        f"failed: porosity clamped at {ctl.get('eps_min_clamp', 0.2)} at {clamped:g} fluid particles"
+        f"failed: porosity clamped at {ctl['eps_floor']} at {clamped:g} fluid particles"
     if attrs["status"] == "ok" and np.isfinite(attrs.get("flow_rate_error", np.nan)):
         tol = s.get("flux_tolerance", 0.02)
         if abs(attrs["flow_rate_error"]) > tol:
