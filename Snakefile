@@ -50,6 +50,7 @@ rule all:
         "results/tables/stability.csv",
         "results/figures/stability.png",
         cost_outputs("all"),
+        scene_pictures("all"),
 
 
 rule smoke:
@@ -58,3 +59,4 @@ rule smoke:
         "results/tables/stability.csv",
         "results/figures/stability.png",
         cost_outputs("smoke"),
+        scene_pictures("smoke"),
