@@ -161,9 +161,8 @@ def sphere_snapshot(lmp, ctl, types, x, v, n, f, eps, rho):
 # change per window, the scatter about it the noise), and the last window against the mean of
 # the ones before (the noise from their own scatter), which a jump into the last window (a
 # lattice break-up) fails even where it inflates the line's scatter. Chunks inside a window
-# are too close to be independent (README: their successive differences gave a quarter of the
-# window-to-window scatter), so the windows are the batches: 2 degrees of freedom per
-# quantity, pooled over the sections for the profile.
+# are too close to be independent (README, "Run, checks and the steady test"), so the windows
+# are the batches: 2 degrees of freedom per quantity, pooled over the sections for the profile.
 STEADY_WINDOWS = 4
 # steady: the change exceeds the tolerance (over U, over a0 for the drive) by at most Z times
 # its standard error; for the profile the RMS over the sections of that excess against the
@@ -173,7 +172,7 @@ STEADY_WINDOWS = 4
 # window, as in the plain test.
 PROFILE_Z, SCALAR_Z = 2.0, 4.3
 # and the flux must be at its target: with 2 degrees of freedom a controller still catching up
-# (a curved approach) can pass as scatter (README: Re 500 D/dp 15, flux 2 % low at window 4)
+# (a curved approach) can pass as scatter (README, "Known limits")
 FLUX_TOLERANCE = 0.01
 _T = np.arange(STEADY_WINDOWS) - (STEADY_WINDOWS - 1) / 2  # centred window index
 
@@ -367,8 +366,8 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         snap = snapshot(lmp, ctl)
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
         out["ke_ratio_max"] = max(out.get("ke_ratio_max", 0.0), snap["ke"] / checks.ke_ref)
-        # the mean density creeps up through the fluid-wall continuity term (README, sound
-        # speed of yield-stress fluids): the latest mean says how far it got
+        # the mean density creeps up through the fluid-wall continuity term (README, "Time
+        # step"): the latest mean says how far it got
         out["density_mean_drift"] = snap["drho_mean"]
         flux = snap["flux"]
         if ctl.get("coupled"):

@@ -37,8 +37,8 @@ CAP_SPAN = 1000.0  # the viscosity cap is the apparent viscosity at gamma_w / CA
 MACH_FACTOR = 10.0  # c0 >= 10 U_max: density variation ~ (U/c0)^2 < 1 %
 # Where the viscous (or body-force) bound sets dt, c0 is raised until the acoustic bound is
 # STIFF_MARGIN above it, at most STIFF_MAX times the Mach value: a stiffer fluid costs no steps
-# there, and the density change under the viscous stresses falls as 1/c0^2 (README, Sound
-# speed of yield-stress fluids: at 10 U_max a 0.6 R Bingham plug passed 1 % after 7 361 steps)
+# there, and the density change under the viscous stresses falls as 1/c0^2 (README, "Time
+# step": yield-stress fluids otherwise pass the 1 % density criterion)
 STIFF_MAX, STIFF_MARGIN = 10.0, 1.02
 # stability coefficients, the same as sph_cases.timestep (tested to agree)
 CFL, VISCOUS, BODY = 0.2, 0.125, 0.25
@@ -180,7 +180,7 @@ def integrator_of(scene):
 # background 8 rho0 c0^2, not Adami's 1: a stronger transport velocity keeps the particles more
 # ordered, up to an edge where its shift overshoots, and 8 keeps a factor 4 from that edge; the
 # average-pressure correction changes nothing once the mean pressure is held at zero and costs
-# a pair pass (measured: lammps README, "SPH schemes: the probe")
+# a pair pass (lammps README, "SPH schemes")
 EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 # fix sph/wendland/integrate's update of the density (paper) or pressure (edac): `half` lags the
 # force's pressure by dt/2, which amplifies sound at omega^2 dt/4 and which the paper's density
@@ -208,9 +208,8 @@ def scheme_of(scene):
 
 def particle_reynolds(scene):
     """U dp / nu_w (nu_w the apparent wall viscosity), i.e. Re / (D/dp) for a Newtonian fluid.
-    Off the lattice the particles' disorder velocity (3-8 % of U) carries momentum across
-    the pipe like an eddy viscosity, whose share grows with this number (README, Particle
-    Reynolds number)."""
+    Off the lattice the particles' disorder velocity carries momentum across the pipe like an
+    eddy viscosity, whose share grows with this number (README, "Measured: the paper's WCSPH")."""
     dp = 2 * scene.geometry.R / scene.resolution
     nu_w = scene.wall_shear_stress / wall_shear_rate(scene) / scene.rheology.rho
     return scene.U * dp / nu_w
@@ -269,9 +268,9 @@ def box_half_width(numbers):
 
 def jitter_fluid(numbers, pos, types, amplitude, seed):
     """Fluid positions displaced by a seeded normal offset of standard deviation amplitude dp
-    per component, so the run starts off the perfect lattice (README: a sheared lattice holds
-    for a strain of about 110 and then breaks up, and a steady test passed before that samples
-    the lattice, not the long-run SPH state). A particle whose offset would put it at r >= R is
+    per component, so the run starts off the perfect lattice (README, "Off-lattice start": a
+    sheared lattice is a transient, and a steady test passed on it samples the lattice, not the
+    long-run SPH state). A particle whose offset would put it at r >= R is
     drawn again (up to 20 times, then left at its lattice site); x wraps in the periodic
     section. Wall particles stay on their lattice."""
     if amplitude <= 0:

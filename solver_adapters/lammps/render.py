@@ -28,7 +28,7 @@ from .plugin import plugin_path
 from .sph_cases import num
 
 DATA_NAME, INPUT_NAME, CONTROL_NAME = "pipe.data", "in.lmp", "control.json"
-START_JITTER = 0.1  # dp; README "Start off the lattice": the measured choice
+START_JITTER = 0.1  # dp, enough to leave the lattice from the first step (README, "Off-lattice start")
 # sampling until the profile's standard error is below SAMPLE_SE_TARGET U or below
 # SAMPLE_SE_FRACTION of the sampled profile's RMS error against the reference (so that the
 # error is measured to 10 % of itself), at most MAX_SAMPLE_WINDOWS steady windows
@@ -127,7 +127,7 @@ def setup_lines(p, n_wall_types, atom_style="sph"):
 
 
 # multi: per-type stencils, so the fluid-fluid pairs (2h) are not searched with the deepest wall
-# layer's 2h + |g|max (scripts/bench_sph_pipe.py: 16 % faster at D/dp 10)
+# layer's 2h + |g|max (cost: scripts/bench_sph_pipe.py, README "Cost")
 def neighbor_lines(p, style="multi"):
     return [f"neighbor {num(0.2 * p.dp)} {style}", "neigh_modify every 1 delay 0 check yes one 10000 page 200000"]
 

@@ -47,7 +47,7 @@ from .sph_dem_cases import Coupled, porosity
 from .sph_dem_cases import timestep as coupled_bounds
 
 PACKING_BUDGET_S = 300
-HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM: the averaging length")
+HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM pipe adapter": the averaging length)
 CONTACT_STEPS = 12
 # the paper's Table 2 contact (references/paper_tables.yaml), the one `cfd_dem` uses
 CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}
