@@ -17,15 +17,15 @@ presets:
       turbulent: {ladder: [20, 40], budget_s: 300, max_iterations: 20000, axial_cells: 2, wall_grading: 10}
     sph:
       # CI-sized: Re 20 at D/dp 10 reaches its steady state within the budget and is sampled
-      # for one window, Re 100 ends over_budget with its last window (lammps/README.md); Re 500
+      # for one window, Re 100 ends over_budget with its last window (lammps/README.md, "Cost"); Re 500
       # and 1000 (over_budget at this size too) and the second turbulent level are left to the
       # default preset to keep the CI inside 20 minutes
       laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac, max_sample_windows: 1,
                 cases: [newt_re20, newt_re100]}
       turbulent: {ladder: [10], budget_s: 30, scheme: edac, max_sample_windows: 1}
     cfd_dem:
-      # CI-sized (measured 44-417 s per run in the fresh-clone CI, solver_adapters/dpmfoam/README.md);
-      # does not wait for sedimentation. The budget is a cap, about twice the slowest measured run.
+      # CI-sized (run times per run: solver_adapters/dpmfoam/README.md); does not wait for
+      # sedimentation. The budget is a cap, about twice the slowest run.
       # One laminar and one turbulent case: the CI's check of the DPMFoam adapter
       particle_laden: {ladder: [4], budget_s: 900, cases: [cs10_cmc, cs30_re7800], wall_grading: 4, section_length_R: 1.0, axial_cell_dp: 2.0, dt: 1.0e-3,
                        chunk_s: 0.3, max_chunks: 30, flux_tolerance: 0.02, window_s: 0.9, sample_every: 10,
@@ -33,7 +33,7 @@ presets:
     sph_dem:
       # CI-sized: the laminar C_s 10 % case only; its step is the Hertz contact time / 12, so the
       # budget ends before the 2-3 R^2/nu of development (over_budget with its last window;
-      # lammps/README.md, "SPH-DEM")
+      # lammps/README.md, "SPH-DEM pipe adapter")
       particle_laden: {ladder: [10], budget_s: 60, section_length_R: 1.0, scheme: paper, cases: [cs10_cmc],
                        max_sample_windows: 1, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   default:
@@ -47,8 +47,8 @@ presets:
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac}
     cfd_dem:
       # waits for the sedimentation to level off (0.01 R/s over 5 s). The smoke cells (N = 4, about
-      # d_p or larger) on a section twice as long: with N = 6 (core cells 0.78 d_p) the turbulent
-      # C_s 0.3 section needed 9.3 times the liquid-alone jump (smoke mesh: 2.1) (cfd_dem README)
+      # d_p or larger) on a section twice as long: cells finer than d_p make the turbulent C_s 0.3
+      # section need several times the liquid-alone jump (cfd_dem README)
       particle_laden: {ladder: [4], budget_s: 2400, wall_grading: 4, section_length_R: 2.0, axial_cell_dp: 2.5,
                        dt: 1.0e-3, chunk_s: 0.3, max_chunks: 300, flux_tolerance: 0.02, window_s: 3.0,
                        sample_every: 20, settle_rate: 0.01, settle_window_s: 5.0, max_overlap_dp: 0.05,
