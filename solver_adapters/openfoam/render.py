@@ -8,8 +8,7 @@ a turbulent case holds exactly the fields of its RAS model (turbulence.py).
 Convection uses upwind interpolation: the fully developed solution does not vary along x and
 has no radial velocity, so every convective flux difference vanishes at convergence whatever
 the scheme (the answer is unchanged), while upwinding keeps the SIMPLE matrix diagonally
-dominant. Measured: Re 1000 at 80 radial cells, 28 000 SIMPLE iterations with linear, about
-2 400 with upwind, same profile to 1e-6 of U.
+dominant, which converges in about a tenth of the iterations (README, "Case").
 """
 
 from __future__ import annotations
@@ -200,8 +199,7 @@ def plateau_span(scene):
     du ~ tau_w r_p^2 gamma_w / (2 R tau_y span). The span is the smallest that keeps du/U below
     `plug_creep_tolerance` (default 0.5 %), within [100, `max_plateau_span`]: OpenFOAM's
     Picard update of the viscosity converges about span times slower near the yield surface,
-    so a needlessly stiff plateau only costs time (measured: Bingham tau_y = 1 Pa at 80 cells,
-    span 100 converges in 9 700 SIMPLE iterations, span 1000 in 47 000, same error to 0.03 %)."""
+    so a needlessly stiff plateau only costs time (measured in the README)."""
     r, R = scene.rheology, scene.geometry.R
     tau_w = scene.wall_shear_stress
     r_p = R * r.tau_y / tau_w
