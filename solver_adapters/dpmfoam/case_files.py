@@ -19,13 +19,9 @@ stochasticDispersionRAS (the DRW analogue) and k-omega SST; laminar cases have n
 Driving: DPMFoam ignores fvOptions, so the flow is driven by a jump of the kinematic pressure
 on the cyclic pair; chunks.py corrects the jump between restart chunks.
 
-Coupling: the particle momentum source enters the liquid explicitly. With v1912's semiImplicit
-source the laden section ran away: laminar C_s 0.3 at the liquid-alone jump reached 1.3 U after
-0.2 s (collisions off: 1.8 U after 0.3 s), still rising, and the default-preset C_s 0.1 run held
-2.3 U for seconds with the jump cut a thousandfold; explicit, the first case holds 0.99 U
-(0.0823 m/s at 0.25 and 0.30 s).
-The particle response time, rho_s d_p^2 / (18 mu) = 7 ms (CMC) and 0.24 s (sugar), is longer than
-the 1 ms step, which an explicit source needs.
+Coupling: the particle momentum source enters the liquid explicitly: with v1912's semiImplicit
+source the laden section runs away from its flux (measured in the README), and the particle
+response time, rho_s d_p^2 / (18 mu), is longer than the 1 ms step, which an explicit source needs.
 """
 
 from __future__ import annotations
