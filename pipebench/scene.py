@@ -73,9 +73,8 @@ LOW_RE_MODEL = "LienLeschziner"
 def turbulence_of(case, Re):
     """The case's RAS model. None when laminar. Single phase above Re 10000: k-epsilon, as the
     paper; below, the low-Re k-epsilon of Lien & Leschziner instead of the paper's k-omega SST:
-    SST's friction factor runs 9-10 % above Colebrook at Re 4000-4500 and keeps rising as the
-    wall cell shrinks, Lien-Leschziner stays within 2 % from Re 4000 to 9500
-    (solver_adapters/openfoam/README.md). SST stays selectable (`turbulence_model`).
+    SST's friction factor runs well above Colebrook at Re 4000-4500 and keeps rising as the
+    wall cell shrinks, while Lien-Leschziner stays close (solver_adapters/openfoam/README.md). SST stays selectable (`turbulence_model`).
     Particle-laden (CFD-DEM): k-omega SST, the paper's model; its cells are about d_p, so the
     wall cell sits at y+ ~ 20, where a low-Re model does not belong."""
     family = case["family"]
