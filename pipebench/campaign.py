@@ -5,7 +5,9 @@
 
 `archive` copies each run's result.nc, the tail of its monitor.jsonl, the tails of its solver
 logs and its Snakemake log line (never the case directory) from
-results/runs/{preset}/{solver}/{case}/{level}/ to campaign/{preset}/{solver}/{case}/{level}/,
+results/runs/{preset}/{solver}/{case}/{level}/ to campaign/{preset}/{solver}/{case}/{level}/
+(stability points: results/runs/{preset}/stability/{solver}/{point}/{level}/, judged against
+the point's own config),
 with a manifest.json (git commit, config_hash, date, cores, wall time, status) and an index.csv
 of all manifests of the preset. `restore` copies back every archived run whose config_hash is
 today's (the same config the workflow gets: built-in matrix, configfiles, preset) and lists the
@@ -32,8 +34,9 @@ MONITOR_LINES = 20  # last monitor records: the run's final state and how it got
 LOG_LINES = 200  # solver log tail: the end of the run and any error
 RESULT = "result.nc"
 MANIFEST = "manifest.json"
-INDEX_COLUMNS = ["solver", "case", "level", "status", "config_hash", "git_commit", "date",
-                 "cores", "wall_s", "reason"]
+INDEX_COLUMNS = ["path", "solver", "case", "level", "status", "config_hash", "git_commit",
+                 "date", "cores", "wall_s", "reason"]
+STABILITY = "stability"  # the folder of the stability points' runs (workflows/stability.smk)
 
 
 def tail(path, n):
@@ -47,8 +50,24 @@ def _copy_atomic(src, dest):
 
 
 def run_dirs(root):
-    """{solver}/{case}/{level} folders under root that hold a result.nc, sorted."""
-    return sorted(p.parent for p in Path(root).glob(f"*/*/*/{RESULT}"))
+    """{solver}/{case}/{level} and stability/{solver}/{point}/{level} folders under root that
+    hold a result.nc, sorted."""
+    root = Path(root)
+    figure = [p.parent for p in root.glob(f"*/*/*/{RESULT}") if p.parent.parent.parent.name != STABILITY]
+    return sorted(figure + [p.parent for p in root.glob(f"{STABILITY}/*/*/*/{RESULT}")])
+
+
+def run_config(config, rel):
+    """(config the run at `rel` is judged against, why none): today's, or for a stability
+    point the point's own (its case under the point's name, its settings)."""
+    parts = Path(rel).parts
+    if parts[0] != STABILITY:
+        return config, ""
+    from .config import stability_config, stability_points
+
+    if parts[2] not in stability_points(config):
+        return None, f"stability point {parts[2]!r} is no longer in preset {config['preset']!r}"
+    return stability_config(config, parts[2])[0], ""
 
 
 def rule_log(results, preset, rel):
@@ -77,7 +96,7 @@ def archive(preset, results="results", campaign="campaign"):
         if rule_log(results, preset, rel).exists():
             _copy_atomic(rule_log(results, preset, rel), dest / "run.log")
         manifest = {
-            "preset": preset, "solver": a["solver"], "case": a["case"], "level": a["level"],
+            "path": str(rel), "preset": preset, "solver": a["solver"], "case": a["case"], "level": a["level"],
             "status": a["status"], "reason": a["reason"], "config_hash": a["config_hash"],
             "git_commit": a["git_commit"], "archived_at_commit": commit,
             "date": datetime.datetime.fromtimestamp((run / RESULT).stat().st_mtime,
@@ -92,7 +111,9 @@ def archive(preset, results="results", campaign="campaign"):
 
 def write_index(dest_root):
     """index.csv: one row per archived run of the preset (old and new sittings alike)."""
-    rows = [json.loads(p.read_text()) for p in sorted(Path(dest_root).glob(f"*/*/*/{MANIFEST}"))]
+    rows = [json.loads(p.read_text()) for p in sorted(Path(dest_root).rglob(MANIFEST))]
+    for row in rows:
+        row.setdefault("path", f"{row['solver']}/{row['case']}/{row['level']}")
     if not rows:
         return
     write_csv_atomic(rows, Path(dest_root) / "index.csv", INDEX_COLUMNS)
@@ -116,7 +137,8 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
     restored, kept, stale = [], [], []
     for run in run_dirs(source):
         rel = run.relative_to(source)
-        reason = stale_reason(config, read_result(run / RESULT).attrs)
+        judged, reason = run_config(config, rel)
+        reason = reason or stale_reason(judged, read_result(run / RESULT).attrs)
         if reason:
             stale.append((str(rel), reason))
             continue

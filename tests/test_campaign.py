@@ -77,3 +77,37 @@ def test_archive_restore_round_trip_and_stale_case(tmp_path):
     assert "stale openfoam/arch_a/L0: changed case.U: 0.00125 -> 0.0015" in out
     assert run_jobs(snakemake(tmp_path, changed, "--dry-run")) == [
         ["arch_a", "L0"], ["arch_a", "L1"]]
+
+
+def test_stability_point_round_trip_and_a_changed_point_is_stale(tmp_path):
+    target = "results/runs/smoke/stability/openfoam/openfoam_n04/L0/result.nc"
+
+    def snake(*args):
+        done = subprocess.run([sys.executable, "-m", "snakemake", target, "--config", "preset=smoke",
+                               "--cores", "1", "--snakefile", str(ROOT / "Snakefile"),
+                               "--directory", str(tmp_path), *args],
+                              capture_output=True, text=True, cwd=tmp_path)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return done.stdout + done.stderr
+
+    snake()
+    out = campaign(tmp_path, "archive", "--preset", "smoke")
+    assert out.startswith("archived 1 runs")
+    kept = tmp_path / "campaign" / "smoke" / "stability" / "openfoam" / "openfoam_n04" / "L0"
+    assert json.loads((kept / "manifest.json").read_text())["path"] == "stability/openfoam/openfoam_n04/L0"
+    index = (tmp_path / "campaign" / "smoke" / "index.csv").read_text().splitlines()
+    assert len(index) == 2 and index[1].startswith("stability/openfoam/openfoam_n04/L0,")
+
+    shutil.rmtree(tmp_path / "results")
+    shutil.rmtree(tmp_path / ".snakemake")
+    assert "restored 1 runs" in campaign(tmp_path, "restore", "--preset", "smoke")
+    assert "Nothing to be done" in snake("--dry-run")  # no stability_run job
+
+    # the point's value changed in a configfile: judged against the point's own config, stale
+    shutil.rmtree(tmp_path / "results")
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(yaml.safe_dump({"stability": {"smoke": {"points": {"openfoam_n04": {
+        "solver": "openfoam", "case": "pl_n06", "parameter": "n", "value": 0.45}}}}}))
+    out = campaign(tmp_path, "restore", "--preset", "smoke", "--configfile", str(changed))
+    assert "restored 0 runs" in out and "1 stale" in out
+    assert "stale stability/openfoam/openfoam_n04/L0: changed case" in out and "0.45" in out
