@@ -51,7 +51,10 @@ def main() -> int:
     for name, case in cfg["cases"].items():
         if case.get("figure") not in FIGURES or "sph" not in case.get("solvers", []):
             continue
-        ladder = regime_settings(cfg, "sph", case["family"])["ladder"]
+        settings = regime_settings(cfg, "sph", case["family"])
+        if name not in settings.get("cases", [name]):
+            continue  # the preset runs SPH for its `cases` only
+        ladder = settings["ladder"]
         for k in range(len(ladder)):
             sc = build_scene(cfg, name, "sph", f"L{k}")
             e, budget = estimate(sc), sc.settings["budget_s"]

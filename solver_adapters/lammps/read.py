@@ -55,7 +55,9 @@ def read(scene, case_dir, run):
         "drive_analytical": ctl["drive"],
         "gravity_applied": int(ctl["gravity"] is not None),
         "wall_model": "mDBC, radial ghost nodes",
-        "mesh": f"3D periodic section {ctl['n_axial']} dp long, cubic lattice, {ctl['n_wall_layers']} wall layers",
+        "mesh": (f"3D periodic section {ctl['n_axial']} dp long, cubic fluid lattice, "
+                 f"{ctl['n_wall_layers']} wall layers "
+                 f"({'rings' if scene.settings.get('wall_layout') == 'rings' else 'cubic lattice'})"),
     })
     attrs.update({k: ctl[k] for k in CONTROL_ATTRS if ctl.get(k) is not None})
     attrs.update({f"dt_{name}": value for name, value in ctl["dt_bounds"].items()})
