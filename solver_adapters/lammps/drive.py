@@ -354,7 +354,8 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
     checks, controller = Checks(ctl), FluxController(ctl)
     n_fluid, checks.ke_ref = len(first["u"]), first["ke"]
     out["setup_s"] = time.perf_counter() - start
-    loop_start, a = time.perf_counter(), ctl["drive"]
+    # CPU time of the loop beside its wall time: the cost model reads it (a loaded core stretches wall)
+    loop_start, loop_cpu_start, a = time.perf_counter(), time.process_time(), ctl["drive"]
     while True:
         remaining = budget_s - RESERVE_S - (time.perf_counter() - start)
         if remaining <= 0:
@@ -364,6 +365,7 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         lmp.command(f"run {chunk} pre no post no")
         out["n_steps"] += chunk
         out["steps_per_s"] = out["n_steps"] / (time.perf_counter() - loop_start)
+        out["loop_cpu_s"] = time.process_time() - loop_cpu_start
         snap = snapshot(lmp, ctl)
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
         out["ke_ratio_max"] = max(out.get("ke_ratio_max", 0.0), snap["ke"] / checks.ke_ref)

@@ -50,6 +50,8 @@ def read(scene, case_dir, run):
         # an axial laminar flow
         "cross_velocity_rms": out.get("cross_velocity_rms", np.nan) / scene.U,
         "steps_per_s": out.get("steps_per_s", np.nan),
+        # set-up wall time, and the CPU time of the stepping loop (pipebench/plan.py's cost model)
+        "setup_s": out.get("setup_s", np.nan), "loop_cpu_s": out.get("loop_cpu_s", np.nan),
         "simulated_time": run.n_steps * ctl["dt"],
         "driving": "body force a0 = 2 tau_w/(rho R) corrected by a PI controller on the flux",
         "drive_analytical": ctl["drive"],
