@@ -295,12 +295,14 @@ def fit_model(rows):
 
 
 def planned_runs(config, model):
-    """Every figure run of the preset: rule, case, level, cores, predicted core-seconds, its
-    relative uncertainty (0 where capped at the budget) and a note."""
+    """Every figure run of the preset: rule, case, level, cores, predicted run time run_s (the CPU
+    time of one core, i.e. the wall time on a dedicated core), its relative uncertainty (0 where
+    capped at the budget) and a note."""
     sys.path.insert(0, str(ROOT / "scripts"))
+    from sph_cost import STEADY_FACTOR, estimate
+
     from pipebench.config import levels
     from pipebench.scene import build_scene
-    from sph_cost import STEADY_FACTOR, estimate
 
     runs = []
     for name, case in config["cases"].items():
@@ -329,7 +331,7 @@ def planned_runs(config, model):
                 if cpu > budget:
                     cpu, spread, note = budget, 0.0, note + ", capped at budget"
                 runs.append({"rule": RULES[solver], "case": name, "level": level, "cores": cores,
-                             "wall_s": cpu, "spread": spread, "note": note})
+                             "run_s": cpu, "spread": spread, "note": note})
     return runs
 
 
@@ -341,9 +343,9 @@ def summarise(runs, cores):
         t = table.setdefault(r["rule"], {"runs": 0, "core_h": 0.0, "sigma_h": 0.0, "longest_h": 0.0,
                                          "capped": 0})
         t["runs"] += 1
-        t["core_h"] += r["wall_s"] * r["cores"] / 3600
-        t["sigma_h"] += r["spread"] * r["wall_s"] * r["cores"] / 3600  # one model: correlated
-        t["longest_h"] = max(t["longest_h"], r["wall_s"] / 3600)
+        t["core_h"] += r["run_s"] * r["cores"] / 3600
+        t["sigma_h"] += r["spread"] * r["run_s"] * r["cores"] / 3600  # one model: correlated
+        t["longest_h"] = max(t["longest_h"], r["run_s"] / 3600)
         t["capped"] += "budget" in r["note"]
     for t in table.values():
         t["wall_h"] = max(t["core_h"] / cores, t["longest_h"])
@@ -426,10 +428,10 @@ def main(argv=None):
     total_wall = max(total_core / cores, max(t["longest_h"] for t in table.values()))
     print(f"  {'total':14s} {len(runs):5d} {total_core:10.2f} {math.sqrt(total_var):8.2f} {total_wall:9.2f}")
     print("  costliest modelled runs: " + "; ".join(
-        f"{r['rule']} {r['case']} {r['level']} {r['wall_s'] * r['cores'] / 3600:.1f} core-h"
+        f"{r['rule']} {r['case']} {r['level']} {r['run_s'] * r['cores'] / 3600:.1f} core-h"
         f"{' (budget)' if 'budget' in r['note'] else ''}"
         for r in sorted((r for r in runs if r["note"].startswith("model")),
-                        key=lambda r: -r["wall_s"] * r["cores"])[:4]))
+                        key=lambda r: -r["run_s"] * r["cores"])[:4]))
     print_paper_rows()
     print_held_out(rows, args.held_out)
     return 0

@@ -38,9 +38,10 @@ def test_openfoam_yield_stress_held_out_levels_within_25_percent(checks):
 
 
 @pytest.mark.xfail(strict=True, reason="not met for the cheap cases: SIMPLE counts of Newtonian "
-                   "(newt_re100 +31 %, newt_re500 -29 %), power-law (pl_n06 +47 %) and k-omega SST "
-                   "Re 4500 (+29 %) wedges at 80 cells, whose counts step up or flatten between "
-                   "levels unlike A res^2 + B, and pl_n08's per-step cost (-31 %); each under 15 s")
+                   "(newt_re100 -25 %, newt_re500 -29 %), power-law (pl_n06 +47 %, pl_n10 -49 %) and "
+                   "k-omega SST Re 4500 (+29 %) wedges at 80 cells step up or flatten between levels "
+                   "unlike A res^2 + B; power-law per-step cost -29 % (pl_n08, pl_n10); CPU time up to "
+                   "-64 % (pl_n10, 2.5 s); each such run under 15 s")
 def test_openfoam_every_held_out_level_within_25_percent(checks):
     for h in checks["openfoam"]:
         assert abs(h["error"]) <= plan.TOLERANCE, h
