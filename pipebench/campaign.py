@@ -5,7 +5,8 @@
 
 `archive` copies each run's result.nc, the tail of its monitor.jsonl, the tails of its solver
 logs and its Snakemake log line (never the case directory) from
-results/runs/{preset}/{solver}/{case}/{level}/ to campaign/{preset}/{solver}/{case}/{level}/,
+results/runs/{preset}/{key}/{case}/{level}/ to campaign/{preset}/{key}/{case}/{level}/ (key: the
+solver, or solver@scheme for a further SPH scheme),
 with a manifest.json (git commit, config_hash, date, cores, wall time, status) and an index.csv
 of all manifests of the preset. `restore` copies back every archived run whose config_hash is
 today's (the same config the workflow gets: built-in matrix, configfiles, preset) and lists the
@@ -32,7 +33,7 @@ MONITOR_LINES = 20  # last monitor records: the run's final state and how it got
 LOG_LINES = 200  # solver log tail: the end of the run and any error
 RESULT = "result.nc"
 MANIFEST = "manifest.json"
-INDEX_COLUMNS = ["solver", "case", "level", "status", "config_hash", "git_commit", "date",
+INDEX_COLUMNS = ["solver", "scheme", "case", "level", "status", "config_hash", "git_commit", "date",
                  "cores", "wall_s", "reason"]
 
 
@@ -47,7 +48,7 @@ def _copy_atomic(src, dest):
 
 
 def run_dirs(root):
-    """{solver}/{case}/{level} folders under root that hold a result.nc, sorted."""
+    """{key}/{case}/{level} folders under root that hold a result.nc, sorted."""
     return sorted(p.parent for p in Path(root).glob(f"*/*/*/{RESULT}"))
 
 
@@ -77,7 +78,8 @@ def archive(preset, results="results", campaign="campaign"):
         if rule_log(results, preset, rel).exists():
             _copy_atomic(rule_log(results, preset, rel), dest / "run.log")
         manifest = {
-            "preset": preset, "solver": a["solver"], "case": a["case"], "level": a["level"],
+            "preset": preset, "solver": a["solver"], "scheme": a.get("scheme", ""),
+            "run_key": a.get("run_key", a["solver"]), "case": a["case"], "level": a["level"],
             "status": a["status"], "reason": a["reason"], "config_hash": a["config_hash"],
             "git_commit": a["git_commit"], "archived_at_commit": commit,
             "date": datetime.datetime.fromtimestamp((run / RESULT).stat().st_mtime,

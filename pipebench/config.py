@@ -90,7 +90,8 @@ def _describe(error):
     if "propertyNames" in error.schema_path:
         rule = (f"match {error.validator_value}" if error.validator == "pattern"
                 else "be " + _RANGE_WORDS.get(error.validator, "{}").format(error.validator_value))
-        return f"{where}: name {error.instance!r} is not allowed: names must {rule}"
+        under = f" (under '{field}')" if len(error.absolute_path) > 1 else ""
+        return f"{where}: name {error.instance!r} is not allowed: names must {rule}{under}"
     if error.validator == "type" and isinstance(error.instance, str) and \
             error.validator_value in ("number", "integer"):
         return (f"{where}: field '{field}' = {error.instance!r} is not a number: must be of type "
@@ -213,6 +214,27 @@ def case_physics_errors(name, case):
     return messages
 
 
+def scheme_errors(field, solver, settings):
+    """A regime's further `schemes`: only for solvers that offer them, none repeating the
+    regime's own scheme, none choosing another scheme or more schemes inside it."""
+    schemes = settings.get("schemes", {})
+    if not schemes:
+        return []
+    if solver not in VARIANT_SOLVERS:
+        return [f"config: field '{field}.schemes' is not allowed for solver '{solver}': only "
+                f"{list(VARIANT_SOLVERS)} run further schemes (sph_dem couples the paper's WCSPH)"]
+    messages = []
+    own = scheme_of(settings, solver)
+    for name, extra in schemes.items():
+        if name == own:
+            messages.append(f"config: field '{field}.schemes.{name}' repeats the regime's own "
+                            f"scheme '{own}': must be another scheme than field '{field}.scheme'")
+        for key in sorted({"scheme", "schemes"} & set(extra)):
+            messages.append(f"config: field '{field}.schemes.{name}.{key}' is not allowed: the "
+                            f"name '{name}' is the scheme these settings run")
+    return messages
+
+
 def semantic_errors(config):
     """Checks a schema cannot express: names that must exist, files that must be there, ladders
     that must grow, solvers that must have settings for the case's regime, case physics."""
@@ -234,10 +256,15 @@ def semantic_errors(config):
     for pname, solvers in config["presets"].items():
         for solver, regimes in solvers.items():
             for regime, settings in regimes.items():
-                ladder = settings["ladder"]
-                if any(b <= a for a, b in zip(ladder, ladder[1:])):
-                    messages.append(f"config: field 'presets.{pname}.{solver}.{regime}.ladder' = "
-                                    f"{ladder} is out of range: must increase from L0 (coarsest)")
+                field = f"presets.{pname}.{solver}.{regime}"
+                messages.extend(scheme_errors(field, solver, settings))
+                for where, block in [(field, settings)] + [
+                        (f"{field}.schemes.{name}", extra)
+                        for name, extra in settings.get("schemes", {}).items()]:
+                    ladder = block.get("ladder", [])
+                    if any(b <= a for a, b in zip(ladder, ladder[1:])):
+                        messages.append(f"config: field '{where}.ladder' = {ladder} is out of "
+                                        f"range: must increase from L0 (coarsest)")
     configured = {s for solvers in config["presets"].values() for s in solvers}
     for name, case in cases.items():
         regime = regime_of(case["family"])
@@ -294,7 +321,9 @@ def stability_config(config, name, preset=None):
     point = stability_points(config, preset)[name]
     solver, case = point["solver"], stability_case(config, point)
     regime = regime_of(case["family"])
-    settings = dict(config["presets"][preset].get(solver, {}).get(regime, {}))
+    # a point runs its solver's own scheme; its settings may set another (`scheme`)
+    settings = {k: v for k, v in config["presets"][preset].get(solver, {}).get(regime, {}).items()
+                if k != "schemes"}
     settings.update(config["stability"][preset].get("settings", {}).get(solver, {}))
     settings.update(point.get("settings", {}))
     if point["parameter"] in STABILITY_SETTINGS:
@@ -310,8 +339,16 @@ def stability_errors(config):
     break the case rules (schema and physics), each named with its preset and point."""
     messages = []
     for preset, block in config.get("stability", {}).items():
+        for solver, settings in block.get("settings", {}).items():
+            if "schemes" in settings:
+                messages.append(f"config: field 'stability.{preset}.settings.{solver}.schemes' is "
+                                f"not allowed: a stability point runs one scheme (set `scheme`)")
         for name, point in block["points"].items():
             where = f"stability point '{name}' (preset {preset})"
+            if "schemes" in point.get("settings", {}):
+                messages.append(f"{where}: field 'settings.schemes' is not allowed: a stability "
+                                f"point runs one scheme (set `scheme`)")
+                continue
             base, solver, param = point["case"], point["solver"], point["parameter"]
             if preset not in config["presets"]:
                 messages.append(f"{where}: preset '{preset}' is not defined under presets")
@@ -385,15 +422,66 @@ def regime_of(family):
     return "turbulent" if family == "turbulent_newtonian" else "particle_laden"
 
 
-def regime_settings(config, solver, family):
-    """The preset block (ladder, budget, ...) for a solver and family, or None if absent."""
+# A run key names what one run's path and job stand for: the solver with its regime's own
+# `scheme` ("sph"), or the solver with one of the regime's further `schemes` ("sph@paper").
+VARIANT_SEP = "@"
+# solvers whose regime settings choose an SPH scheme, and the scheme they run without one
+SCHEME_SOLVERS = {"sph": "paper", "sph_dem": "paper"}
+# solvers that may run further schemes beside their regime's (sph_dem couples the paper's only)
+VARIANT_SOLVERS = ("sph",)
+
+
+def split_run_key(key):
+    """(solver, extra scheme or None) of a run key: 'sph' -> ('sph', None), 'sph@paper' ->
+    ('sph', 'paper')."""
+    solver, sep, scheme = key.partition(VARIANT_SEP)
+    return solver, (scheme if sep else None)
+
+
+def run_key(solver, scheme=None):
+    return f"{solver}{VARIANT_SEP}{scheme}" if scheme else solver
+
+
+def raw_regime_settings(config, solver, family):
+    """The preset block of a solver (not a run key) as written, `schemes` included, or None."""
     preset = config["presets"][config.get("preset", "default")]
     return preset.get(solver, {}).get(regime_of(family))
 
 
-def levels(config, solver, family):
-    """Ladder level names L0 (coarsest) ... for this solver and family under the preset."""
-    settings = regime_settings(config, solver, family)
+def regime_settings(config, key, family):
+    """The settings (ladder, budget, ...) one run key runs with under the preset, or None if
+    absent: a solver's regime block without its `schemes`; for 'solver@scheme' that block with
+    the scheme's own settings laid over it and `scheme` set. `schemes` is never part of a run's
+    settings, so adding a scheme leaves the regime's own runs current."""
+    solver, extra = split_run_key(key)
+    base = raw_regime_settings(config, solver, family)
+    if base is None:
+        return None
+    settings = {k: v for k, v in base.items() if k != "schemes"}
+    if extra is None:
+        return settings
+    if extra not in base.get("schemes", {}):
+        return None
+    return dict(settings, **base["schemes"][extra], scheme=extra)
+
+
+def run_keys(config, solver, family):
+    """The run keys of a solver for a family under the preset: the solver itself, then one per
+    further scheme of its regime ([] when the preset has no settings for it)."""
+    base = raw_regime_settings(config, solver, family)
+    if base is None:
+        return []
+    return [solver] + [run_key(solver, s) for s in base.get("schemes", {})]
+
+
+def scheme_of(settings, solver):
+    """The SPH scheme a run of solver with these settings uses ('' for solvers without one)."""
+    return settings.get("scheme", SCHEME_SOLVERS[solver]) if solver in SCHEME_SOLVERS else ""
+
+
+def levels(config, key, family):
+    """Ladder level names L0 (coarsest) ... for this run key and family under the preset."""
+    settings = regime_settings(config, key, family)
     return [f"L{i}" for i in range(len(settings["ladder"]))] if settings else []
 
 

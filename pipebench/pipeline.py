@@ -13,22 +13,26 @@ from pathlib import Path
 from solver_adapters import adapter
 
 from .result import base_attrs, make_result, with_reference, write_atomic
+from .config import split_run_key
 from .runner import check_name
 from .scene import build_scene
 
 
 def run_case(config, solver, case_name, level, output, log_path=None):
-    """Run one (solver, case, level) and write its normalized result to output.
+    """Run one (solver, case, level) and write its normalized result to output; solver may be a
+    run key solver@scheme (a further scheme of the regime, pipebench.config.split_run_key).
 
     log_path, if given, receives a one-line summary (the solver logs stay next to the result).
     """
-    for value, what in ((solver, "solver"), (case_name, "case"), (level, "level")):
+    base, scheme = split_run_key(solver)
+    for value, what in ((base, "solver"), (scheme or base, "scheme"), (case_name, "case"),
+                        (level, "level")):
         check_name(value, what)
     output = Path(output)
     scene = build_scene(config, case_name, solver, level)
     case_dir = output.parent / "case"
     try:
-        module = adapter(solver)
+        module = adapter(base)
         module.render(scene, case_dir)
         run = module.run(scene, case_dir, scene.settings["budget_s"])
         ds = module.read(scene, case_dir, run)

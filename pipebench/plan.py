@@ -114,7 +114,7 @@ def openfoam_elements(scene):
 def planned_runs(config):
     """(rule, case, level, cores, predicted wall s, note) of every figure run of the preset."""
     sys.path.insert(0, str(ROOT / "scripts"))
-    from pipebench.config import levels
+    from pipebench.config import levels, run_keys
     from pipebench.scene import build_scene
     from sph_cost import estimate
 
@@ -126,9 +126,12 @@ def planned_runs(config):
     for name, case in config["cases"].items():
         if "figure" not in case:
             continue
-        for solver in case["solvers"]:
-            for level in levels(config, solver, case["family"]):
-                scene = build_scene(config, name, solver, level)
+        for key in (k for s in case["solvers"] for k in run_keys(config, s, case["family"])):
+            for level in levels(config, key, case["family"]):
+                scene = build_scene(config, name, key, level)
+                solver = scene.solver
+                if name not in scene.settings.get("cases", [name]):
+                    continue
                 budget = scene.settings["budget_s"]
                 cores = scene.settings.get("ranks", 1)
                 if solver == "openfoam":

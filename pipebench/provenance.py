@@ -2,14 +2,14 @@
 
 A result stores `config_hash` and `config_settings` (the JSON it hashes: case entry, preset
 settings of its solver and regime, resolution). `stale_reason` rebuilds today's scene for the
-result's case, solver and level and names the fields that differ; an empty string means current.
+result's case, run key (solver, or solver@scheme) and level and names the fields that differ; an empty string means current.
 """
 
 from __future__ import annotations
 
 import json
 
-from .config import ConfigError
+from .config import ConfigError, run_key, split_run_key
 from .scene import build_scene
 
 PARTS = ("case", "settings", "resolution")  # the order of config_settings' list
@@ -34,11 +34,14 @@ def changed_fields(old, new):
 
 def stale_reason(config, attrs):
     """'' when today's config gives the result's config_hash; else what changed, in words."""
-    case, solver, level = attrs.get("case", ""), attrs.get("solver", ""), attrs.get("level", "")
+    case, level = attrs.get("case", ""), attrs.get("level", "")
+    # the solver attribute, and from the run key only whether the run was a further scheme
+    # (results from before run keys ran their regime's own scheme)
+    key = run_key(attrs.get("solver", ""), split_run_key(attrs.get("run_key", ""))[1])
     if case not in config["cases"]:
         return f"case {case!r} is no longer in the config"
     try:
-        scene = build_scene(config, case, solver, level)
+        scene = build_scene(config, case, key, level)
     except (KeyError, ConfigError) as exc:
         return f"no longer in the preset: {exc}"
     if scene.config_hash == attrs.get("config_hash"):

@@ -48,7 +48,8 @@ def git_commit():
 def base_attrs(scene):
     """Attributes every result of this scene carries, before the run fills in its numbers."""
     attrs = {
-        "solver": scene.solver, "solver_version": "unknown", "case": scene.case,
+        "solver": scene.solver, "scheme": scene.scheme, "run_key": scene.run_key,
+        "solver_version": "unknown", "case": scene.case,
         "family": scene.family, "level": scene.level, "resolution": scene.resolution,
         "status": "failed", "reason": "", "wall_s": np.nan, "cores": 1, "n_elements": 0,
         "n_steps": 0, "dt": np.nan, "dt_limit": "", "U_target": scene.U, "U_measured": np.nan,

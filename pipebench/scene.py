@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from references import laminar, turbulent
-from .config import config_hash, config_settings, level_index, regime_of, regime_settings
+from .config import (config_hash, config_settings, level_index, regime_of, regime_settings,
+                     scheme_of, split_run_key)
 from .physics import GRAVITY, PIPE_DIAMETER, LAMINAR_KINDS, Reynolds, Rheology, developed_flow, reynolds_numbers, rheology_of  # noqa: F401
 
 
@@ -50,6 +51,12 @@ class Scene:
     config_hash: str = ""
     config_settings: str = ""  # JSON of the hashed (case, settings, resolution)
     reynolds: dict = field(default_factory=dict)
+    scheme: str = ""  # the SPH scheme (sph, sph_dem); '' for solvers without one
+    run_key: str = ""  # the run's path component: solver, or solver@scheme for a further scheme
+
+    def __post_init__(self):
+        if not self.run_key:
+            object.__setattr__(self, "run_key", self.solver)
 
     @property
     def wall_shear_stress(self):
@@ -86,13 +93,15 @@ def turbulence_of(case, Re):
     return Turbulence(case.get("turbulence_model", LOW_RE_MODEL if Re < 10000 else "kEpsilon"))
 
 
-def build_scene(config, case_name, solver, level):
-    """Scene for case_name at ladder level (L0 coarsest) under the config's preset."""
+def build_scene(config, case_name, key, level):
+    """Scene for case_name at ladder level (L0 coarsest) under the config's preset; key is a
+    solver or a run key solver@scheme (pipebench.config.split_run_key)."""
     case = config["cases"][case_name]
-    settings = regime_settings(config, solver, case["family"])
+    solver, _ = split_run_key(key)
+    settings = regime_settings(config, key, case["family"])
     if settings is None:
         raise KeyError(f"preset {config.get('preset')!r} has no {regime_of(case['family'])} "
-                       f"settings for solver {solver!r}")
+                       f"settings for solver {key!r}")
     ladder = settings["ladder"]
     index = level_index(level)
     if index >= len(ladder):
@@ -111,7 +120,7 @@ def build_scene(config, case_name, solver, level):
         turbulence=turbulence_of(case, reynolds["Re"].value),
         particles=Particles(**particles) if particles else None,
         config_hash=config_hash(*hashed), config_settings=config_settings(*hashed),
-        reynolds=reynolds,
+        reynolds=reynolds, scheme=scheme_of(settings, solver), run_key=key,
     )
 
 

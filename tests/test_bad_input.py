@@ -47,6 +47,11 @@ def preset_ladder(value, field="budget_s"):
     return {"presets": {"smoke": {"openfoam": {"laminar": {field: value}}}}}
 
 
+def sph_schemes(schemes, solver="sph", regime="laminar"):
+    """A config overlay that gives the smoke preset's regime of solver these further schemes."""
+    return {"presets": {"smoke": {solver: {regime: {"schemes": schemes}}}}}
+
+
 def point(name, preset="smoke", **fields):
     """A config overlay with one stability point (an SPH dt_factor point unless fields say)."""
     p = dict({"solver": "sph", "case": "newt_re100", "parameter": "dt_factor", "value": 2.0}, **fields)
@@ -119,6 +124,16 @@ BAD = [
     ({"smoke_cases": ["no_such_case"]}, "config: smoke_cases names 'no_such_case', which is not a case"),
     ({"pept": {"no_such_case": "p.nc"}}, "config: pept names 'no_such_case', which is not a case"),
     ({"pept": {"newt_re20": "missing/pept.nc"}}, "config: field 'pept.newt_re20' = 'missing/pept.nc': file not found"),
+    # further SPH schemes of a regime (`schemes`): names, the solvers that take them, their settings
+    (sph_schemes({"wcsph": {}}), "config: name 'wcsph' is not allowed: names must be one of ['paper', 'edac'] (under 'presets.smoke.sph.laminar.schemes')"),
+    (sph_schemes({"edac": {}}), "config: field 'presets.smoke.sph.laminar.schemes.edac' repeats the regime's own scheme 'edac': must be another scheme than field 'presets.smoke.sph.laminar.scheme'"),
+    (sph_schemes({"paper": {"scheme": "edac"}}), "config: field 'presets.smoke.sph.laminar.schemes.paper.scheme' is not allowed: the name 'paper' is the scheme these settings run"),
+    (sph_schemes({"paper": {"ladder": [15, 10]}}), "config: field 'presets.smoke.sph.laminar.schemes.paper.ladder' = [15, 10] is out of range: must increase from L0 (coarsest)"),
+    (sph_schemes({"paper": {"budget_s": 0}}), "config: field 'presets.smoke.sph.laminar.schemes.paper.budget_s' = 0 is out of range: must be > 0"),
+    (sph_schemes({"paper": []}), "config: field 'presets.smoke.sph.laminar.schemes.paper' = [] is out of range: must be of type object"),
+    (sph_schemes({"paper": {}}, solver="openfoam"), "config: field 'presets.smoke.openfoam.laminar.schemes' is not allowed for solver 'openfoam': only ['sph'] run further schemes"),
+    (sph_schemes({"edac": {}}, solver="sph_dem", regime="particle_laden"), "config: field 'presets.smoke.sph_dem.particle_laden.schemes' is not allowed for solver 'sph_dem'"),
+    (point("bad_pt_schemes", settings={"schemes": {"paper": {}}}), "stability point 'bad_pt_schemes' (preset smoke): field 'settings.schemes' is not allowed: a stability point runs one scheme (set `scheme`)"),
     # stability points (config `stability:`): schema, then the point against its base case
     (point("bad_param", parameter="viscosity"), "config: field 'stability.smoke.points.bad_param.parameter' = 'viscosity' is out of range: must be one of ['dt_factor',"),
     (point("bad_dt_nan", value=NAN), "config: field 'stability.smoke.points.bad_dt_nan.value' = nan is out of range: must be a finite number"),

@@ -123,7 +123,7 @@ rule custom:
 
 
 def convergence_inputs(scope):
-    """One solver's runs of Figs 6-10 (scope openfoam | sph), the OpenFOAM runs of the smoke
+    """One solver's runs of Figs 6-10 (scope openfoam | sph, every scheme), the OpenFOAM runs of the smoke
     subset (scope smoke), or every run of the cases a --configfile added (scope custom)."""
     if scope == "custom":
         return figure_runs("custom")
@@ -132,7 +132,7 @@ def convergence_inputs(scope):
     else:
         runs = [p for fig in ("fig06", "fig07", "fig08", "fig09", "fig10") for p in figure_runs(fig)]
         solver = scope
-    return [p for p in runs if f"/{solver}/" in p]
+    return [p for p in runs if split_run_key(p.split("/")[3])[0] == solver]
 
 
 rule convergence:

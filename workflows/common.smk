@@ -1,5 +1,5 @@
 # Helpers shared by the rule files: which runs a figure needs, budgets, pending solvers.
-from pipebench.config import FIGURE_FAMILIES, custom_case_names, levels, regime_settings
+from pipebench.config import FIGURE_FAMILIES, custom_case_names, levels, regime_settings, run_keys, split_run_key
 from pipebench.status import NOT_AVAILABLE, NOT_RUN
 from solver_adapters import PENDING, available
 
@@ -12,40 +12,49 @@ def figure_cases(fig):
     return [n for n, c in config["cases"].items() if c.get("figure") == fig]
 
 
-def run_path(solver, case, level):
-    # the preset is in the path: switching presets keeps the other preset's runs
-    return f"results/runs/{config['preset']}/{solver}/{case}/{level}/result.nc"
+def run_path(key, case, level):
+    # the preset is in the path: switching presets keeps the other preset's runs; key is the
+    # solver, or solver@scheme for a further scheme of its regime (pipebench.config.run_keys)
+    return f"results/runs/{config['preset']}/{key}/{case}/{level}/result.nc"
 
 
-def selected(solver):
+def selected(key):
     """Solvers to run: all with an adapter, or those of `--config solvers_to_run=[...]`."""
+    solver, _ = split_run_key(key)
     return available(solver) and solver in config.get("solvers_to_run", [solver])
 
 
-def preset_runs(solver, case):
-    """False where the preset's settings for the solver list `cases` of the built-in matrix
+def preset_runs(key, case):
+    """False where the preset's settings for the run key list `cases` of the built-in matrix
     without this one; a case from a --configfile always runs."""
-    settings = regime_settings(config, solver, config["cases"][case]["family"]) or {}
+    settings = regime_settings(config, key, config["cases"][case]["family"]) or {}
     return case in settings.get("cases", [case]) or case in custom_case_names(config)
+
+
+def case_keys(case):
+    """The run keys of every solver the case lists (the solver alone where the preset has no
+    settings for it: a pending solver)."""
+    c = config["cases"][case]
+    return [k for s in c["solvers"] for k in (run_keys(config, s, c["family"]) or [s])]
 
 
 def case_runs(case):
     c = config["cases"][case]
-    return [run_path(s, case, lv) for s in c["solvers"] if selected(s) and preset_runs(s, case)
-            for lv in levels(config, s, c["family"])]
+    return [run_path(k, case, lv) for k in case_keys(case) if selected(k) and preset_runs(k, case)
+            for lv in levels(config, k, c["family"])]
 
 
 def case_pending(case):
-    """(case, solver, status, why) for solvers the case lists that have no adapter yet
+    """(case, run key, status, why) for solvers the case lists that have no adapter yet
     (not_available), that solvers_to_run leaves out or the preset's `cases` omits (not_run)."""
-    c = config["cases"][case]
-    return [(case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s, case))
-            for s in c["solvers"] if not (selected(s) and preset_runs(s, case))]
+    return [(case, k, NOT_RUN if available(split_run_key(k)[0]) else NOT_AVAILABLE, pending_reason(k, case))
+            for k in case_keys(case) if not (selected(k) and preset_runs(k, case))]
 
 
-def pending_reason(solver, case=None):
+def pending_reason(key, case=None):
+    solver, _ = split_run_key(key)
     if case is not None and available(solver) and selected(solver):
-        return f"not run here: the {config['preset']} preset runs {solver} for {regime_settings(config, solver, config['cases'][case]['family'])['cases']} only"
+        return f"not run here: the {config['preset']} preset runs {key} for {regime_settings(config, key, config['cases'][case]['family'])['cases']} only"
     if available(solver):
         return f"not run here: left out by solvers_to_run {config['solvers_to_run']}"
     return f"not implemented yet: {PENDING.get(solver, 'unknown')}"

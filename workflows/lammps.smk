@@ -7,7 +7,7 @@ rule lammps_run:
         "results/runs/{preset}/{solver}/{case}/{level}/result.nc",
     wildcard_constraints:
         preset="smoke|default|paper",
-        solver="sph|sph_dem",
+        solver="sph|sph_dem|sph@[a-z]+",  # sph@scheme: a further scheme of the regime
         case="[a-z0-9_]+",
         level="L[0-9]+",
     params:

@@ -152,6 +152,7 @@ $defs:
       max_sample_windows: {description: "SPH sampling: most steady windows sampled", type: integer, minimum: 1, maximum: 100}
       wall_layout: {description: "SPH wall particles: cubic lattice (staircase) or rings at R + (j + 1/2) dp", enum: [cubic, rings]}
       scheme: {description: "SPH scheme: paper (WCSPH, Tait EOS + Fourtakas density diffusion, as Yang et al. 2024) or edac (entropically damped artificial compressibility with a transport velocity)", enum: [paper, edac]}
+      schemes: {description: "SPH: further schemes run beside `scheme`, each with settings laid over this regime's (e.g. a shorter ladder, fewer cases); their runs are results/runs/{preset}/sph@{name}/..., their rows carry the scheme", type: object, propertyNames: {enum: [paper, edac]}, additionalProperties: {$ref: "#/$defs/regime_settings"}}
       integrator: {description: "SPH density/pressure update: half (half steps, the paper's) or predict (forces at the predicted field, trapezoidal update); default half for paper, predict for edac", enum: [half, predict]}
       edac_alpha: {description: "SPH edac: pressure diffusion nu_e = edac_alpha h c0 / 8", type: number, minimum: 0, maximum: 10}
       background: {description: "SPH edac: background pressure of the transport velocity over rho0 c0^2 (0: none)", type: number, minimum: 0, maximum: 10}
