@@ -21,9 +21,9 @@ from pipebench.status import LEGACY, OK
 from pipebench.tables import as_float
 from references import paper_tables
 
-from .summary import PARTICLE_FAMILIES, write_csv_atomic
+from .summary import PARTICLE_FAMILIES, key_scheme, write_csv_atomic
 
-COLUMNS = ["source", "method", "flow", "case", "level", "elements", "dem_particles", "steps",
+COLUMNS = ["source", "method", "scheme", "flow", "case", "level", "elements", "dem_particles", "steps",
            "wall_h", "cores", "hardware", "status", "stale", "note"]
 PAPER_METHOD = {"openfoam": "cfd_dem", "sph": "sph_dem", "cfd_dem": "cfd_dem", "sph_dem": "sph_dem"}
 # the paper's single-phase rows are its CFD and SPH runs, filed under the coupled methods' names
@@ -48,7 +48,9 @@ def paper_rows():
         for method, v in t3[flow].items():
             for kind in ("cpu_h", "cpu_gpu_h"):
                 label = SINGLE_PHASE_LABEL[method] if flow == "single_phase" else method
-                rows.append({"source": "paper", "method": label, "flow": flow,
+                # the paper's SPH is its WCSPH: the harness's scheme `paper`
+                scheme = "paper" if method == "sph_dem" else ""
+                rows.append({"source": "paper", "method": label, "scheme": scheme, "flow": flow,
                              "case": TABLE3_CASES[flow],
                              "elements": v["elements"], "wall_h": v[kind], "cores": 12,
                              "hardware": t3["hardware"] if kind == "cpu_gpu_h" else "12 CPU cores",
@@ -74,7 +76,8 @@ def measured_rows(results, config):
             note += f"; mesh {a['mesh']}"
         if a["status"] != OK and a.get("reason"):
             note += f"; {a['reason']}"
-        rows.append({"source": "measured", "method": solver, "flow": flow_of(a["family"]),
+        rows.append({"source": "measured", "method": solver, "scheme": a.get("scheme", ""),
+                     "flow": flow_of(a["family"]),
                      "case": a["case"], "level": a["level"], "elements": a["n_elements"],
                      "dem_particles": a.get("n_particles", ""), "steps": a["n_steps"],
                      "dt": a.get("dt", math.nan), "wall_h": a["wall_s"] / 3600,
@@ -87,9 +90,11 @@ def measured_rows(results, config):
 def pending_rows(pending, config):
     """A row per (case, solver, status, why) the workflow could not read a result for: the
     solver has no adapter yet (not_available) or solvers_to_run left it out (not_run)."""
-    return [{"source": "measured", "method": solver, "case": case, "status": status,
-             "flow": flow_of(config["cases"][case]["family"]), "note": f"no result yet: {why}"}
-            for case, solver, status, why in pending]
+    return [{"source": "measured", "method": solver, "scheme": scheme, "case": case,
+             "status": status, "flow": flow_of(config["cases"][case]["family"]),
+             "note": f"no result yet: {why}"}
+            for case, key, status, why in pending
+            for solver, scheme in [key_scheme(config, case, key)]]
 
 
 def _finite(value):
@@ -106,11 +111,12 @@ def model_row(measured, flow):
     """The cost model of one solver's measured rows (a stale run, made with other settings than
     today's, does not count): a ladder fit, a single-run element-step model, or a row saying why
     there is none."""
-    method = measured[0]["method"]
+    method, scheme = measured[0]["method"], measured[0]["scheme"]
     ok = [r for r in measured
           if r["status"] == OK and not r["stale"] and r["elements"] and r["steps"]]
     target = model_target(flow, method)
-    row = {"source": "cost model", "method": method, "flow": flow, "case": measured[0]["case"],
+    row = {"source": "cost model", "method": method, "scheme": scheme, "flow": flow,
+           "case": measured[0]["case"],
            "elements": target, "hardware": "this machine"}
     if not ok:
         why = ", ".join(f"{r['level']} {r['status']}" + (" stale" if r["stale"] else "")
@@ -154,10 +160,10 @@ def make_table3(results, out_csv, config, pending=()):
     status, why) of solvers without a result."""
     measured = measured_rows(results, config)
     rows = paper_rows() + measured
-    # one cost model per solver and flow: OpenFOAM and SPH ladders must not share a fit
-    for flow, method in sorted({(r["flow"], r["method"]) for r in measured}):
-        rows.append(model_row([r for r in measured if (r["flow"], r["method"]) == (flow, method)],
-                              flow))
+    # one cost model per solver, scheme and flow: no two methods' ladders share a fit
+    for key in sorted({(r["flow"], r["method"], r["scheme"]) for r in measured}):
+        rows.append(model_row([r for r in measured
+                               if (r["flow"], r["method"], r["scheme"]) == key], key[0]))
     rows += pending_rows(pending, config)
     write_csv_atomic(rows, out_csv, COLUMNS)
     return rows

@@ -27,7 +27,7 @@ from pipebench.tables import as_float, level_index  # noqa: E402
 from .convergence import convergence_rows  # noqa: E402
 from .cost import paper_rows  # noqa: E402
 from .figures import STATUS_MARKERS, _save_atomic, figure_table  # noqa: E402
-from .summary import PARTICLE_FAMILIES  # noqa: E402
+from .summary import PARTICLE_FAMILIES, method_label  # noqa: E402
 
 COLUMNS = ["source", "family", "case", "solver", "scheme", "level", "resolution", "n_elements",
            "cores", "wall_s", "core_s", "error", "error_kind", "status", "stale", "gci_fine21",
@@ -103,18 +103,17 @@ def draw(ax, rows):
                       key=level_index)
         line = [r for r in runs if r["status"] == OK and not r["stale"]
                 and math.isfinite(r["error"]) and r["error"] > 0 and r["core_s"] > 0]
-        scheme = f"[{key[1]}]" if key[1] else ""
         ax.plot([r["core_s"] for r in line], [r["error"] for r in line], "-", color=colour,
-                lw=1, label=f"{key[0]}{scheme} {key[2]} ({', '.join(r['level'] for r in runs)})")
+                lw=1, label=f"{method_label(key[0], key[1])} {key[2]} ({', '.join(r['level'] for r in runs)})")
         for r in runs:
             style = _marker_style(r, colour)
             if not (math.isfinite(r["core_s"]) and r["core_s"] > 0):
-                undrawn.append(f"{r['solver']} {r['case']} {r['level']}: {r['status']}, no wall time")
+                undrawn.append(f"{method_label(r['solver'], r['scheme'])} {r['case']} {r['level']}: {r['status']}, no wall time")
             elif math.isfinite(r["error"]) and r["error"] > 0:
                 ax.plot(r["core_s"], r["error"], **style)
             else:  # no error (not ok): on the bottom edge at its cost, with its status
                 ax.plot(r["core_s"], 0.03, transform=edge, clip_on=False, **style)
-                ax.text(r["core_s"], 0.06, f"{r['solver']} {r['case']} {r['level']} {r['status']}",
+                ax.text(r["core_s"], 0.06, f"{method_label(r['solver'], r['scheme'])} {r['case']} {r['level']} {r['status']}",
                         transform=edge,
                         fontsize=5, color="red", rotation=90, ha="center", va="bottom")
             g = r["gci_fine21"]
@@ -160,7 +159,7 @@ def make_cost_figure(family, config, results, png):
     if lines or rows:
         ax.legend(handles=lines + legend_handles(rows), fontsize=5.5, loc="upper left",
                   bbox_to_anchor=(1.01, 1.0))
-    notes = [f"STALE {r['solver']} {r['case']} {r['level']}: {r['stale']}"
+    notes = [f"STALE {method_label(r['solver'], r.get('scheme', ''))} {r['case']} {r['level']}: {r['stale']}"
              for r in rows if r["source"] == "measured" and r["stale"]] + undrawn
     if not any(r["source"] == "measured" for r in rows):
         notes.append("no run of this family has a result yet")

@@ -22,8 +22,8 @@ import numpy as np  # noqa: E402
 from pipebench.result import read_result  # noqa: E402
 from pipebench.status import FAILED, OK, OVER_BUDGET, UNSTABLE  # noqa: E402
 
-from .summary import (PARTICLE_FAMILIES, binned_measured, is_turbulent, pending_row,  # noqa: E402
-                      result_row, write_csv_atomic)
+from .summary import (PARTICLE_FAMILIES, binned_measured, is_turbulent, method_label,  # noqa: E402
+                      pending_row, result_row, write_csv_atomic)
 
 STALE_TAG = " [STALE: other settings than today's]"
 STATUS_MARKERS = {OK: "o", FAILED: "x", UNSTABLE: "X", OVER_BUDGET: "D"}
@@ -74,8 +74,7 @@ def _profile_panel(ax, config, case, runs):
         if ds.attrs["status"] != "ok":
             continue
         shade = 0.3 + 0.7 * (levels.index(ds.attrs["level"]) + 1) / len(levels)
-        scheme = f"[{ds.attrs['scheme']}]" if ds.attrs.get("scheme") else ""
-        label = (f"{ds.attrs['solver']}{scheme} {ds.attrs['level']} (N={row['resolution']}): "
+        label = (f"{method_label(row['solver'], row['scheme'])} {ds.attrs['level']} (N={row['resolution']}): "
                  f"rms {100 * row['rms_error']:.2f} %")
         if turbulent:
             label += f", f/f_Colebrook-1 {100 * row['friction_error']:+.1f} %"
@@ -87,7 +86,7 @@ def _profile_panel(ax, config, case, runs):
                     label=f"PEPT (user data, {ds.attrs.get('n_tracers_liquid', '?')} tracers)")
     failed = [row for row, ds in runs if ds.attrs["status"] != "ok"]
     for k, row in enumerate(failed):  # one line each, stacked upwards
-        ax.text(0.02, 0.02 + 0.05 * k, f"{row['solver']} {row['level']}: {row['status']}",
+        ax.text(0.02, 0.02 + 0.05 * k, f"{method_label(row['solver'], row['scheme'])} {row['level']}: {row['status']}",
                 transform=ax.transAxes, fontsize=6, color="red")
     model = f", {a['turbulence']}" if turbulent else ""
     ax.set_title(f"{case}: Re = {a['Re']:.4g}{model}", fontsize=8)
@@ -116,7 +115,7 @@ def _particle_panels(ax_u, ax_c, case, runs):
     for row, ds in runs:
         a = ds.attrs
         r = ds["r_signed"].values
-        tag = f"{a['solver']} {a['level']}" + (STALE_TAG if row.get("stale") else "")
+        tag = f"{method_label(a['solver'], a.get('scheme', ''))} {a['level']}" + (STALE_TAG if row.get("stale") else "")
         if a["status"] != "ok":
             why = str(a["reason"])[:90]
             for ax in (ax_u, ax_c):
@@ -165,13 +164,15 @@ def _flux_panel(ax, rows):
 
 
 def _cost_panel(ax, rows):
-    for solver in sorted({r["solver"] for r in rows if r["status"] == "ok"}):
+    # one line per (solver, scheme, case): schemes never share a ladder
+    ok = [r for r in rows if r["status"] == "ok"]
+    for solver, scheme in sorted({(r["solver"], r.get("scheme", "")) for r in ok}):
         for case in sorted({r["case"] for r in rows}):
-            pts = [(r["wall_s"], r["rms_error"]) for r in rows
-                   if r["case"] == case and r["solver"] == solver and r["status"] == "ok"]
+            pts = [(r["wall_s"], r["rms_error"]) for r in ok if r["case"] == case and
+                   (r["solver"], r.get("scheme", "")) == (solver, scheme)]
             if pts:
                 pts.sort()
-                ax.loglog(*zip(*pts), "-o", ms=3, label=f"{solver} {case}")
+                ax.loglog(*zip(*pts), "-o", ms=3, label=f"{method_label(solver, scheme)} {case}")
     ax.set_xlabel("wall time (s)", fontsize=7)
     ax.set_ylabel("RMS error / U", fontsize=7)
     ax.set_title("error against run time", fontsize=8)
@@ -218,7 +219,7 @@ def make_figure(figure, config, cases, results, pending, png, svg, csv_path, pep
     for ax in flat[n:]:
         ax.axis("off")
     notes = sorted({f"{s}: {why}" for _, s, _, why in pending})
-    notes += [f"STALE {r['solver']} {r['case']} {r['level']}: {r['stale']}"
+    notes += [f"STALE {method_label(r['solver'], r.get('scheme', ''))} {r['case']} {r['level']}: {r['stale']}"
               for r in rows if r.get("stale")]
     title = f"{figure}: " + ", ".join(cases)
     if notes:

@@ -72,7 +72,7 @@ def point_row(config, preset, name, path, pending=""):
     overlaps = [_num(attrs, k) for k in ("max_overlap_pair_over_dp", "max_overlap_wall_over_dp", "overlap_max_over_dp")]
     ov = max((v for v in overlaps if math.isfinite(v)), default=math.nan)
     row.update({
-        "scheme": attrs.get("scheme", row["scheme"]), "resolution": attrs.get("resolution", ""),
+        "scheme": attrs.get("scheme") or row["scheme"], "resolution": attrs.get("resolution", ""),
         "status": attrs["status"], "reason": attrs.get("reason", ""), "limiting_bound": bound,
         "dt": _num(attrs, "dt") if solver != "openfoam" else math.nan, "dt_limit": bound_dt,
         "dt_factor": _num(attrs, "dt_factor"), "wall_s": _num(attrs, "wall_s"),

@@ -7,6 +7,7 @@ import math
 
 from pipebench import tables
 from pipebench.binning import bin_profile
+from pipebench.config import regime_settings, scheme_of, split_run_key
 from pipebench.provenance import stale_reason
 from pipebench.result import read_result
 from pipebench.status import LEGACY, OK, STALE
@@ -90,12 +91,27 @@ def turbulent_columns(ds):
     return out
 
 
-def pending_row(figure, config, case, solver, status, why):
-    """Row of a solver the case lists but that has no result: status not_run or not_available."""
+def method_label(solver, scheme=""):
+    """A run's method in legends and notes: the solver, with its SPH scheme where it has one."""
+    return f"{solver}[{scheme}]" if scheme else solver
+
+
+def key_scheme(config, case, key):
+    """(solver, scheme) of a run key for a case under the preset ('' scheme: none, or the
+    preset has no settings for it)."""
+    solver, _ = split_run_key(key)
+    settings = regime_settings(config, key, config["cases"][case]["family"])
+    return solver, scheme_of(settings, solver) if settings is not None else ""
+
+
+def pending_row(figure, config, case, key, status, why):
+    """Row of a solver (run key) the case lists but that has no result: status not_run or
+    not_available."""
+    solver, scheme = key_scheme(config, case, key)
     return {"figure": figure, "family": config["cases"][case]["family"], "case": case,
-            "solver": solver, "level": "", "resolution": "", "n_elements": "", "wall_s": "",
-            "cores": "", "status": status,
-            "rms_error": "", "wall_error": "", "max_error": "", "reason": f"solver {solver!r} {why}"}
+            "solver": solver, "scheme": scheme, "level": "", "resolution": "", "n_elements": "",
+            "wall_s": "", "cores": "", "status": status, "rms_error": "", "wall_error": "",
+            "max_error": "", "reason": f"solver {key!r} {why}"}
 
 
 def write_csv_atomic(rows, path, columns=COLUMNS):

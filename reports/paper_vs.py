@@ -14,7 +14,7 @@ from pipebench.tables import as_float as _float
 from pipebench.tables import level_index as _level_index
 from references import paper_tables
 
-COLUMNS = ["figure", "method", "solver", "paper_result", "cases", "status", "rms_error",
+COLUMNS = ["figure", "method", "solver", "scheme", "paper_result", "cases", "status", "rms_error",
            "flow_rate_error", "wall_s", "cores", "resolution", "verdict", "note"]
 PARTICLE = ("particle_laden_laminar", "particle_laden_turbulent")
 # verdict -> rst role (a span class the first page colours)
@@ -68,34 +68,43 @@ def verdict(runs, particle, limits):
 
 
 def comparison_rows(tables):
-    """One row per (figure, method of the paper) from {figure: figure table CSV path}."""
+    """One row per (figure, method of the paper, scheme) from {figure: figure table CSV path}:
+    each SPH scheme that ran is judged on its own runs."""
     paper = paper_tables()["paper_results"]
     rows = []
     for figure, path in sorted(tables.items()):
         table = list(csv.DictReader(open(path)))
         for solver, entry in paper[figure].items():
-            runs = finest_runs([r for r in table if r["solver"] == solver])
-            particle = bool(runs) and runs[0]["family"] in PARTICLE
-            word, note = verdict(runs, particle, paper["verdict_rms_error"])
-            ran = [r for r in table if r["solver"] == solver and r["wall_s"] not in ("", None)]
-            counts = {}
-            for r in runs:
-                counts[r["status"]] = counts.get(r["status"], 0) + 1
-            rms = [_float(r["rms_error"]) for r in runs]
-            flux = [abs(_float(r.get("flow_rate_error"))) for r in runs]
-            rows.append({
-                "figure": figure, "method": entry["method"], "solver": solver,
-                "paper_result": entry["result"], "cases": len(runs),
-                "status": ", ".join(f"{n} {s}" for s, n in sorted(counts.items())),
-                "rms_error": max((e for e in rms if math.isfinite(e)), default=math.nan),
-                "flow_rate_error": max((e for e in flux if math.isfinite(e)), default=math.nan),
-                "wall_s": sum(_float(r["wall_s"]) for r in ran) if ran else math.nan,
-                "cores": max((int(_float(r["cores"])) for r in ran), default=""),
-                "resolution": "/".join(sorted({f"{r['level']} ({r['resolution']})" for r in runs
-                                               if r["level"]})),
-                "verdict": word, "note": note,
-            })
+            mine = [r for r in table if r["solver"] == solver]
+            for scheme in sorted({r.get("scheme", "") for r in mine}) or [""]:
+                rows.append(_comparison_row(figure, solver, scheme, entry, paper,
+                                            [r for r in mine if r.get("scheme", "") == scheme]))
     return rows
+
+
+def _comparison_row(figure, solver, scheme, entry, paper, mine):
+    """The comparison of one (solver, scheme) on a figure from its rows of the figure table."""
+    runs = finest_runs(mine)
+    particle = bool(runs) and runs[0]["family"] in PARTICLE
+    word, note = verdict(runs, particle, paper["verdict_rms_error"])
+    ran = [r for r in mine if r["wall_s"] not in ("", None)]
+    counts = {}
+    for r in runs:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    rms = [_float(r["rms_error"]) for r in runs]
+    flux = [abs(_float(r.get("flow_rate_error"))) for r in runs]
+    return {
+        "figure": figure, "method": entry["method"], "solver": solver, "scheme": scheme,
+        "paper_result": entry["result"], "cases": len(runs),
+        "status": ", ".join(f"{n} {s}" for s, n in sorted(counts.items())),
+        "rms_error": max((e for e in rms if math.isfinite(e)), default=math.nan),
+        "flow_rate_error": max((e for e in flux if math.isfinite(e)), default=math.nan),
+        "wall_s": sum(_float(r["wall_s"]) for r in ran) if ran else math.nan,
+        "cores": max((int(_float(r["cores"])) for r in ran), default=""),
+        "resolution": "/".join(sorted({f"{r['level']} ({r['resolution']})" for r in runs
+                                       if r["level"]})),
+        "verdict": word, "note": note,
+    }
 
 
 def _pct(value):
@@ -124,7 +133,8 @@ def comparison_rst(rows):
                  f"flux {_pct(r['flow_rate_error'])}" if math.isfinite(r["flow_rate_error"]) else "")
         wall = f"{r['wall_s']:.0f} s" if math.isfinite(r["wall_s"]) else ""
         role = VERDICT_ROLES[r["verdict"]]
-        body.append([r["figure"], r["method"], r["paper_result"], error, r["status"], wall,
+        method = f"{r['method']} ({r['scheme']})" if r.get("scheme") else r["method"]
+        body.append([r["figure"], method, r["paper_result"], error, r["status"], wall,
                      r["cores"], r["resolution"], f":{role}:`{r['verdict']}` {r['note']}"])
     return STYLE + list_table(header, body)
 
@@ -153,7 +163,8 @@ def caption_rst(rows, config):
                  f"flux {_pct(abs(flux))}" if math.isfinite(flux) else "")
         status = r["status"] + (f" (STALE: {r['stale']})" if r.get("stale") else "")
         wall = _float(r.get("wall_s"))
-        body.append([r["case"], case_parameters(case) if case else "", r["solver"],
+        solver = f"{r['solver']} ({r['scheme']})" if r.get("scheme") else r["solver"]
+        body.append([r["case"], case_parameters(case) if case else "", solver,
                      f"{r['level']} ({r['resolution']})", error,
                      f"{wall:.1f} s" if math.isfinite(wall) else "", r.get("cores", ""), status])
     if not body:
