@@ -20,8 +20,10 @@ presets:
       # for one window, Re 100 ends over_budget with its last window (lammps/README.md); Re 500
       # and 1000 (over_budget at this size too) and the second turbulent level are left to the
       # default preset to keep the CI inside 20 minutes
+      # `schemes`: the paper's WCSPH beside it on Re 20 at D/dp 10 only, so that CI draws both
       laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac, max_sample_windows: 1,
-                cases: [newt_re20, newt_re100]}
+                cases: [newt_re20, newt_re100],
+                schemes: {paper: {ladder: [10], budget_s: 20, cases: [newt_re20]}}}
       turbulent: {ladder: [10], budget_s: 30, scheme: edac, max_sample_windows: 1}
     cfd_dem:
       # CI-sized (measured 44-417 s per run in the fresh-clone CI, solver_adapters/dpmfoam/README.md);
@@ -43,7 +45,11 @@ presets:
     sph:
       # the EDAC scheme (lammps/README.md, "SPH schemes"): it holds the particles ordered where
       # the paper's WCSPH disorder grows with U dp/nu; cost estimate per run: `make sph-cost`
-      laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac}
+      # the paper's WCSPH beside it where it holds and is cheap: Re 20 and 100 (U dp/nu <= 10 at
+      # D/dp 10-20, minutes per run); Re 500 and 1000 cross the wall or end over budget there,
+      # and D/dp 30 is the edac ladder's cost (lammps/README.md, "Particle Reynolds number")
+      laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac,
+                schemes: {paper: {ladder: [10, 15, 20], cases: [newt_re20, newt_re100]}}}
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac}
     cfd_dem:
       # waits for the sedimentation to level off (0.01 R/s over 5 s). The smoke cells (N = 4, about
