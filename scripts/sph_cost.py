@@ -18,8 +18,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from pipebench.config import builtin_config, validate_config  # noqa: E402
-from pipebench.scene import build_scene, regime_settings  # noqa: E402
+from pipebench.config import builtin_config, regime_settings, run_keys, validate_config  # noqa: E402
+from pipebench.scene import build_scene  # noqa: E402
 from solver_adapters.lammps.pipe import lattice, pipe_numbers  # noqa: E402
 
 FIGURES = ("fig06", "fig07", "fig08", "fig09", "fig10")
@@ -47,18 +47,21 @@ def main() -> int:
     cfg = validate_config(builtin_config())
     cfg["preset"] = args.preset
     total = 0.0
-    print(f"preset {args.preset}: case level D/dp particles dt(bound) steps est_s budget_s -> expected")
+    print(f"preset {args.preset}: case run_key level D/dp particles dt(bound) steps est_s budget_s -> expected")
     for name, case in cfg["cases"].items():
         if case.get("figure") not in FIGURES or "sph" not in case.get("solvers", []):
             continue
-        ladder = regime_settings(cfg, "sph", case["family"])["ladder"]
-        for k in range(len(ladder)):
-            sc = build_scene(cfg, name, "sph", f"L{k}")
-            e, budget = estimate(sc), sc.settings["budget_s"]
-            fits = e["seconds"] <= budget
-            total += min(e["seconds"], budget)
-            print(f"  {name:14s} L{k} {sc.resolution:3d} {e['particles']:6d} {e['dt']:.3g} ({e['dt_limit']}) "
-                  f"{e['steps']:9.0f} {e['seconds']:9.0f} {budget:6.0f} -> {'ok' if fits else 'over_budget'}")
+        for key in run_keys(cfg, "sph", case["family"]):  # sph, then sph@scheme per further scheme
+            settings = regime_settings(cfg, key, case["family"])
+            if name not in settings.get("cases", [name]):
+                continue
+            for k in range(len(settings["ladder"])):
+                sc = build_scene(cfg, name, key, f"L{k}")
+                e, budget = estimate(sc), sc.settings["budget_s"]
+                fits = e["seconds"] <= budget
+                total += min(e["seconds"], budget)
+                print(f"  {name:14s} {key:9s} L{k} {sc.resolution:3d} {e['particles']:6d} {e['dt']:.3g} ({e['dt_limit']}) "
+                      f"{e['steps']:9.0f} {e['seconds']:9.0f} {budget:6.0f} -> {'ok' if fits else 'over_budget'}")
     print(f"total, each run capped at its budget: {total / 3600:.1f} CPU hours")
     return 0
 
