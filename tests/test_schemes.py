@@ -94,13 +94,14 @@ def test_campaign_archives_and_restores_each_scheme_and_the_sph_dem_archive(tmp_
 @pytest.mark.solver
 def test_two_schemes_of_one_case_run_to_two_places_and_both_rows(tmp_path):
     """Real SPH runs through `snakemake custom`: the regime's edac and the paper's WCSPH of one
-    case (D/dp 10, 6 s budgets), each under its own path, each a row and a caption line."""
+    case (D/dp 10, 6 s budgets), each under its own path, each a row and a caption line; a
+    further scheme runs a --configfile case only where its `cases` name it."""
     extra = tmp_path / "extra.yaml"
     extra.write_text(yaml.safe_dump({
         "cases": {"two_schemes": {"family": "laminar_newtonian", "fluid": {"rho": 1000, "mu": 1.0e-3},
                                   "U": 0.0005, "solvers": ["sph"]}},
         "presets": {"smoke": {"sph": {"laminar": {"ladder": [10], "budget_s": 6, "schemes": {
-            "paper": {"ladder": [10], "budget_s": 6}}}}}}}))
+            "paper": {"ladder": [10], "budget_s": 6, "cases": ["two_schemes"]}}}}}}}))
     done = subprocess.run([sys.executable, "-m", "snakemake", "custom", "--configfile", str(extra),
                            "--config", "preset=smoke", "--cores", "2", "--snakefile",
                            str(ROOT / "Snakefile"), "--directory", str(tmp_path)],

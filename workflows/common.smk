@@ -25,10 +25,12 @@ def selected(key):
 
 
 def preset_runs(key, case):
-    """False where the preset's settings for the run key list `cases` of the built-in matrix
-    without this one; a case from a --configfile always runs."""
+    """False where the preset's settings for the run key list `cases` without this one; a case
+    from a --configfile always runs its regime's own scheme, a further scheme (solver@scheme)
+    only where its `cases` name it or it has none."""
     settings = regime_settings(config, key, config["cases"][case]["family"]) or {}
-    return case in settings.get("cases", [case]) or case in custom_case_names(config)
+    further = split_run_key(key)[1] is not None
+    return case in settings.get("cases", [case]) or (case in custom_case_names(config) and not further)
 
 
 def case_keys(case):
@@ -45,10 +47,12 @@ def case_runs(case):
 
 
 def case_pending(case):
-    """(case, run key, status, why) for solvers the case lists that have no adapter yet
-    (not_available), that solvers_to_run leaves out or the preset's `cases` omits (not_run)."""
-    return [(case, k, NOT_RUN if available(split_run_key(k)[0]) else NOT_AVAILABLE, pending_reason(k, case))
-            for k in case_keys(case) if not (selected(k) and preset_runs(k, case))]
+    """(case, solver, status, why) for solvers the case lists that have no adapter yet
+    (not_available), that solvers_to_run leaves out or the preset's `cases` omits (not_run).
+    A further scheme is an addition where a preset asks for it: no row where it does not run."""
+    c = config["cases"][case]
+    return [(case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s, case))
+            for s in c["solvers"] if not (selected(s) and preset_runs(s, case))]
 
 
 def pending_reason(key, case=None):
