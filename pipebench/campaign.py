@@ -5,9 +5,9 @@
 
 `archive` copies each run's result.nc, the tail of its monitor.jsonl, the tails of its solver
 logs and its Snakemake log line (never the case directory) from
-results/runs/{preset}/{solver}/{case}/{level}/ to campaign/{preset}/{solver}/{case}/{level}/
-(stability points: results/runs/{preset}/stability/{solver}/{point}/{level}/, judged against
-the point's own config),
+results/runs/{preset}/{key}/{case}/{level}/ to campaign/{preset}/{key}/{case}/{level}/ (key: the
+solver, or solver@scheme for a further SPH scheme; stability points:
+results/runs/{preset}/stability/{solver}/{point}/{level}/, judged against the point's own config),
 with a manifest.json (git commit, config_hash, date, cores, wall time, status) and an index.csv
 of all manifests of the preset. `restore` copies back every archived run whose config_hash is
 today's (the same config the workflow gets: built-in matrix, configfiles, preset) and lists the
@@ -34,8 +34,8 @@ MONITOR_LINES = 20  # last monitor records: the run's final state and how it got
 LOG_LINES = 200  # solver log tail: the end of the run and any error
 RESULT = "result.nc"
 MANIFEST = "manifest.json"
-INDEX_COLUMNS = ["path", "solver", "case", "level", "status", "config_hash", "git_commit",
-                 "date", "cores", "wall_s", "reason"]
+INDEX_COLUMNS = ["path", "solver", "scheme", "case", "level", "status", "config_hash",
+                 "git_commit", "date", "cores", "wall_s", "reason"]
 STABILITY = "stability"  # the folder of the stability points' runs (workflows/stability.smk)
 
 
@@ -50,7 +50,7 @@ def _copy_atomic(src, dest):
 
 
 def run_dirs(root):
-    """{solver}/{case}/{level} and stability/{solver}/{point}/{level} folders under root that
+    """{key}/{case}/{level} and stability/{solver}/{point}/{level} folders under root that
     hold a result.nc, sorted."""
     root = Path(root)
     figure = [p.parent for p in root.glob(f"*/*/*/{RESULT}") if p.parent.parent.parent.name != STABILITY]
@@ -96,7 +96,8 @@ def archive(preset, results="results", campaign="campaign"):
         if rule_log(results, preset, rel).exists():
             _copy_atomic(rule_log(results, preset, rel), dest / "run.log")
         manifest = {
-            "path": str(rel), "preset": preset, "solver": a["solver"], "case": a["case"], "level": a["level"],
+            "path": str(rel), "preset": preset, "solver": a["solver"], "scheme": a.get("scheme", ""),
+            "run_key": a.get("run_key", a["solver"]), "case": a["case"], "level": a["level"],
             "status": a["status"], "reason": a["reason"], "config_hash": a["config_hash"],
             "git_commit": a["git_commit"], "archived_at_commit": commit,
             "date": datetime.datetime.fromtimestamp((run / RESULT).stat().st_mtime,
@@ -113,7 +114,7 @@ def write_index(dest_root):
     """index.csv: one row per archived run of the preset (old and new sittings alike)."""
     rows = [json.loads(p.read_text()) for p in sorted(Path(dest_root).rglob(MANIFEST))]
     for row in rows:
-        row.setdefault("path", f"{row['solver']}/{row['case']}/{row['level']}")
+        row.setdefault("path", f"{row.get('run_key', row['solver'])}/{row['case']}/{row['level']}")
     if not rows:
         return
     write_csv_atomic(rows, Path(dest_root) / "index.csv", INDEX_COLUMNS)

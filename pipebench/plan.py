@@ -301,7 +301,7 @@ def planned_runs(config, model):
     sys.path.insert(0, str(ROOT / "scripts"))
     from sph_cost import STEADY_FACTOR, estimate
 
-    from pipebench.config import levels
+    from pipebench.config import levels, run_keys
     from pipebench.scene import build_scene
 
     runs = []
@@ -309,9 +309,12 @@ def planned_runs(config, model):
         if "figure" not in case:
             continue
         reg = "turbulent" if case["family"] == "turbulent_newtonian" else "laminar"
-        for solver in case["solvers"]:
-            for level in levels(config, solver, case["family"]):
-                scene = build_scene(config, name, solver, level)
+        for key in (k for s in case["solvers"] for k in run_keys(config, s, case["family"])):
+            for level in levels(config, key, case["family"]):
+                scene = build_scene(config, name, key, level)
+                solver = scene.solver
+                if name not in scene.settings.get("cases", [name]):
+                    continue
                 budget = scene.settings["budget_s"]
                 cores = scene.settings.get("ranks", 1)
                 if solver == "openfoam":
