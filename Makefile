@@ -6,7 +6,7 @@ SNAKE    := $(VENV)/bin/snakemake
 STAMP    := $(VENV)/.pipebench-installed
 CORES    ?= 2
 
-.PHONY: setup system smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore
+.PHONY: setup system lint smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore
 
 setup: system $(STAMP) sph-plugin
 
@@ -58,8 +58,12 @@ smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES) --report results/report.html
 	@echo "smoke: results/figures/fig06.png results/tables/fig06.csv results/report.html"
 
+# ruff's rule set is in pyproject.toml; it runs first, in well under a second
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
 # the browser test opens the report the smoke target just built: seconds, no second smoke run
-test: setup
+test: setup lint
 	$(PY) -m pytest -q -m "not browser and not slow and not smoke_outputs" tests
 	$(MAKE) --no-print-directory smoke
 	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m "browser or smoke_outputs" tests/test_report_browser.py tests/test_stability.py

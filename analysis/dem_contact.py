@@ -3,8 +3,6 @@ model is verification.dem.contact, the runs verification.dem.run)."""
 
 from __future__ import annotations
 
-import numpy as np
-
 from pipebench.tables import write_csv_atomic
 from verification.dem.contact import (CLIPPED_CODES, CODES, COLUMNS, OBLIQUE_TOLERANCE, TOLERANCES,  # noqa: F401
                                       verdicts)

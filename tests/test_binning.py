@@ -32,7 +32,9 @@ def test_quadrature_weights_sum_to_section_areas():
 
 
 def test_bin_profile_of_quadratic_matches_exact_section_means():
-    u = lambda xi: 2 * (1 - xi**2)
+    def u(xi):
+        return 2 * (1 - xi**2)
+
     mean, std = binning.bin_profile(u, R)
     e = binning.ring_edges(R) / R
     a, b = e[:-1], e[1:]

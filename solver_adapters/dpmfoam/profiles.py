@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 from foamlib import FoamCase
 
-from pipebench.binning import (bin_eulerian, bin_lagrangian, concentration_profile, r_signed,
+from pipebench.binning import (bin_eulerian, bin_lagrangian, concentration_profile,
                               section_quadrature)
 from pipebench.result import base_attrs, key_numbers, make_result
 from solver_adapters.openfoam.dem_contact import read_parcels
