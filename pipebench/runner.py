@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -14,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 SAFE_NAME = re.compile(r"^[A-Za-z0-9_.+-]+$")
+SETPRIV = shutil.which("setpriv", path="/usr/bin:/bin")  # util-linux, on every Debian
 
 
 @dataclass
@@ -42,6 +44,13 @@ def check_name(value, what):
     return value
 
 
+def dying_with_parent(argv):
+    """argv run through `setpriv --pdeathsig KILL`, so that the solver, which runs in its own
+    session for the budget's group kill, is killed when the job that started it dies (a killed
+    workflow leaves no orphan solver writing into a case that its rerun renders anew)."""
+    return [SETPRIV, "--pdeathsig", "KILL", "--", *argv] if SETPRIV else list(argv)
+
+
 def run_logged(argv, cwd, log_path, budget_s, env=None):
     """Run argv in cwd, stdout+stderr appended to log_path; kill the process group at budget_s."""
     if not argv or not all(isinstance(a, str) for a in argv):
@@ -53,7 +62,7 @@ def run_logged(argv, cwd, log_path, budget_s, env=None):
     with open(log_path, "a") as log:
         log.write(f"$ {' '.join(argv)}\n")
         log.flush()
-        proc = subprocess.Popen(argv, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
+        proc = subprocess.Popen(dying_with_parent(argv), cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, env=full_env, start_new_session=True)
         try:
             rc = proc.wait(timeout=max(budget_s, 0.1))

@@ -24,17 +24,21 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipebench.runner import RunRecord, run_logged
+from pipebench.runner import RunRecord, dying_with_parent, run_logged
 from pipebench.status import OVER_BUDGET
 
 from .foamdict import write_dict
 
 FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam", "FOAM_SIGFPE": "1"}
-GRADIENT = re.compile(r"uncorrected Ubar = [^,]+, pressure gradient = ([^\s,]+)")
+GRADIENT = re.compile(r"uncorrected Ubar = ([^,]+), pressure gradient = ([^\s,]+)")
 PROBE_UX = re.compile(r"\(\s*([^\s()]+)\s+[^\s()]+\s+[^\s()]+\s*\)")
 PROBE_FILE = Path("postProcessing") / "probes" / "0" / "U"
 VERSION = re.compile(r"^Build\s*:\s*(\S+)|^Version:\s*(\S+)", re.M)
 FATAL = re.compile(r"FOAM FATAL|Foam::sigFpe::sigHandler")
+SIGFPE = "Foam::sigFpe::sigHandler"  # FOAM_SIGFPE traps the first NaN or overflow: a divergence
+# a bulk velocity before the force's correction, or a probe velocity, this many times U is a
+# blow-up: SIMPLE can diverge to huge finite values without ever producing a NaN
+BLOWUP = 100.0
 
 
 @dataclass
@@ -47,7 +51,7 @@ class FoamRun(RunRecord):
 
 def _spawn(argv, case_dir, log_path):
     log = open(log_path, "w")
-    proc = subprocess.Popen(argv, cwd=case_dir, stdout=log, stderr=subprocess.STDOUT,
+    proc = subprocess.Popen(dying_with_parent(argv), cwd=case_dir, stdout=log, stderr=subprocess.STDOUT,
                             stdin=subprocess.DEVNULL, env=dict(os.environ, **FOAM_ENV),
                             start_new_session=True)
     return proc, log
@@ -59,10 +63,20 @@ def run_utility(argv, case_dir, budget_s, ranks=1):
     argv = mpi_launcher(ranks) + argv if ranks > 1 else argv
     outcome = run_logged(argv, case_dir, Path(case_dir) / f"log.{app}", budget_s, FOAM_ENV)
     if outcome.timed_out:
-        return False, f"{app} exceeded {budget_s:.0f} s"
+        return False, f"{app} exceeded its budget of {budget_s:.0f} s"
     if outcome.returncode != 0:
-        return False, f"{app} exited {outcome.returncode}: " + _fatal_excerpt(outcome.log)
+        return False, f"{app} {_exit_words(outcome.returncode)}: " + _fatal_excerpt(outcome.log)
     return True, ""
+
+
+def _exit_words(returncode):
+    """'exited 1', or 'killed by SIGKILL' for a process ended by a signal."""
+    if returncode < 0:
+        try:
+            return f"killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"killed by signal {-returncode}"
+    return f"exited {returncode}"
 
 
 def _fatal_excerpt(log_path):
@@ -92,6 +106,7 @@ class Monitor:
     def __init__(self, window, tol, U, probe_path=None):
         self.window, self.tol, self.U = window, tol, U
         self.gradient, self.probes = [], []  # probes: one list per probe (axial velocity)
+        self.ubar = []  # the bulk velocity before the force's correction
         self.iteration_error = math.inf
         self._log = _Tail()
         self._probe = _Tail()
@@ -100,7 +115,9 @@ class Monitor:
     def feed(self, log_path):
         lines = self._log.read(log_path)
         # meanVelocityForce prints the gradient twice per iteration; the second is final
-        self.gradient.extend(float(m.group(1)) for m in GRADIENT.finditer(lines))
+        for m in GRADIENT.finditer(lines):
+            self.ubar.append(float(m.group(1)))
+            self.gradient.append(float(m.group(2)))
         if self.probe_path is not None and Path(self.probe_path).exists():
             for line in self._probe.read(self.probe_path).splitlines():
                 if line and not line.startswith("#"):
@@ -115,6 +132,10 @@ class Monitor:
         if any(not math.isfinite(x) for x in g[-self.window:]) or any(
                 not math.isfinite(column[-1]) for column in self.probes if column):
             return "unstable", "NaN or Inf in the pressure gradient or the velocity probes"
+        fastest = max([abs(x) for x in self.ubar[-2:]] + [abs(c[-1]) for c in self.probes if c], default=0.0)
+        if fastest > BLOWUP * self.U:
+            return "unstable", (f"diverged: a velocity of {fastest:.3g} m/s, over {BLOWUP:.0f} U, in the "
+                                "bulk velocity or the probes")
         scale = max(abs(g[-1]), 1e-300) if g else 1.0
         errors = [remaining_change(g, self.window) / scale]
         errors += [remaining_change(column, self.window) / self.U for column in self.probes]
@@ -158,8 +179,9 @@ def mpi_launcher(ranks):
     return argv + (["--allow-run-as-root"] if os.geteuid() == 0 else [])
 
 
-def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1):
-    """Run app in case_dir under the monitor (on `ranks` MPI ranks if > 1); returns FoamRun."""
+def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1, case_budget_s=None):
+    """Run app in case_dir under the monitor (on `ranks` MPI ranks if > 1); returns FoamRun.
+    case_budget_s, the whole run's budget of which budget_s is what is left, names it in the reason."""
     case_dir = Path(case_dir)
     log_path = case_dir / f"log.{app}"
     out = FoamRun(logs=[log_path.name])
@@ -183,7 +205,7 @@ def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1):
                 stop_requested, out.converged = True, True
             if time.perf_counter() - start > budget_s:
                 os.killpg(proc.pid, signal.SIGKILL)
-                out.status, out.reason = OVER_BUDGET, f"no steady state within the budget of {budget_s:.0f} s"
+                out.status, out.reason = OVER_BUDGET, f"no steady state within the budget of {case_budget_s or budget_s:g} s"
         proc.wait()
     finally:
         log.close()
@@ -195,12 +217,18 @@ def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1):
     out.solver_version = _version(log_path)
     if out.status in ("unstable", OVER_BUDGET):
         return out
-    if proc.returncode != 0:
+    if proc.returncode != 0 and SIGFPE in Path(log_path).read_text(errors="replace"):
+        out.status = "unstable"
+        out.reason = f"{app} diverged: floating-point exception (NaN or overflow) after {out.n_steps} iterations"
+    elif proc.returncode != 0:
         out.status = "failed"
-        out.reason = out.reason or f"{app} exited {proc.returncode}: " + _fatal_excerpt(log_path)
+        out.reason = out.reason or f"{app} {_exit_words(proc.returncode)}: " + _fatal_excerpt(log_path)
     elif not out.converged:
-        verdict, _ = monitor.verdict()
+        verdict, reason = monitor.verdict()
         out.converged = verdict == "ok"
+        if verdict == "unstable":
+            out.status, out.reason = "unstable", reason
+            return out
         out.status = "ok" if out.converged else "over_budget"
         out.reason = "" if out.converged else (
             f"no steady state after {out.n_steps} iterations (max_iterations reached): "
@@ -234,7 +262,8 @@ def run(scene, case_dir, budget_s):
         if not ok:
             return FoamRun(reason=message, wall_s=time.perf_counter() - start, logs=logs)
     result = run_solver(case_dir, "simpleFoam", budget_s - (time.perf_counter() - start), scene.U,
-                        tol=scene.settings.get("iteration_tolerance", 1e-5), ranks=ranks)
+                        tol=scene.settings.get("iteration_tolerance", 1e-5), ranks=ranks,
+                        case_budget_s=budget_s)
     for argv in after if result.status == "ok" else []:
         ok, message = run_utility(argv, case_dir, 120)
         if not ok:

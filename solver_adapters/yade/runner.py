@@ -15,7 +15,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from pipebench.runner import check_name
+from pipebench.runner import check_name, dying_with_parent
 from pipebench.status import OVER_BUDGET
 
 YADE_PYTHON = "/usr/bin/python3.11"
@@ -92,7 +92,7 @@ def run_argv(argv, work_dir, log_path, budget_s, poll_s=0.05):
     with open(log_path, "a") as log:
         log.write(f"$ {' '.join(argv)}\n")
         log.flush()
-        proc = subprocess.Popen(argv, cwd=work_dir, stdout=log, stderr=subprocess.STDOUT,
+        proc = subprocess.Popen(dying_with_parent(argv), cwd=work_dir, stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, env=env, start_new_session=True)
         while proc.poll() is None:
             found = listeners_of(proc.pid)
