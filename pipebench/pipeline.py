@@ -42,6 +42,9 @@ def run_case(config, solver, case_name, level, output, log_path=None):
         ds = with_reference(ds, scene)
     except Exception as exc:  # the run's own result still stands; analysis marks it stale
         ds.attrs["reason"] = f"{ds.attrs['reason']}; no reference stored: {type(exc).__name__}: {exc}"
+    # a job killed while writing leaves its temporary file behind: never read, removed here
+    for stale in output.parent.glob(f".{output.name}.*.part"):
+        stale.unlink(missing_ok=True)
     write_atomic(ds, output)
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from pipebench.binning import bin_lagrangian
+from pipebench.tables import atomic_file
 
 RESERVE_S = 2.0  # kept from the budget for writing the samples
 
@@ -341,7 +342,9 @@ def drive(case_dir, budget_s):
     out["drive_mean"] = float(np.mean([w["drive"] for w in chosen] if chosen else [c["drive"] for c in kept])) \
         if kept else math.nan
     write_samples(case_dir, [c["snap"] for c in kept], out)
-    (case_dir / "outcome.json").write_text(json.dumps(out, indent=1))
+    # whole or absent: run.py reads a driver killed while writing as one without an outcome
+    with atomic_file(case_dir / "outcome.json") as tmp:
+        Path(tmp).write_text(json.dumps(out, indent=1))
     return out
 
 
