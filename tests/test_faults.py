@@ -1,0 +1,237 @@
+"""Faults with the real solvers at tiny size: a solver killed mid-run, a diverging run and a run
+past its budget each end as a result.nc with its status word and reason, the solver log kept and
+no temporary file left; a killed workflow resumes without recomputing its finished runs, leaves
+no solver running, and a bad configfile loses no result."""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import psutil
+import pytest
+import yaml
+
+from conftest import ROOT
+from pipebench import status
+from pipebench.pipeline import run_case
+from pipebench.result import read_result
+from solver_adapters import openfoam
+
+pytestmark = pytest.mark.solver
+
+
+def case_processes(case_dir, match):
+    """Live processes whose working directory is case_dir and whose command line matches."""
+    found = []
+    for proc in psutil.process_iter(["cwd", "cmdline"]):
+        try:
+            if proc.info["cwd"] == str(case_dir) and match(proc.info["cmdline"] or []):
+                found.append(proc)
+        except psutil.Error:
+            pass
+    return found
+
+
+def wait_for(condition, timeout_s, what):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"{what} did not happen within {timeout_s} s")
+
+
+def in_background(config, solver, case, level, out):
+    """run_case in a thread, as a workflow job runs it; returns the thread."""
+    thread = threading.Thread(target=run_case, args=(config, solver, case, level, out), daemon=True)
+    thread.start()
+    return thread
+
+
+def recorded(out, word, reason, logs):
+    """The result at out says `word` with `reason` in its reason; its logs sit beside it; no
+    temporary file is left anywhere under the run's folder."""
+    ds = read_result(out)
+    assert ds.attrs["status"] == word, ds.attrs["reason"]
+    assert re.search(reason, ds.attrs["reason"]), ds.attrs["reason"]
+    assert ds.sizes["section"] == 40
+    for name in logs:
+        assert (out.parent / name).stat().st_size > 0, name
+    assert not [p for p in out.parent.rglob("*") if p.name.endswith(".part")]
+    return ds
+
+
+def is_app(name):
+    return lambda argv: bool(argv) and os.path.basename(argv[0]) == name
+
+
+def is_driver(argv):
+    return "solver_adapters.lammps.drive" in argv
+
+
+# ---------------------------------------------------------------- OpenFOAM
+
+
+@pytest.mark.openfoam
+def test_openfoam_solver_killed_mid_run_is_failed(config, tmp_path):
+    out = tmp_path / "result.nc"
+    job = in_background(config, "openfoam", "bingham_ty7", "L2", out)  # thousands of iterations
+    case = tmp_path / "case"
+    solver = wait_for(lambda: case_processes(case, is_app("simpleFoam")), 60, "simpleFoam start")[0]
+    wait_for(lambda: (case / "log.simpleFoam").exists() and "Time = 20\n" in (case / "log.simpleFoam").read_text(),
+             30, "20 iterations")
+    os.kill(solver.pid, signal.SIGKILL)
+    job.join(60)
+    assert not job.is_alive()
+    recorded(out, status.FAILED, "simpleFoam killed by SIGKILL", ["log.blockMesh", "log.simpleFoam"])
+
+
+def diverging(relax_u):
+    """openfoam.render with SIMPLE (not SIMPLEC) and U under-relaxed by relax_u: a setting that
+    OpenFOAM accepts and that diverges (1.0) or overflows at once (1.9)."""
+    real_render = openfoam.render
+
+    def render(scene, case_dir):
+        case = real_render(scene, case_dir)
+        path = case / "system" / "fvSolution"
+        text = path.read_text().replace("consistent yes;", "consistent no;")
+        text, n = re.subn(r"(equations\s*\{\s*U )[^;]+;", rf"\g<1>{relax_u};", text)
+        assert n == 1 and "consistent no;" in text
+        path.write_text(text)
+        return case
+
+    return render
+
+
+@pytest.mark.openfoam
+@pytest.mark.parametrize("relax_u, reason", [
+    ("1.0", r"diverged: a velocity of .* over 100 U"),     # grows to 1e15 U without a NaN
+    ("1.9", r"simpleFoam diverged: floating-point exception"),  # trapped by FOAM_SIGFPE
+])
+def test_openfoam_divergence_is_unstable(config, tmp_path, monkeypatch, relax_u, reason):
+    monkeypatch.setattr(openfoam, "render", diverging(relax_u))
+    out = tmp_path / "result.nc"
+    ds = run_case(config, "openfoam", "newt_re20", "L0", out)
+    recorded(out, status.UNSTABLE, reason, ["log.simpleFoam"])
+    assert ds.attrs["n_steps"] < 200  # caught as it blows up, not at max_iterations (20 000)
+
+
+@pytest.mark.openfoam
+def test_openfoam_over_budget_keeps_its_log(config, tmp_path):
+    config["presets"]["smoke"]["openfoam"]["laminar"].update(budget_s=1.5, max_iterations=10**7)
+    out = tmp_path / "result.nc"
+    ds = run_case(config, "openfoam", "bingham_ty7", "L2", out)
+    recorded(out, status.OVER_BUDGET, "no steady state within the budget of 1.5 s", ["log.simpleFoam"])
+    assert ds.attrs["n_steps"] > 0
+    assert not case_processes(tmp_path / "case", is_app("simpleFoam"))
+
+
+# ---------------------------------------------------------------- SPH (LAMMPS)
+
+SPH_LOGS = ["log.driver", "log.lammps", "monitor.jsonl"]
+
+
+@pytest.mark.lammps
+def test_sph_driver_killed_mid_run_is_failed(config, tmp_path):
+    out = tmp_path / "result.nc"
+    job = in_background(config, "sph", "newt_re20", "L0", out)
+    case = (tmp_path / "case").resolve()
+    driver = wait_for(lambda: case_processes(case, is_driver), 60, "the LAMMPS driver start")[0]
+    wait_for(lambda: (case / "monitor.jsonl").exists() and (case / "monitor.jsonl").read_text().count("\n") >= 2,
+             60, "two chunks")
+    os.kill(driver.pid, signal.SIGKILL)
+    job.join(60)
+    assert not job.is_alive()
+    recorded(out, status.FAILED, "driver exited -9 without an outcome", SPH_LOGS)
+    assert not (case / "outcome.json").exists()
+
+
+@pytest.mark.lammps
+def test_sph_divergence_is_unstable(config, tmp_path):
+    # five times the step its stability bounds allow: schema-valid, and it blows up
+    config["presets"]["smoke"]["sph"]["laminar"]["dt_factor"] = 5.0
+    out = tmp_path / "result.nc"
+    ds = run_case(config, "sph", "newt_re20", "L0", out)
+    # the checks after a chunk, or LAMMPS itself when particles leave the box within one
+    recorded(out, status.UNSTABLE, r"NaN or Inf|density variation|particles lost|kinetic energy|Lost atoms",
+             ["log.driver", "log.lammps"])
+    assert ds.attrs["dt_factor"] == 5.0
+
+
+@pytest.mark.lammps
+def test_sph_over_budget_keeps_its_log(config, tmp_path):
+    config["presets"]["smoke"]["sph"]["laminar"]["budget_s"] = 5
+    out = tmp_path / "result.nc"
+    run_case(config, "sph", "newt_re20", "L0", out)
+    recorded(out, status.OVER_BUDGET, "budget of 5 s ended", SPH_LOGS)
+
+
+# ---------------------------------------------------------------- the workflow
+
+FAST, KILLED = "newt_re20/L0", "bingham_ty7/L2"
+
+
+def snakemake(workdir, targets, *extra, **popen):
+    argv = [sys.executable, "-m", "snakemake", *targets, "--config", "preset=smoke", "--cores", "1",
+            "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir), *extra]
+    return subprocess.Popen(argv, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, **popen)
+
+
+def bad_configfile(tmp_path):
+    """A configfile that redefines a built-in case with a refused value (mu < 0): accepted, it
+    would change that case's finished run and rerun it."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"cases": {"newt_re20": {
+        "family": "laminar_newtonian", "fluid": {"rho": 1000, "mu": -1.0e-3}, "U": 0.0005,
+        "solvers": ["openfoam"]}}}))
+    return bad
+
+
+@pytest.mark.openfoam
+def test_bad_configfile_loses_no_result(config, tmp_path):
+    finished = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20" / "L0" / "result.nc"
+    run_case(config, "openfoam", "newt_re20", "L0", finished)
+    before = (finished.stat().st_mtime_ns, finished.read_bytes())
+    target = str(finished.relative_to(tmp_path))
+    refused = snakemake(tmp_path, [target], "--configfile", str(bad_configfile(tmp_path)))
+    log = refused.communicate(timeout=120)[0]
+    assert refused.returncode != 0, log[-3000:]
+    assert "case 'newt_re20': field 'fluid.mu' = -0.001 is out of range" in log, log[-3000:]
+    assert (finished.stat().st_mtime_ns, finished.read_bytes()) == before
+    assert sorted(p.name for p in finished.parent.iterdir()) == sorted(
+        ["case", "result.nc", "log.blockMesh", "log.simpleFoam", "log.postProcess"])
+
+
+@pytest.mark.slow
+@pytest.mark.openfoam
+def test_killed_workflow_resumes_without_recomputing(tmp_path):
+    runs = tmp_path / "results" / "runs" / "smoke" / "openfoam"
+    targets = [f"results/runs/smoke/openfoam/{run}/result.nc" for run in (FAST, KILLED)]
+    # the fast run first (one core, prioritized), then killed while the slow one runs
+    first = snakemake(tmp_path, targets, "--prioritize", targets[0], start_new_session=True)
+    case = runs / KILLED / "case"
+    wait_for(lambda: case_processes(case, is_app("simpleFoam")), 120, "the second run's solver")
+    os.killpg(first.pid, signal.SIGKILL)  # the whole workflow, as a lost terminal or node does
+    first.wait(30)
+    finished = runs / FAST / "result.nc"
+    assert read_result(finished).attrs["status"] == status.OK
+    before = (finished.stat().st_mtime_ns, finished.read_bytes())
+    # the solvers die with their job: nothing keeps writing into the case the rerun renders anew
+    wait_for(lambda: not case_processes(case, is_app("simpleFoam")), 10, "the orphaned solver's end")
+    assert not (runs / KILLED / "result.nc").exists()
+
+    # Snakemake's lock outlives a killed workflow: --unlock, as its message says, then rerun
+    unlock = snakemake(tmp_path, targets, "--unlock")
+    assert unlock.wait(120) == 0, unlock.communicate()[0][-2000:]
+    second = snakemake(tmp_path, targets)
+    log = second.communicate(timeout=300)[0]
+    assert second.returncode == 0, log[-3000:]
+    assert (finished.stat().st_mtime_ns, finished.read_bytes()) == before
+    assert "case=bingham_ty7" in log and "case=newt_re20" not in log, log[-3000:]
+    assert read_result(runs / KILLED / "result.nc").attrs["status"] in status.RUN_STATUSES
