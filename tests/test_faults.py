@@ -235,3 +235,21 @@ def test_killed_workflow_resumes_without_recomputing(tmp_path):
     assert (finished.stat().st_mtime_ns, finished.read_bytes()) == before
     assert "case=bingham_ty7" in log and "case=newt_re20" not in log, log[-3000:]
     assert read_result(runs / KILLED / "result.nc").attrs["status"] in status.RUN_STATUSES
+
+
+# ---------------------------------------------------------------- CFD-DEM (DPMFoam)
+
+
+@pytest.mark.openfoam
+@pytest.mark.yade
+def test_cfd_dem_solver_killed_mid_run_is_failed(config, tmp_path):
+    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
+    settings.update(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=5)  # test_cfd_dem's tiny run
+    out = tmp_path / "result.nc"
+    job = in_background(config, "cfd_dem", "cs10_cmc", "L0", out)
+    case = tmp_path / "case"
+    solver = wait_for(lambda: case_processes(case, is_app("DPMFoam")), 120, "DPMFoam start")[0]
+    os.kill(solver.pid, signal.SIGKILL)
+    job.join(60)
+    assert not job.is_alive()
+    recorded(out, status.FAILED, "DPMFoam killed by SIGKILL", ["log.blockMesh", "log.DPMFoam"])
