@@ -51,6 +51,16 @@ def dying_with_parent(argv):
     return [SETPRIV, "--pdeathsig", "KILL", "--", *argv] if SETPRIV else list(argv)
 
 
+def exit_words(returncode):
+    """'exited 1', or 'killed by SIGKILL' for a process ended by a signal."""
+    if returncode < 0:
+        try:
+            return f"killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"killed by signal {-returncode}"
+    return f"exited {returncode}"
+
+
 def run_logged(argv, cwd, log_path, budget_s, env=None):
     """Run argv in cwd, stdout+stderr appended to log_path; kill the process group at budget_s."""
     if not argv or not all(isinstance(a, str) for a in argv):

@@ -147,7 +147,7 @@ def test_sph_driver_killed_mid_run_is_failed(config, tmp_path):
     os.kill(driver.pid, signal.SIGKILL)
     job.join(60)
     assert not job.is_alive()
-    recorded(out, status.FAILED, "driver exited -9 without an outcome", SPH_LOGS)
+    recorded(out, status.FAILED, "driver killed by SIGKILL without an outcome", SPH_LOGS)
     assert not (case / "outcome.json").exists()
 
 

@@ -13,7 +13,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipebench.runner import RunRecord, run_logged
+from pipebench.runner import RunRecord, exit_words, run_logged
 
 GRACE_S = 60.0  # beyond the budget, for a chunk in progress and writing the samples
 LOG_NAMES = ["log.driver", "log.lammps", "monitor.jsonl", "in.lmp", "control.json", "outcome.json"]
@@ -44,7 +44,7 @@ def run(scene, case_dir, budget_s):
         return result
     if not path.exists():
         tail = " ".join((case_dir / "log.driver").read_text(errors="replace")[-600:].split())
-        result.reason = f"driver exited {done.returncode} without an outcome: {tail}"
+        result.reason = f"driver {exit_words(done.returncode)} without an outcome: {tail}"
         return result
     out = json.loads(path.read_text())
     result.outcome = out

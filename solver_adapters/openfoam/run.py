@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipebench.runner import RunRecord, dying_with_parent, run_logged
+from pipebench.runner import RunRecord, dying_with_parent, exit_words, run_logged
 from pipebench.status import OVER_BUDGET
 
 from .foamdict import write_dict
@@ -65,18 +65,8 @@ def run_utility(argv, case_dir, budget_s, ranks=1):
     if outcome.timed_out:
         return False, f"{app} exceeded its budget of {budget_s:.0f} s"
     if outcome.returncode != 0:
-        return False, f"{app} {_exit_words(outcome.returncode)}: " + _fatal_excerpt(outcome.log)
+        return False, f"{app} {exit_words(outcome.returncode)}: " + _fatal_excerpt(outcome.log)
     return True, ""
-
-
-def _exit_words(returncode):
-    """'exited 1', or 'killed by SIGKILL' for a process ended by a signal."""
-    if returncode < 0:
-        try:
-            return f"killed by {signal.Signals(-returncode).name}"
-        except ValueError:
-            return f"killed by signal {-returncode}"
-    return f"exited {returncode}"
 
 
 def _fatal_excerpt(log_path):
@@ -222,7 +212,7 @@ def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1, case_b
         out.reason = f"{app} diverged: floating-point exception (NaN or overflow) after {out.n_steps} iterations"
     elif proc.returncode != 0:
         out.status = "failed"
-        out.reason = out.reason or f"{app} {_exit_words(proc.returncode)}: " + _fatal_excerpt(log_path)
+        out.reason = out.reason or f"{app} {exit_words(proc.returncode)}: " + _fatal_excerpt(log_path)
     elif not out.converged:
         verdict, reason = monitor.verdict()
         out.converged = verdict == "ok"
