@@ -240,6 +240,7 @@ def test_killed_workflow_resumes_without_recomputing(tmp_path):
 # ---------------------------------------------------------------- CFD-DEM (DPMFoam)
 
 
+@pytest.mark.slow  # its YADE packing costs 15 s; the over-budget run below stays in make test
 @pytest.mark.openfoam
 @pytest.mark.yade
 def test_cfd_dem_solver_killed_mid_run_is_failed(config, tmp_path):
@@ -253,3 +254,16 @@ def test_cfd_dem_solver_killed_mid_run_is_failed(config, tmp_path):
     job.join(60)
     assert not job.is_alive()
     recorded(out, status.FAILED, "DPMFoam killed by SIGKILL", ["log.blockMesh", "log.DPMFoam"])
+
+
+@pytest.mark.openfoam
+@pytest.mark.yade
+def test_cfd_dem_over_budget_keeps_its_log(config, tmp_path):
+    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
+    # the budget ends inside the first DPMFoam chunk, which run_utility then kills
+    settings.update(chunk_s=0.5, max_chunks=2, window_s=0.03, sample_every=5, budget_s=4)
+    out = tmp_path / "result.nc"
+    run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
+    # a killed chunk was `failed` while its message lacked the word the loop looks for
+    recorded(out, status.OVER_BUDGET, "DPMFoam exceeded its budget", ["log.blockMesh", "log.DPMFoam"])
+    assert not case_processes(tmp_path / "case", is_app("DPMFoam"))
