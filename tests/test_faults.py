@@ -267,3 +267,20 @@ def test_cfd_dem_over_budget_keeps_its_log(config, tmp_path):
     # a killed chunk was `failed` while its message lacked the word the loop looks for
     recorded(out, status.OVER_BUDGET, "DPMFoam exceeded its budget", ["log.blockMesh", "log.DPMFoam"])
     assert not case_processes(tmp_path / "case", is_app("DPMFoam"))
+
+
+@pytest.mark.slow  # 20 s: YADE packing and three DPMFoam chunks
+@pytest.mark.openfoam
+@pytest.mark.yade
+def test_cfd_dem_window_off_the_write_steps_is_still_sampled(config, tmp_path):
+    """sample_every 7 against 60-step chunks: DPMFoam writes at multiples of 7 steps from t = 0,
+    so the window's last chunk after a write would hold none; the run raised IndexError and lost
+    its window. Now the window ends at its last write."""
+    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
+    settings.update(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=7)
+    out = tmp_path / "result.nc"
+    ds = run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
+    a = ds.attrs
+    assert a["status"] in status.RUN_STATUSES and "Error" not in a["reason"], a["reason"]
+    assert a["n_samples"] == 4 and a["window_s_sampled"] == pytest.approx(0.027)
+    assert a["n_steps"] == 2 * 60 + 28

@@ -213,6 +213,11 @@ def _sample_window(loop, jump, window_steps, window_chunk, every):
     out.t_window = (loop.t, loop.t + window_steps * out.dt)
     while loop.t < out.t_window[1] - 0.5 * out.dt:
         steps = min(window_chunk, round((out.t_window[1] - loop.t) / out.dt))
+        if steps < every:
+            # DPMFoam writes at multiples of `every` time steps from t = 0, so a chunk shorter
+            # than that after a write writes nothing: the window ends at the last write
+            out.t_window = (out.t_window[0], loop.t)
+            break
         out.window_jumps.append(jump)
         ok, msg, jump = loop.chunk(jump, steps, every, sampling=True)
         if not ok or msg:
@@ -240,6 +245,8 @@ class _Loop:
         if not ok:
             return ok, msg, jump
         written = time_dirs(self.case_dir, after=self.t + 0.5 * out.dt)
+        if not written:
+            return False, f"DPMFoam wrote no time in {steps} steps from t = {self.t:g} s (writes every {write_every})", jump
         samples = [(t, *mixture_velocity(p, self.V, scene.particles.d_p)) for t, p in written]
         self.t = written[-1][0]
         if not all(math.isfinite(u) for _, u, _, _ in samples):
