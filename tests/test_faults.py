@@ -284,3 +284,29 @@ def test_cfd_dem_window_off_the_write_steps_is_still_sampled(config, tmp_path):
     assert a["status"] in status.RUN_STATUSES and "Error" not in a["reason"], a["reason"]
     assert a["n_samples"] == 4 and a["window_s_sampled"] == pytest.approx(0.027)
     assert a["n_steps"] == 2 * 60 + 28
+
+
+@pytest.mark.slow  # 15 s: YADE packing and one DPMFoam chunk
+@pytest.mark.openfoam
+@pytest.mark.yade
+def test_cfd_dem_floating_point_exception_is_unstable(config, tmp_path, monkeypatch):
+    """A liquid density of 0 in the rendered case: DPMFoam accepts it and FOAM_SIGFPE traps the
+    division at the first step, as it traps the NaN of a diverging run (was `failed`)."""
+    import solver_adapters.dpmfoam as dpmfoam
+
+    real_render = dpmfoam.render
+
+    def render(scene, case_dir):
+        rendered = real_render(scene, case_dir)
+        path = case_dir / "constant" / "transportProperties"
+        text, n = re.subn(r"rho\.liquid [^;]+;", "rho.liquid 0;", path.read_text())
+        assert n == 1
+        path.write_text(text)
+        return rendered
+
+    monkeypatch.setattr(dpmfoam, "render", render)
+    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
+    settings.update(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=5)
+    out = tmp_path / "result.nc"
+    run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
+    recorded(out, status.UNSTABLE, "DPMFoam diverged: floating-point exception", ["log.DPMFoam"])

@@ -39,7 +39,7 @@ from foamlib import FoamCase
 from pipebench.runner import RunRecord
 from pipebench.status import OVER_BUDGET
 from solver_adapters.openfoam.dem_contact import read_parcels
-from solver_adapters.openfoam.run import _fatal_excerpt, _version, run_utility
+from solver_adapters.openfoam.run import SIGFPE, _fatal_excerpt, _version, run_utility
 
 from . import case_files as rd
 
@@ -240,8 +240,10 @@ class _Loop:
         the mixture velocity is not finite."""
         out, scene = self.out, self.scene
         began, steps_before = time.perf_counter(), out.n_steps
-        ok, msg = _chunk(self.case_dir, out, self.t, steps, write_every, self.left())
+        ok, msg, diverged = _chunk(self.case_dir, out, self.t, steps, write_every, self.left())
         self.step_s = (time.perf_counter() - began) / max(1, out.n_steps - steps_before)
+        if diverged:
+            return True, msg, jump
         if not ok:
             return ok, msg, jump
         written = time_dirs(self.case_dir, after=self.t + 0.5 * out.dt)
@@ -266,8 +268,9 @@ class _Loop:
 
 
 def _chunk(case_dir, out, t, steps, write_every, budget_s):
+    """(ok, message, diverged): diverged when FOAM_SIGFPE trapped a NaN or an overflow."""
     if budget_s <= 0:
-        return False, "no budget left for the next chunk"
+        return False, "no budget left for the next chunk", False
     rd.write_control(case_dir, out.dt, t, t + steps * out.dt, write_every)
     log = Path(case_dir) / "log.DPMFoam"
     mark = log.stat().st_size if log.exists() else 0
@@ -282,9 +285,11 @@ def _chunk(case_dir, out, t, steps, write_every, budget_s):
     if not out.n_injected:
         m = re.search(r"parcels added\s*=\s*(\d+)", new)
         out.n_injected = int(m.group(1)) if m else 0
-    if ok and ("FOAM FATAL" in new or "sigFpe" in new):
-        return False, "DPMFoam reported a fatal error: " + _fatal_excerpt(log)
-    return ok, msg
+    if SIGFPE in new:
+        return False, f"DPMFoam diverged: floating-point exception (NaN or overflow) after t = {t:g} s", True
+    if ok and "FOAM FATAL" in new:
+        return False, "DPMFoam reported a fatal error: " + _fatal_excerpt(log), False
+    return ok, msg, False
 
 
 def _keep_latest(case_dir):
