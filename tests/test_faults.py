@@ -110,7 +110,7 @@ def diverging(relax_u):
 
 @pytest.mark.openfoam
 @pytest.mark.parametrize("relax_u, reason", [
-    ("1.0", r"diverged: a velocity of .* over 100 U"),     # grows to 1e15 U without a NaN
+    ("1.0", r"diverged: a velocity of .* over 100 U"),  # grows without bound, never a NaN
     ("1.9", r"simpleFoam diverged: floating-point exception"),  # trapped by FOAM_SIGFPE
 ])
 def test_openfoam_divergence_is_unstable(config, tmp_path, monkeypatch, relax_u, reason):
@@ -240,12 +240,17 @@ def test_killed_workflow_resumes_without_recomputing(tmp_path):
 # ---------------------------------------------------------------- CFD-DEM (DPMFoam)
 
 
+def tiny_cfd_dem(config, **changes):
+    """test_cfd_dem's tiny laminar run (two 60-step chunks, a 30-step window) with changes."""
+    config["presets"]["smoke"]["cfd_dem"]["particle_laden"].update(
+        dict(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=5), **changes)
+
+
 @pytest.mark.slow  # its YADE packing costs 15 s; the over-budget run below stays in make test
 @pytest.mark.openfoam
 @pytest.mark.yade
 def test_cfd_dem_solver_killed_mid_run_is_failed(config, tmp_path):
-    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
-    settings.update(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=5)  # test_cfd_dem's tiny run
+    tiny_cfd_dem(config)
     out = tmp_path / "result.nc"
     job = in_background(config, "cfd_dem", "cs10_cmc", "L0", out)
     case = tmp_path / "case"
@@ -259,9 +264,7 @@ def test_cfd_dem_solver_killed_mid_run_is_failed(config, tmp_path):
 @pytest.mark.openfoam
 @pytest.mark.yade
 def test_cfd_dem_over_budget_keeps_its_log(config, tmp_path):
-    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
-    # the budget ends inside the first DPMFoam chunk, which run_utility then kills
-    settings.update(chunk_s=0.5, max_chunks=2, window_s=0.03, sample_every=5, budget_s=4)
+    tiny_cfd_dem(config, chunk_s=0.5, budget_s=4)  # the budget ends inside the first chunk
     out = tmp_path / "result.nc"
     run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
     # a killed chunk was `failed` while its message lacked the word the loop looks for
@@ -276,8 +279,7 @@ def test_cfd_dem_window_off_the_write_steps_is_still_sampled(config, tmp_path):
     """sample_every 7 against 60-step chunks: DPMFoam writes at multiples of 7 steps from t = 0,
     so the window's last chunk after a write would hold none; the run raised IndexError and lost
     its window. Now the window ends at its last write."""
-    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
-    settings.update(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=7)
+    tiny_cfd_dem(config, sample_every=7)
     out = tmp_path / "result.nc"
     ds = run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
     a = ds.attrs
@@ -305,8 +307,7 @@ def test_cfd_dem_floating_point_exception_is_unstable(config, tmp_path, monkeypa
         return rendered
 
     monkeypatch.setattr(dpmfoam, "render", render)
-    settings = config["presets"]["smoke"]["cfd_dem"]["particle_laden"]
-    settings.update(chunk_s=0.06, max_chunks=2, window_s=0.03, sample_every=5)
+    tiny_cfd_dem(config)
     out = tmp_path / "result.nc"
     run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
     recorded(out, status.UNSTABLE, "DPMFoam diverged: floating-point exception", ["log.DPMFoam"])
