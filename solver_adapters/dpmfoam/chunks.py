@@ -39,7 +39,7 @@ from foamlib import FoamCase
 from pipebench.runner import RunRecord
 from pipebench.status import OVER_BUDGET
 from solver_adapters.openfoam.dem_contact import read_parcels
-from solver_adapters.openfoam.run import _fatal_excerpt, _version, run_utility
+from solver_adapters.openfoam.run import SIGFPE, _fatal_excerpt, _version, run_utility
 
 from . import case_files as rd
 
@@ -213,6 +213,11 @@ def _sample_window(loop, jump, window_steps, window_chunk, every):
     out.t_window = (loop.t, loop.t + window_steps * out.dt)
     while loop.t < out.t_window[1] - 0.5 * out.dt:
         steps = min(window_chunk, round((out.t_window[1] - loop.t) / out.dt))
+        if steps < every:
+            # DPMFoam writes at multiples of `every` time steps from t = 0, so a chunk shorter
+            # than that after a write writes nothing: the window ends at the last write
+            out.t_window = (out.t_window[0], loop.t)
+            break
         out.window_jumps.append(jump)
         ok, msg, jump = loop.chunk(jump, steps, every, sampling=True)
         if not ok or msg:
@@ -235,11 +240,15 @@ class _Loop:
         the mixture velocity is not finite."""
         out, scene = self.out, self.scene
         began, steps_before = time.perf_counter(), out.n_steps
-        ok, msg = _chunk(self.case_dir, out, self.t, steps, write_every, self.left())
+        ok, msg, diverged = _chunk(self.case_dir, out, self.t, steps, write_every, self.left())
         self.step_s = (time.perf_counter() - began) / max(1, out.n_steps - steps_before)
+        if diverged:
+            return True, msg, jump
         if not ok:
             return ok, msg, jump
         written = time_dirs(self.case_dir, after=self.t + 0.5 * out.dt)
+        if not written:
+            return False, f"DPMFoam wrote no time in {steps} steps from t = {self.t:g} s (writes every {write_every})", jump
         samples = [(t, *mixture_velocity(p, self.V, scene.particles.d_p)) for t, p in written]
         self.t = written[-1][0]
         if not all(math.isfinite(u) for _, u, _, _ in samples):
@@ -259,8 +268,9 @@ class _Loop:
 
 
 def _chunk(case_dir, out, t, steps, write_every, budget_s):
+    """(ok, message, diverged): diverged when FOAM_SIGFPE trapped a NaN or an overflow."""
     if budget_s <= 0:
-        return False, "no budget left for the next chunk"
+        return False, "no budget left for the next chunk", False
     rd.write_control(case_dir, out.dt, t, t + steps * out.dt, write_every)
     log = Path(case_dir) / "log.DPMFoam"
     mark = log.stat().st_size if log.exists() else 0
@@ -275,9 +285,11 @@ def _chunk(case_dir, out, t, steps, write_every, budget_s):
     if not out.n_injected:
         m = re.search(r"parcels added\s*=\s*(\d+)", new)
         out.n_injected = int(m.group(1)) if m else 0
-    if ok and ("FOAM FATAL" in new or "sigFpe" in new):
-        return False, "DPMFoam reported a fatal error: " + _fatal_excerpt(log)
-    return ok, msg
+    if SIGFPE in new:
+        return False, f"DPMFoam diverged: floating-point exception (NaN or overflow) after t = {t:g} s", True
+    if ok and "FOAM FATAL" in new:
+        return False, "DPMFoam reported a fatal error: " + _fatal_excerpt(log), False
+    return ok, msg, False
 
 
 def _keep_latest(case_dir):
