@@ -90,7 +90,7 @@ def harvest(dirs):
 def append_new(rows, archive=ARCHIVE):
     """Append the rows the archive lacks (by KEY); returns how many."""
     with open(archive) as fh:
-        have = {tuple(r[k] for k in KEY) for r in csv.DictReader(l for l in fh if not l.startswith("#"))}
+        have = {tuple(r[k] for k in KEY) for r in csv.DictReader(line for line in fh if not line.startswith("#"))}
     new = [r for r in rows if tuple(str(r[k]) for k in KEY) not in have]
     with open(archive, "a", newline="") as fh:
         csv.DictWriter(fh, COLUMNS, lineterminator="\n").writerows(new)

@@ -17,9 +17,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from pipebench.config import builtin_config, regime_of, validate_config
-from pipebench.pipeline import run_case
-from pipebench.runner import check_name
+from pipebench.config import builtin_config, regime_of, validate_config  # noqa: E402
+from pipebench.pipeline import run_case  # noqa: E402
+from pipebench.runner import check_name  # noqa: E402
 
 
 def parse_target(text):
