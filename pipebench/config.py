@@ -297,6 +297,7 @@ def stability_config(config, name, preset=None):
     settings = dict(config["presets"][preset].get(solver, {}).get(regime, {}))
     settings.update(config["stability"][preset].get("settings", {}).get(solver, {}))
     settings.update(point.get("settings", {}))
+    settings.pop("ranks", None)  # stability points run serial (their rule books one core)
     if point["parameter"] in STABILITY_SETTINGS:
         settings[STABILITY_SETTINGS[point["parameter"]][0]] = point["value"]
     out = dict(config, preset=preset, cases={name: case})

@@ -47,10 +47,13 @@ def git_commit():
 
 def base_attrs(scene):
     """Attributes every result of this scene carries, before the run fills in its numbers."""
+    # MPI ranks (settings `ranks`) x threads per rank: every adapter runs one thread per rank
+    ranks, threads = int(scene.settings.get("ranks", 1)), 1
     attrs = {
         "solver": scene.solver, "solver_version": "unknown", "case": scene.case,
         "family": scene.family, "level": scene.level, "resolution": scene.resolution,
-        "status": "failed", "reason": "", "wall_s": np.nan, "cores": 1, "n_elements": 0,
+        "status": "failed", "reason": "", "wall_s": np.nan, "cores": ranks * threads,
+        "ranks": ranks, "threads": threads, "n_elements": 0,
         "n_steps": 0, "dt": np.nan, "dt_limit": "", "U_target": scene.U, "U_measured": np.nan,
         # the step over the one its bounds give (regime setting dt_factor; 1 = at the bound)
         "dt_factor": float(scene.settings.get("dt_factor", 1.0)),

@@ -139,6 +139,13 @@ BAD = [
     (point("bad_re_high", parameter="Re", value=5000, solver="openfoam"), "stability point 'bad_re_high' (preset smoke), case 'newt_re100' with Re = 5000: Re = 5000 (rho U D / mu) is out of range for family 'laminar_newtonian': must be <= 2100"),
     (point("bad_tauy_plug", case="stab_bingham_u0436", solver="openfoam", parameter="tau_y", value=100), "stability point 'bad_tauy_plug' (preset smoke), case 'stab_bingham_u0436' with tau_y = 100: plug radius r_p/R"),
     (point("bad_cs_dense", case="cs30_re7800", solver="cfd_dem", parameter="C_s", value=0.6), "stability point 'bad_cs_dense' (preset smoke), case 'cs30_re7800' with C_s = 0.6: field 'particles.C_s' = 0.6 is out of range for solver 'cfd_dem': must be <= 0.55"),
+    # MPI ranks: the LAMMPS solvers' regime setting (OpenFOAM has its case field openfoam_ranks)
+    ({"presets": {"smoke": {"sph": {"laminar": {"ranks": 0}}}}}, "config: field 'presets.smoke.sph.laminar.ranks' = 0 is out of range: must be >= 1"),
+    ({"presets": {"smoke": {"sph": {"turbulent": {"ranks": 512}}}}}, "config: field 'presets.smoke.sph.turbulent.ranks' = 512 is out of range: must be <= 256"),
+    ({"presets": {"smoke": {"sph_dem": {"particle_laden": {"ranks": 1.5}}}}}, "config: field 'presets.smoke.sph_dem.particle_laden.ranks' = 1.5 is out of range: must be of type integer"),
+    (preset_ladder(2, "ranks"), "config: field 'presets.smoke.openfoam.laminar.ranks' = 2 is out of range: must be exactly 1"),
+    ({"presets": {"smoke": {"cfd_dem": {"particle_laden": {"ranks": 2}}}}}, "config: field 'presets.smoke.cfd_dem.particle_laden.ranks' = 2 is out of range: must be exactly 1"),
+    ({"presets": {"smoke": {"sph": {"laminar": {"max_steps": 0}}}}}, "config: field 'presets.smoke.sph.laminar.max_steps' = 0 is out of range: must be >= 1"),
 ]
 
 

@@ -85,6 +85,11 @@ def openfoam_ranks(wildcards):
     return config["cases"][wildcards.case].get("openfoam_ranks", 1)
 
 
+def lammps_ranks(wildcards):
+    """MPI ranks of an SPH or SPH-DEM run: the regime setting ranks, 1 (serial) by default."""
+    return run_settings(wildcards).get("ranks", 1)
+
+
 def run_minutes(wildcards):
     return max(1, int(run_settings(wildcards).get("budget_s", 600) / 60) + 2)
 

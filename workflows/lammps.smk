@@ -16,10 +16,16 @@ rule lammps_run:
         settings=run_settings,
     log:
         "results/logs/runs/{preset}/{solver}/{case}/{level}.log",
-    threads: 1
+    threads: lammps_ranks
     resources:
         mem_mb=2000,
         runtime=run_minutes,
+        # MPI runs (regime setting ranks > 1): a cluster executor books `tasks` ranks of one CPU
+        # each on one node and leaves the launch to the adapter's mpiexec
+        mpi=lambda w: "mpiexec" if lammps_ranks(w) > 1 else "",
+        tasks=lammps_ranks,
+        cpus_per_task=1,
+        nodes=1,
     run:
         from pipebench.pipeline import run_case
 

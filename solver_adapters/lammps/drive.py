@@ -2,7 +2,8 @@
 
 Run as `python -m solver_adapters.lammps.drive CASE_DIR BUDGET_S` in a child process (run.py
 starts it with `<venv>/lib` on LD_LIBRARY_PATH, which the LAMMPS module needs, and kills it if
-it outlives its budget), so a crash inside LAMMPS can never take the workflow down.
+it outlives its budget), so a crash inside LAMMPS can never take the workflow down. On N MPI
+ranks (`mpiexec -n N`, regime setting `ranks`) every rank runs this driver (World).
 
 Chunks are a tenth of the steady-state window, but at most CHUNK_WALL_S of wall time (the
 first, FIRST_CHUNK steps, measures the speed), so the budget holds to a few seconds. After
@@ -29,8 +30,10 @@ Writes `outcome.json` (status, reason, steps, times, density variation, flux) an
 
 from __future__ import annotations
 
+import ctypes
 import json
 import math
+import os
 import sys
 import time
 import warnings
@@ -94,22 +97,58 @@ class Checks:
         return ""
 
 
-def snapshot(lmp, ctl):
+class World:
+    """The MPI ranks of one run. Every rank runs this driver and issues the same LAMMPS
+    commands, so every decision must come out the same on all of them: the snapshots are
+    gathered (the same arrays on every rank, in atom ID order, serial or not), and the one
+    rank-dependent input, the wall clock, is agreed on as its maximum over the ranks; rank 0
+    writes the files."""
+
+    # MPICH's handles (its mpi.h): the venv's libmpi is the MPI that LAMMPS loaded
+    COMM_WORLD, DOUBLE, MAX = 0x44000000, 0x4C00080B, 0x58000001
+
+    def __init__(self, lmp, start):
+        self.lmp, self.start = lmp, start
+        self.rank, self.size = lmp.extract_setting("world_rank"), lmp.extract_setting("world_size")
+        self.mpi = ctypes.CDLL(str(Path(sys.prefix) / "lib" / "libmpi.so.12")) if self.size > 1 else None
+
+    def elapsed(self):
+        """Wall seconds since the start, the largest over the ranks."""
+        mine = ctypes.c_double(time.perf_counter() - self.start)
+        if self.mpi is None:
+            return mine.value
+        agreed = ctypes.c_double()
+        rc = self.mpi.MPI_Allreduce(ctypes.byref(mine), ctypes.byref(agreed), 1, self.DOUBLE, self.MAX,
+                                    self.COMM_WORLD)
+        if rc != 0:
+            raise RuntimeError(f"MPI_Allreduce of the wall clock failed with code {rc}")
+        return agreed.value
+
+    def gather(self, name, count=1, dtype=1):
+        """A per-atom quantity of all atoms, by atom ID (count columns; dtype 0 int, 1 double)."""
+        data = np.ctypeslib.as_array(self.lmp.gather(name, dtype, count)).copy()
+        return data.reshape(-1, count) if count > 1 else data
+
+    def open(self, path, mode="w"):
+        """path on rank 0, nowhere on the others."""
+        return open(path if self.rank == 0 else os.devnull, mode)
+
+
+def snapshot(world, ctl):
     """Fluid particles' cross-section position, velocity, density and the check numbers; for
     SPH-DEM (ctl `coupled`) also the spheres' positions and axial velocities, the largest sphere
     overlap, the coupling's porosity range, and the mixture flux."""
-    n = lmp.get_natoms()
-    types = np.array(lmp.numpy.extract_atom("type")[:n])
+    types = world.gather("type", dtype=0)
     f = types == 1
-    x = np.array(lmp.numpy.extract_atom("x")[:n])
-    v = np.array(lmp.numpy.extract_atom("v")[:n])
-    rho = np.array(lmp.numpy.extract_atom("rho")[:n])[f]
+    x = world.gather("x", 3)
+    v = world.gather("v", 3)
+    rho = world.gather("rho")[f]
     coupled = bool(ctl.get("coupled"))
-    eps = np.array(lmp.numpy.extract_atom("d_sph_eps")[:n])[f] if coupled else 1.0
+    eps = world.gather("d_sph_eps")[f] if coupled else 1.0
     if ctl.get("scheme") == "edac":
         # EDAC's density is a summation over the particles; its compressibility is the pressure
         # over rho0 c0^2 (it starts at 0), the density change a Tait fluid would need for it
-        p = np.array(lmp.numpy.extract_atom("esph")[:n])[f]
+        p = world.gather("esph")[f]
         dev = p / (ctl["rho0"] * ctl["c0"] ** 2)
     else:
         dev = rho / (eps * ctl["rho0"]) - 1  # the true density (SPH-DEM: rho is eps rho)
@@ -126,16 +165,17 @@ def snapshot(lmp, ctl):
             "r_drho": float(np.hypot(xf[worst, 1], xf[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross,
             "flux": float(np.mean(vf[:, 0]))}
     if coupled:
-        snap.update(sphere_snapshot(lmp, ctl, types, x, v, n, f, eps, rho))
+        snap.update(sphere_snapshot(world, ctl, types, x, v, f, eps, rho))
     return snap
 
 
-def sphere_snapshot(lmp, ctl, types, x, v, n, f, eps, rho):
+def sphere_snapshot(world, ctl, types, x, v, f, eps, rho):
     """The spheres' part of an SPH-DEM snapshot; the flux is the mixture's, liquid volume
     m eps / rho plus sphere volume, over the section's volume."""
+    lmp = world.lmp
     s = types == ctl["solid_type"]
-    mass = np.array(lmp.numpy.extract_atom("rmass")[:n])
-    radius = np.array(lmp.numpy.extract_atom("radius")[:n])[s]
+    mass = world.gather("rmass")
+    radius = world.gather("radius")[s]
     xs, vs = x[s], v[s]
     vol_f = mass[f] * eps / rho
     vol_s = 4.0 / 3.0 * np.pi * radius**3
@@ -322,16 +362,21 @@ def drive(case_dir, budget_s):
            "steady": False, "steady_change": math.inf, "setup_s": math.nan, "steps_per_s": math.nan,
            "steady_step": None, "sampled_windows": 0, "sampling_restarts": 0}
     lmp = lammps(cmdargs=["-log", "log.lammps", "-screen", "none", "-nocite"])
+    world = World(lmp, start)
+    out["ranks"] = world.size
     windows, sampled = Windows(ctl), []
-    with open(case_dir / "monitor.jsonl", "w") as monitor:
+    with world.open(case_dir / "monitor.jsonl") as monitor:
         try:
-            chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s)
+            chunk_loop(world, ctl, out, windows, sampled, monitor, budget_s)
         except Exception as exc:  # LAMMPS errors arrive as Python exceptions
             text = " ".join(str(exc).split())
             out["status"] = "unstable" if "Lost atoms" in text or "Out of range" in text else "failed"
             out["reason"] = f"LAMMPS: {text[:300]}"
-    out.update({"wall_s": time.perf_counter() - start, "lammps_version": lmp.version()})
+    out.update({"wall_s": world.elapsed(), "lammps_version": lmp.version()})
     lmp.close()
+    if world.rank != 0:
+        lmp.finalize()
+        return out
     # the sampled windows; else the last complete window; else the unfinished one
     chosen = sampled or windows.done[-1:]
     kept = [c for w in chosen for c in w["kept"]] if chosen else windows.partial()
@@ -342,29 +387,33 @@ def drive(case_dir, budget_s):
         if kept else math.nan
     write_samples(case_dir, [c["snap"] for c in kept], out)
     (case_dir / "outcome.json").write_text(json.dumps(out, indent=1))
+    lmp.finalize()
     return out
 
 
-def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
+def chunk_loop(world, ctl, out, windows, sampled, monitor, budget_s):
     """Chunks until unstable, sampled (ok) or out of budget; fills out and sampled (the steady
     windows sampled so far)."""
+    lmp = world.lmp
     lmp.file("in.lmp")
     lmp.command("run 0")
-    first = snapshot(lmp, ctl)
+    first = snapshot(world, ctl)
     checks, controller = Checks(ctl), FluxController(ctl)
     n_fluid, checks.ke_ref = len(first["u"]), first["ke"]
-    out["setup_s"] = time.perf_counter() - start
-    loop_start, a = time.perf_counter(), ctl["drive"]
+    out["setup_s"] = loop_start = world.elapsed()
+    a = ctl["drive"]
+    max_steps = ctl.get("max_steps") or math.inf
     while True:
-        remaining = budget_s - RESERVE_S - (time.perf_counter() - start)
-        if remaining <= 0:
-            out["status"], out["reason"] = "over_budget", budget_reason(ctl, out, sampled, budget_s)
+        remaining = budget_s - RESERVE_S - world.elapsed()
+        if remaining <= 0 or out["n_steps"] >= max_steps:
+            head = f"budget of {budget_s:.0f} s ended " if remaining <= 0 else f"max_steps {max_steps} reached "
+            out["status"], out["reason"] = "over_budget", budget_reason(ctl, out, sampled, head)
             return
-        chunk = next_chunk(ctl, out["steps_per_s"], remaining)
+        chunk = min(next_chunk(ctl, out["steps_per_s"], remaining), max_steps - out["n_steps"])
         lmp.command(f"run {chunk} pre no post no")
         out["n_steps"] += chunk
-        out["steps_per_s"] = out["n_steps"] / (time.perf_counter() - loop_start)
-        snap = snapshot(lmp, ctl)
+        out["steps_per_s"] = out["n_steps"] / (world.elapsed() - loop_start)
+        snap = snapshot(world, ctl)
         out["density_variation_run_max"] = max(out["density_variation_run_max"], snap["drho"])
         out["ke_ratio_max"] = max(out.get("ke_ratio_max", 0.0), snap["ke"] / checks.ke_ref)
         # the mean density creeps up through the fluid-wall continuity term (README, sound
@@ -381,7 +430,7 @@ def chunk_loop(lmp, ctl, out, windows, sampled, monitor, start, budget_s):
         monitor.write(json.dumps({"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"],
                                   "drho_rms": snap["drho_rms"], "drho_mean": snap["drho_mean"],
                                   "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
-                                  "ke": snap["ke"], "wall_s": time.perf_counter() - start}) + "\n")
+                                  "ke": snap["ke"], "wall_s": world.elapsed()}) + "\n")
         monitor.flush()
         reason = checks(snap, n_fluid)
         if reason:
@@ -441,8 +490,7 @@ def sampled_error(ctl, sampled):
     return float(np.sqrt(np.mean(d**2))) / ctl["U"] if d.size else 0.0
 
 
-def budget_reason(ctl, out, sampled, budget_s):
-    head = f"budget of {budget_s:.0f} s ended "
+def budget_reason(ctl, out, sampled, head):
     if out["steady"]:
         return head + f"while sampling ({len(sampled)} steady windows, standard error target not reached)"
     return head + (f"before steady state (window change {out['steady_change']:.2g}, tolerance "

@@ -26,7 +26,7 @@ def read(scene, case_dir, run):
     out = run.outcome
     attrs = base_attrs(scene)
     attrs.update({
-        "status": run.status, "reason": run.reason, "wall_s": run.wall_s, "cores": 1,
+        "status": run.status, "reason": run.reason, "wall_s": run.wall_s,
         "n_steps": run.n_steps, "dt": ctl["dt"], "scheme": ctl.get("scheme", "paper"), "dt_limit": ctl["dt_limit"],
         "solver_version": run.solver_version, "n_elements": ctl["n_fluid"],
         "n_wall_particles": ctl["n_wall"], "section_length": ctl["length"],

@@ -173,6 +173,7 @@ def control(scene, p, types):
         "steady_tolerance": float(s.get("steady_tolerance", 2e-3)),
         "sample_se_target": float(s.get("sample_se_target", SAMPLE_SE_TARGET)),
         "max_sample_windows": int(s.get("max_sample_windows", MAX_SAMPLE_WINDOWS)),
+        "max_steps": int(s["max_steps"]) if "max_steps" in s else None,
         "sample_se_fraction": SAMPLE_SE_FRACTION,
         # the reference profile binned like the samples, for SAMPLE_SE_FRACTION only
         "reference_binned": bin_profile(lambda xi: reference_profile(scene, xi), p.R)[0].tolist(),

@@ -174,6 +174,8 @@ $defs:
       packing_seed: {description: "CFD-DEM and SPH-DEM: seed of the YADE packing used as initial positions", type: integer, minimum: 0, maximum: 1000000}
       coupling_hc_dp: {description: "SPH-DEM: smoothing length of the porosity and coupling kernel over d_p (support 2 hc)", type: number, minimum: 0.5, maximum: 4}
       contact_steps: {description: "SPH-DEM: time steps per Hertz contact time (DPMFoam's collision resolution is 12)", type: number, minimum: 5, maximum: 200}
+      max_steps: {description: "sph, sph_dem: most time steps of a run; one that reaches them ends over_budget with its last window, like one at the wall budget (the time steps do not depend on the machine, so two runs of the same steps can be compared)", type: integer, minimum: 1, maximum: 1000000000}
+      ranks: {description: "sph, sph_dem: MPI ranks of each run (mpiexec of the venv's MPICH, one thread per rank; the rule books them on one node); 1 runs serial. OpenFOAM takes the case field openfoam_ranks, CFD-DEM runs serial", type: integer, minimum: 1, maximum: 256}
       cases: {description: "run this solver for these built-in cases only (default: every case of the regime that lists it; cases from a --configfile always run)", type: array, minItems: 1, uniqueItems: true, items: {type: string, pattern: "^[a-z0-9_]+$"}}
   preset:
     type: object
@@ -183,6 +185,12 @@ $defs:
       type: object
       propertyNames: {enum: [laminar, turbulent, particle_laden]}
       additionalProperties: {$ref: "#/$defs/regime"}
+    # regime setting ranks is the LAMMPS solvers' (OpenFOAM: the case field openfoam_ranks);
+    # inside allOf, so that additionalProperties above still checks every solver's regimes
+    allOf:
+      - properties:
+          openfoam: {additionalProperties: {properties: {ranks: {const: 1}}}}
+          cfd_dem: {additionalProperties: {properties: {ranks: {const: 1}}}}
   fluid:
     type: object
     additionalProperties: false

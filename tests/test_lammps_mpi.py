@@ -1,0 +1,110 @@
+"""LAMMPS SPH on MPI ranks inside the workflow: regime setting `ranks`, the venv's MPICH mpiexec.
+
+Tiny size (D/dp 8, a 4 dp section, 208 fluid particles, 200 steps): the runs stop at
+`max_steps`, so that serial and 2-rank runs take the same steps in the same chunks whatever
+the machine's load (the chunks are a tenth of a window here, far below what 5 s of wall time
+holds), which makes them comparable to round-off rather than to a sampling error.
+"""
+
+import copy
+import json
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from pipebench.pipeline import run_case
+from pipebench.result import read_result
+from pipebench.runner import run_logged
+from pipebench.scene import build_scene
+from solver_adapters.lammps import render
+from solver_adapters.lammps.run import driver_command
+
+pytestmark = [pytest.mark.solver, pytest.mark.lammps]
+
+TINY = {"ladder": [8], "max_steps": 200, "budget_s": 300}
+
+
+def tiny_config(config, ranks):
+    cfg = copy.deepcopy(config)
+    cfg["presets"]["smoke"]["sph"]["laminar"].update(TINY, ranks=ranks)
+    return cfg
+
+
+def monitored_steps(run_dir):
+    rows = [json.loads(line) for line in (run_dir / "monitor.jsonl").read_text().splitlines()]
+    return [r["step"] for r in rows if "window" not in r]
+
+
+def test_two_ranks_give_the_serial_profile_to_round_off(config, tmp_path):
+    """The binned profile of 2 ranks equals the serial one to round-off (1e-8 of its largest
+    value; measured about 1e-15): both runs issue the same LAMMPS commands (same chunks, the
+    controller fed the same gathered snapshots), so only the order of the force sums differs
+    across the 1 x 1 x 2 split, which 200 steps do not amplify. A sampling error would be the
+    bound for runs whose chunks follow the wall clock (longer, loaded runs)."""
+    results = {}
+    for ranks in (1, 2):
+        out = tmp_path / str(ranks) / "result.nc"
+        run_case(tiny_config(config, ranks), "sph", "newt_re20", "L0", out)
+        results[ranks] = ds = read_result(out)
+        assert ds.attrs["reason"].startswith("max_steps 200 reached"), ds.attrs["reason"]
+        assert ds.attrs["status"] == "over_budget" and ds.attrs["n_steps"] == 200
+        assert (ds.attrs["ranks"], ds.attrs["threads"], ds.attrs["cores"]) == (ranks, 1, ranks)
+    assert "1 by 1 by 2 MPI processor grid" in (tmp_path / "2" / "log.lammps").read_text()
+    assert "mpiexec -launcher fork -bind-to none -n 2" in (tmp_path / "2" / "log.driver").read_text()
+    # rank 0 alone writes the monitor: one record per chunk, the serial run's chunks
+    assert monitored_steps(tmp_path / "2") == monitored_steps(tmp_path / "1")
+    serial, parallel = results[1]["u_liquid"].values, results[2]["u_liquid"].values
+    held = np.isfinite(serial)
+    assert held.sum() >= 30 and np.array_equal(held, np.isfinite(parallel))
+    scale = np.abs(serial[held]).max()
+    assert scale > 0.5 * results[1].attrs["U_target"]  # a flowing profile, not zeros
+    diff = np.abs(serial[held] - parallel[held]).max()
+    assert diff <= 1e-8 * scale, f"serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+
+
+def driver_processes(case_dir):
+    """{pid: ppid} of the driver ranks of case_dir and of their parents (hydra's proxy)."""
+    rows = subprocess.run(["ps", "-ww", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
+    ranks = {}
+    for line in rows.splitlines():
+        pid, ppid, args = line.split(None, 2)
+        words = args.split()
+        if words[0] == sys.executable and words[2:4] == ["solver_adapters.lammps.drive", str(case_dir)]:
+            ranks[int(pid)] = int(ppid)
+    return ranks
+
+
+def alive(pid):
+    return subprocess.run(["ps", "-p", str(pid)], capture_output=True).returncode == 0
+
+
+def test_killed_mpiexec_leaves_no_rank(config, tmp_path):
+    """The wrapper's kill at the budget (run_logged: SIGKILL to the launcher's process group)
+    ends the 2 ranks too, although hydra starts its proxy and ranks in sessions of their own:
+    ps finds the ranks and their proxy while the run lasts, and none of them 10 s after."""
+    scene = build_scene(tiny_config(config, 2), "newt_re20", "sph", "L0")
+    case_dir = (tmp_path / "case").resolve()
+    render(scene, case_dir)
+    argv, env = driver_command(case_dir, 600.0, ranks=2)  # the driver would run on for 10 minutes
+    done = {}
+    thread = threading.Thread(target=lambda: done.update(
+        outcome=run_logged(argv, case_dir, case_dir / "log.driver", 8.0, env=env)))
+    thread.start()
+    seen = {}
+    while thread.is_alive():
+        seen.update(driver_processes(case_dir))
+        time.sleep(0.2)
+    thread.join()
+    assert done["outcome"].timed_out
+    assert len(seen) == 2, f"expected 2 ranks under mpiexec, ps saw {seen}"
+    (proxy,) = set(seen.values())
+    left = list(seen) + [proxy]
+    deadline = time.monotonic() + 10.0
+    while left and time.monotonic() < deadline:
+        left = [pid for pid in left if alive(pid)]
+        time.sleep(0.2)
+    assert not left, f"processes left after the kill: {left}"
