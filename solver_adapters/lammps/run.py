@@ -26,7 +26,6 @@ LOG_NAMES = ["log.driver", "log.lammps", "monitor.jsonl", "in.lmp", "control.jso
 @dataclass
 class SPHRun(RunRecord):
     outcome: dict = field(default_factory=dict)
-    ranks: int = 1  # MPI ranks, one thread each (OMP_NUM_THREADS 1)
     logs: list = field(default_factory=lambda: list(LOG_NAMES))
 
 
@@ -57,7 +56,7 @@ def run(scene, case_dir, budget_s):
     ranks = int(scene.settings.get("ranks", 1))
     argv, env = driver_command(case_dir, budget_s, ranks)
     done = run_logged(argv, case_dir, case_dir / "log.driver", budget_s + GRACE_S, env=env)
-    result = SPHRun(wall_s=done.wall_s, ranks=ranks)
+    result = SPHRun(wall_s=done.wall_s)
     path = case_dir / "outcome.json"
     if done.timed_out:
         result.status, result.reason = "over_budget", f"driver killed {GRACE_S:.0f} s after the budget of {budget_s:.0f} s"
