@@ -61,6 +61,16 @@ def test_point_case_and_settings(config):
     assert cfg["cases"]["sph_re108000"]["U"] == pytest.approx(2.7)
 
 
+def test_points_run_serial_whatever_ranks_the_preset_sets(config):
+    """The stability rule books one core: a preset's regime setting ranks does not reach a point."""
+    cfg = dict(config, presets=dict(config["presets"]))
+    cfg["presets"]["smoke"] = dict(cfg["presets"]["smoke"], sph={
+        regime: dict(settings, ranks=2) for regime, settings in config["presets"]["smoke"]["sph"].items()})
+    point = next(n for n, p in stability_points(cfg, "smoke").items() if p["solver"] == "sph")
+    out, solver, name, level = stability_config(cfg, point, "smoke")
+    assert "ranks" not in build_scene(out, name, solver, level).settings
+
+
 def test_default_sweep_is_listed_by_a_dry_run(tmp_path):
     rc, out = snakemake(tmp_path, "stability", "-n", preset="default")
     assert rc == 0, out[-3000:]
