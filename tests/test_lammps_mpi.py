@@ -21,6 +21,7 @@ from pipebench.result import read_result
 from pipebench.runner import run_logged
 from pipebench.scene import build_scene
 from solver_adapters.lammps import render
+from solver_adapters.lammps.drive import FIRST_CHUNK
 from solver_adapters.lammps.run import driver_command
 
 pytestmark = [pytest.mark.solver, pytest.mark.lammps]
@@ -108,3 +109,31 @@ def test_killed_mpiexec_leaves_no_rank(config, tmp_path):
         left = [pid for pid in left if alive(pid)]
         time.sleep(0.2)
     assert not left, f"processes left after the kill: {left}"
+
+
+@pytest.mark.slow  # two YADE packings and coupled runs, about a minute; make test leaves it out
+@pytest.mark.yade
+def test_sph_dem_on_two_ranks_gives_the_serial_first_chunk(config, tmp_path):
+    """SPH-DEM through the same driver: the smoke cs10_cmc case stopped after its first chunk
+    (FIRST_CHUNK steps, the one chunk whose length never follows the clock) on 1 and 2 ranks
+    gives the same liquid and sphere profiles, concentration and coupling checks to 1e-8 of
+    their scale: the spheres' gathered fields and the coupling fix's global numbers are whole
+    on every rank."""
+    results = {}
+    for ranks in (1, 2):
+        cfg = copy.deepcopy(config)
+        cfg["presets"]["smoke"]["sph_dem"]["particle_laden"].update(ranks=ranks, max_steps=FIRST_CHUNK, budget_s=300)
+        out = tmp_path / str(ranks) / "result.nc"
+        run_case(cfg, "sph_dem", "cs10_cmc", "L0", out)
+        results[ranks] = ds = read_result(out)
+        assert ds.attrs["n_steps"] == FIRST_CHUNK, ds.attrs["reason"]
+        assert (ds.attrs["ranks"], ds.attrs["cores"]) == (ranks, ranks)
+    assert "1 by 1 by 2 MPI processor grid" in (tmp_path / "2" / "log.lammps").read_text()
+    for name in ("u_liquid", "u_particle", "c_over_cs"):
+        serial, parallel = results[1][name].values, results[2][name].values
+        held = np.isfinite(serial)
+        assert held.any() and np.array_equal(held, np.isfinite(parallel))
+        scale = np.abs(serial[held]).max()
+        assert np.abs(serial[held] - parallel[held]).max() <= 1e-8 * scale, name
+    for key in ("eps_min", "eps_max", "overlap_max_over_dp", "U_measured"):
+        assert results[2].attrs[key] == pytest.approx(results[1].attrs[key], rel=1e-8, abs=1e-12), key
