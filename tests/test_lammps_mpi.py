@@ -67,6 +67,22 @@ def test_two_ranks_give_the_serial_profile_to_round_off(config, tmp_path):
     assert diff <= 1e-8 * scale, f"serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
 
 
+def test_two_rank_run_keeps_its_budget_and_records_its_last_window(config, tmp_path):
+    """The driver's own budget stop on 2 ranks (the agreed clock): over_budget within a few
+    seconds of a 6 s budget, the monitor written, the unfinished window's profile recorded."""
+    cfg = tiny_config(config, 2)
+    cfg["presets"]["smoke"]["sph"]["laminar"].update(budget_s=6, max_steps=10**6)
+    out = tmp_path / "result.nc"
+    run_case(cfg, "sph", "newt_re20", "L0", out)
+    ds = read_result(out)
+    assert ds.attrs["status"] == "over_budget", ds.attrs["reason"]
+    assert ds.attrs["reason"].startswith("budget of 6 s ended"), ds.attrs["reason"]
+    assert ds.attrs["wall_s"] < 6 + 10  # start-up and the samples' writing, not the 60 s kill
+    assert ds.attrs["cores"] == 2 and ds.attrs["n_steps"] > 0
+    assert monitored_steps(tmp_path)[-1] == ds.attrs["n_steps"]
+    assert np.isfinite(ds["u_liquid"].values).sum() >= 30
+
+
 def driver_processes(case_dir):
     """{pid: ppid} of the driver ranks of case_dir and of their parents (hydra's proxy)."""
     rows = subprocess.run(["ps", "-ww", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
@@ -93,7 +109,7 @@ def test_killed_mpiexec_leaves_no_rank(config, tmp_path):
     argv, env = driver_command(case_dir, 600.0, ranks=2)  # the driver would run on for 10 minutes
     done = {}
     thread = threading.Thread(target=lambda: done.update(
-        outcome=run_logged(argv, case_dir, case_dir / "log.driver", 8.0, env=env)))
+        outcome=run_logged(argv, case_dir, case_dir / "log.driver", 6.0, env=env)))
     thread.start()
     seen = {}
     while thread.is_alive():
