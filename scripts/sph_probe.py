@@ -66,7 +66,7 @@ def run_point(label, d_dp, u_dp_nu, fraction, extra=None):
     from lammps import lammps
 
     from analysis.binning import bin_lagrangian
-    from solver_adapters.lammps.drive import Checks, snapshot
+    from solver_adapters.lammps.drive import Checks, World, snapshot
     from solver_adapters.lammps.render import render
 
     scheme, settings = parse_variant(label)
@@ -82,7 +82,8 @@ def run_point(label, d_dp, u_dp_nu, fraction, extra=None):
         lmp.command("run 0")
         steps = max(SNAPSHOTS, int(round(fraction * ctl["t_dev"] / ctl["dt"])))
         chunk = max(1, steps // SNAPSHOTS)
-        first = snapshot(lmp, ctl)
+        world = World(lmp, time.perf_counter())
+        first = snapshot(world, ctl)
         checks = Checks(ctl)
         checks.ke_ref = first["ke"]
         ref = np.asarray(ctl["reference_binned"])
@@ -92,7 +93,7 @@ def run_point(label, d_dp, u_dp_nu, fraction, extra=None):
             while done < steps:
                 lmp.command(f"run {chunk} pre no post no")
                 done += chunk
-                snap = snapshot(lmp, ctl)
+                snap = snapshot(world, ctl)
                 drho = max(drho, snap["drho"])
                 reason = checks(snap, len(first["u"]))
                 if reason:
