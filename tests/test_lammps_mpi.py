@@ -42,7 +42,7 @@ def monitored_steps(run_dir):
 
 def test_two_ranks_give_the_serial_profile_to_round_off(config, tmp_path):
     """The binned profile of 2 ranks equals the serial one to round-off (1e-8 of its largest
-    value; measured about 1e-15): both runs issue the same LAMMPS commands (same chunks, the
+    value; round-off is about 1e-16): both runs issue the same LAMMPS commands (same chunks, the
     controller fed the same gathered snapshots), so only the order of the force sums differs
     across the 1 x 1 x 2 split, which 200 steps do not amplify. A sampling error would be the
     bound for runs whose chunks follow the wall clock (longer, loaded runs)."""
