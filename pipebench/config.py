@@ -326,6 +326,7 @@ def stability_config(config, name, preset=None):
                 if k != "schemes"}
     settings.update(config["stability"][preset].get("settings", {}).get(solver, {}))
     settings.update(point.get("settings", {}))
+    settings.pop("ranks", None)  # stability points run serial (their rule books one core)
     if point["parameter"] in STABILITY_SETTINGS:
         settings[STABILITY_SETTINGS[point["parameter"]][0]] = point["value"]
     out = dict(config, preset=preset, cases={name: case})
