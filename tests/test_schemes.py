@@ -85,10 +85,11 @@ def test_campaign_archives_and_restores_each_scheme_and_the_sph_dem_archive(tmp_
     assert back.attrs["scheme"] == "paper"
     _, _, stale = campaign.restore("smoke", smoke_config(budget_s=25), tmp_path / "other", store)
     assert stale == [("sph@paper/newt_re20/L0", "changed settings.budget_s: 20 -> 25")]
-    # the repository's archived SPH-DEM run (written before run keys) still restores
+    # the repository's archive (its SPH-DEM run written before run keys) restores whole
     restored, _, stale = campaign.restore("default", campaign.workflow_config("default"),
                                           tmp_path / "default", ROOT / "campaign")
-    assert restored == ["sph_dem/cs10_cmc/L0"] and not stale
+    assert "sph_dem/cs10_cmc/L0" in restored and not stale
+    assert len(restored) == len(campaign.run_dirs(ROOT / "campaign" / "default"))
 
 
 @pytest.mark.solver
