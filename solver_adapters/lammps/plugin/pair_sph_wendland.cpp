@@ -466,6 +466,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
     mu[i] = mu0;
   }
   if (hbp || sps || rate_output || shepard_output) velocity_gradients();
+  pack_state(true);
   pair_forces();
 
   pvector[0] = ncapped;
@@ -790,61 +791,93 @@ template <bool WALLS, bool SPS, bool POROUS> void PairSPHWendland::pair_forces_d
   else var ? pair_forces_t<WALLS, SPS, 3, true, POROUS>() : pair_forces_t<WALLS, SPS, 3, false, POROUS>();
 }
 
+void PairSPHWendland::pack_state(bool wcsph)
+{
+  const int nall = atom->nlocal + atom->nghost;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **vest = atom->vest;
+  const double *rho = atom->rho;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
+  const double *e = porosity ? atom->dvector[ieps] : nullptr;
+  if ((int) state.size() < nall) {
+    state.resize(nall);
+    wall_atom.resize(nall);
+  }
+  for (int i = 0; i < nall; i++) {
+    State &s = state[i];
+    const int w = is_wall[type[i]];
+    wall_atom[i] = w;
+    const double *vv = w ? vstar[i] : vest[i];
+    const double *vc = w ? v[i] : vest[i];
+    s.x = x[i][0];
+    s.y = x[i][1];
+    s.z = x[i][2];
+    s.m = rmass ? rmass[i] : mass[type[i]];
+    s.vvx = vv[0];
+    s.vvy = vv[1];
+    s.vvz = vv[2];
+    s.rho = rho[i];
+    s.vcx = vc[0];
+    s.vcy = vc[1];
+    s.vcz = vc[2];
+    s.inv_rho = 1.0 / rho[i];
+    s.p = pressure[i];
+    s.aux = wcsph ? 1.0 / (pressure[i] + B) : s.m * s.inv_rho;
+    s.mu = mu[i];
+    s.trho = e ? rho[i] / e[i] : rho[i];
+  }
+}
+
 // DIFF: 0 none, 1 Molteni-Colagrossi, 2 Fourtakas with the hydrostatic correction by the
 // series alone, 3 Fourtakas with pow() where the series' range is exceeded. POROUS: rho is
 // the superficial density eps rho (see the header).
 template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
 {
   const int nlocal = atom->nlocal;
-  double **x = atom->x;
-  double **v = atom->v;
   double **f = atom->f;
-  double **vest = atom->vest;
-  const double *rho = atom->rho;
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
   double *drho = atom->drho;
-  const int *type = atom->type;
-  const int *wall = is_wall.data();
+  const State *st = state.data();
+  const unsigned char *wall = wall_atom.data();
   const int newton = force->newton_pair;
-  const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0, inv_B = 1.0 / B;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int iwall = WALLS ? wall[type[i]] : 0;
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const State &si = st[i];
+    const int iwall = WALLS ? wall[i] : 0;
+    const double xi = si.x, yi = si.y, zi = si.z;
     // walls: no-slip velocity in the viscous term, their own velocity in continuity
-    const double *vvi = iwall ? vstar[i] : vest[i];
-    const double *vci = iwall ? v[i] : vest[i];
-    const double rhoi = rho[i], inv_rhoi = 1.0 / rhoi, pi = pressure[i];
-    const double epsi = POROUS ? eps[i] : 1.0, trhoi = POROUS ? rhoi / epsi : rhoi;
-    const double mi = rmass ? rmass[i] : mass[type[i]], voli = mi * inv_rhoi;
-    const double inv_pbi = 1.0 / (pi + B);
-    const double mui = mu[i];
+    const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p;
+    const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.trho;
+    const double mi = si.m, voli = mi * inv_rhoi;
+    const double inv_pbi = si.aux;
+    const double mui = si.mu;
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
     const Span js = near_pairs(ii, i);
     for (int jj = 0; jj < js.n; jj++) {
       const int j = js.j[jj] & NEIGHMASK;
+      const State &sj = st[j];
       int jwall = 0;
       if (WALLS) {
-        jwall = wall[type[j]];
+        jwall = wall[j];
         if (iwall && jwall) continue;
       }
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double dx = xi - sj.x, dy = yi - sj.y, dz = zi - sj.z;
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= cutsq_k) continue;
       const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
       const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
-      const double rhoj = rho[j], inv_rhoj = 1.0 / rhoj;
-      const double epsj = POROUS ? eps[j] : 1.0, trhoj = POROUS ? rhoj / epsj : rhoj;
-      // eq. 14 for j inline: one memory stream less than reading a pressure array
-      const double xj = trhoj * inv_rho0, xj2 = xj * xj, xj7 = xj2 * xj2 * xj2 * xj;
-      const double pj = B * (xj7 - 1.0);
-      const double mj = rmass ? rmass[j] : mass[type[j]], volj = mj * inv_rhoj;
+      const double rhoj = sj.rho, inv_rhoj = sj.inv_rho;
+      const double epsj = POROUS ? eps[j] : 1.0, trhoj = sj.trho;
+      const double pj = sj.p;
+      const double mj = sj.m, volj = mj * inv_rhoj;
       const double rr = inv_rhoi * inv_rhoj;
 
       // eq. 15 symmetric pressure term
@@ -853,16 +886,15 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
       // wall takes the fluid's viscosity
       double visc4 = visc0;
       if (VARVISC) {
-        const double muj = jwall ? mui : mu[j];
+        const double muj = jwall ? mui : sj.mu;
         visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
       }
       // POROUS: 2 / (eps_i + eps_j) turns eps div tau of the superficial sums into div tau
       const double visc = visc4 * F * rsq / ((rhoi + rhoj) * (rsq + eta2)) *
           (POROUS ? 2.0 / (epsi + epsj) : 1.0);
-      const double *vvj = jwall ? vstar[j] : vest[j];
-      double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
-      double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
-      double fz = fpair * dz + visc * (vvi[2] - vvj[2]);
+      double fx = fpair * dx + visc * (si.vvx - sj.vvx);
+      double fy = fpair * dy + visc * (si.vvy - sj.vvy);
+      double fz = fpair * dz + visc * (si.vvz - sj.vvz);
       if (SPS) {
         // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W; walls carry no SPS stress
         double t[6];
@@ -878,8 +910,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
       fzi += mm * fz;
 
       // eq. 12 first term
-      const double *vcj = jwall ? v[j] : vest[j];
-      const double vdx = (vci[0] - vcj[0]) * dx + (vci[1] - vcj[1]) * dy + (vci[2] - vcj[2]) * dz;
+      const double vdx = (si.vcx - sj.vcx) * dx + (si.vcy - sj.vcy) * dy + (si.vcz - sj.vcz) * dz;
       double drho_i = mj * F * vdx, drho_j = mi * F * vdx;
       if (DIFF > 0 && !iwall && !jwall) {
         // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
@@ -890,8 +921,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         double hji = 0.0, hij = 0.0;
         if (DIFF >= 2) {
           const double gdx = g[0] * dx + g[1] * dy + g[2] * dz;    // P^H_j - P^H_i = -gdx
-          const double ixj = POROUS ? rho0 / trhoj : rho0 * inv_rhoj, ixj2 = ixj * ixj;
-          const double inv_pbj = inv_B * ixj2 * ixj2 * ixj2 * ixj;    // 1 / (P_j + B)
+          const double inv_pbj = sj.aux;    // 1 / (P_j + B)
           if (DIFF == 2) {
             hji = trhoi * tait_series(-gdx * inv_pbi);
             hij = trhoj * tait_series(gdx * inv_pbj);
@@ -1026,5 +1056,5 @@ double PairSPHWendland::memory_usage()
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
   const int edac_cols = scheme == SCHEME_EDAC ? 5 : 0;
   return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
-      lists * sizeof(int);
+      lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1);
 }

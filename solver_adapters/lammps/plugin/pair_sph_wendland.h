@@ -82,6 +82,18 @@ class PairSPHWendland : public Pair {
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   int comm_stage;
+  // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
+  // ghost), so that a neighbour costs two cache lines instead of one per array; filled once
+  // per pass from the fields that pass reads (aux: 1/(P + B) for WCSPH, the volume for EDAC)
+  struct alignas(64) State {
+    double x, y, z, m;
+    double vvx, vvy, vvz, rho;    // velocity in the viscous term (walls: no-slip mirror)
+    double vcx, vcy, vcz, inv_rho;    // velocity in continuity (walls: their own)
+    double p, aux, mu, trho;
+  };
+  std::vector<State> state;
+  std::vector<unsigned char> wall_atom;    // per atom (owned and ghost): is a wall particle
+  void pack_state(bool wcsph);
   double ncapped, nfallback;
   int rate_output, shepard_output;
 
