@@ -5,6 +5,10 @@ interpreter's environment, into `build/lammps-plugin/` at the repository root, a
 when a source file changed (a hash of the sources is kept next to the library). `plugin_path()`
 is the library that an SPH input loads with an explicit `plugin load` line; inputs without SPH
 never load it.
+
+The library is compiled for the build host's CPU (-march=native); `PIPEBENCH_SPH_GENERIC=1` in the
+environment builds the generic x86-64 library instead (for a build directory shared by
+machines with different CPUs). The choice is part of the sources hash, so switching rebuilds.
 """
 
 from __future__ import annotations
@@ -28,9 +32,14 @@ def plugin_path(build_dir: Path = BUILD_DIR) -> Path:
     return Path(build_dir) / LIBRARY_NAME
 
 
+def native() -> bool:
+    """Whether the build is for this host's CPU (see the module docstring)."""
+    return os.environ.get("PIPEBENCH_SPH_GENERIC", "0") in ("", "0")
+
+
 def sources_hash() -> str:
-    """SHA-256 over the names and contents of every source and the CMake file."""
-    digest = hashlib.sha256()
+    """SHA-256 over the names and contents of every source and the CMake file, and the target."""
+    digest = hashlib.sha256(b"native" if native() else b"generic")
     for path in sorted(SOURCE_DIR.iterdir()):
         if path.suffix in {".cpp", ".h"} or path.name == "CMakeLists.txt":
             digest.update(path.name.encode())
@@ -59,7 +68,7 @@ def build(force: bool = False, build_dir: Path = BUILD_DIR) -> Path:
     prefix = Path(sys.prefix)
     configure = ["cmake", "-S", str(SOURCE_DIR), "-B", str(build_dir),
                  f"-DLAMMPS_WHEEL_DIR={wheel_dir()}", f"-DMPI_HOME={prefix}",
-                 "-DCMAKE_BUILD_TYPE=Release"]
+                 "-DCMAKE_BUILD_TYPE=Release", f"-DPIPEBENCH_NATIVE={'ON' if native() else 'OFF'}"]
     jobs = str(max(1, min(2, os.cpu_count() or 1)))
     compile_ = ["cmake", "--build", str(build_dir), "-j", jobs]
     if force:

@@ -38,6 +38,15 @@ target_include_directories(sphwendlandplugin PRIVATE ${LAMMPS_INCLUDE_DIR}/lammp
 target_link_libraries(sphwendlandplugin PRIVATE LAMMPS::lammps)
 # sqrt() without the errno branch in the inner loops (nothing here reads errno)
 target_compile_options(sphwendlandplugin PRIVATE -Wall -Wextra -fno-math-errno)
+# The blocked pair loops vectorise with the host's vector width (AVX2 + FMA on x86-64). No
+# vector type crosses the plugin's interface, so the wheel's ABI is kept; the library runs only
+# on CPUs like the build host's, so PIPEBENCH_NATIVE=OFF gives the generic x86-64 build.
+option(PIPEBENCH_NATIVE "compile for the build host's CPU (-march=native)" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-march=native" PIPEBENCH_HAS_MARCH_NATIVE)
+if(PIPEBENCH_NATIVE AND PIPEBENCH_HAS_MARCH_NATIVE)
+  target_compile_options(sphwendlandplugin PRIVATE -march=native)
+endif()
 # LAMMPS autoloads files named *plugin.so from LAMMPS_PLUGIN_PATH
 set_target_properties(sphwendlandplugin PROPERTIES PREFIX "" SUFFIX ".so"
   OUTPUT_NAME "sphwendlandplugin")
