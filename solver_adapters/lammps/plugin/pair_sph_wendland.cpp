@@ -13,6 +13,7 @@
 #include "utils.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -834,8 +835,12 @@ void PairSPHWendland::pack_state(bool wcsph)
 // DIFF: 0 none, 1 Molteni-Colagrossi, 2 Fourtakas with the hydrostatic correction by the
 // series alone, 3 Fourtakas with pow() where the series' range is exceeded. POROUS: rho is
 // the superficial density eps rho (see the header).
+// Each row's neighbours go in blocks of BLOCK: gathered into local arrays, the pair terms
+// computed in a branch-free loop that the compiler vectorises (pairs beyond 2h and wall-wall
+// pairs get F = 0), then summed into i and scattered to j in list order.
 template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
 {
+  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   double **f = atom->f;
   double *drho = atom->drho;
@@ -846,12 +851,19 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
+  const double fs = fscale, hd = hdiff;
+
+  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK];
+  alignas(64) double pj[BLOCK], mj[BLOCK], auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK];
+  alignas(64) double dvx[BLOCK], dvy[BLOCK], dvz[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+  alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
+  alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+  int jidx[BLOCK];
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const State &si = st[i];
     const int iwall = WALLS ? wall[i] : 0;
-    const double xi = si.x, yi = si.y, zi = si.z;
     // walls: no-slip velocity in the viscous term, their own velocity in continuity
     const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p;
     const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.trho;
@@ -861,85 +873,117 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const State &sj = st[j];
-      int jwall = 0;
-      if (WALLS) {
-        jwall = wall[j];
-        if (iwall && jwall) continue;
-      }
-      const double dx = xi - sj.x, dy = yi - sj.y, dz = zi - sj.z;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
-      const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
-      const double rhoj = sj.rho, inv_rhoj = sj.inv_rho;
-      const double epsj = POROUS ? eps[j] : 1.0, trhoj = sj.trho;
-      const double pj = sj.p;
-      const double mj = sj.m, volj = mj * inv_rhoj;
-      const double rr = inv_rhoi * inv_rhoj;
-
-      // eq. 15 symmetric pressure term
-      const double fpair = -(pi + pj) * rr * F;
-      // eq. 17 first term; per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0, and a
-      // wall takes the fluid's viscosity
-      double visc4 = visc0;
-      if (VARVISC) {
-        const double muj = jwall ? mui : sj.mu;
-        visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
-      }
-      // POROUS: 2 / (eps_i + eps_j) turns eps div tau of the superficial sums into div tau
-      const double visc = visc4 * F * rsq / ((rhoi + rhoj) * (rsq + eta2)) *
-          (POROUS ? 2.0 / (epsi + epsj) : 1.0);
-      double fx = fpair * dx + visc * (si.vvx - sj.vvx);
-      double fy = fpair * dy + visc * (si.vvy - sj.vvy);
-      double fz = fpair * dz + visc * (si.vvz - sj.vvz);
-      if (SPS) {
-        // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W; walls carry no SPS stress
-        double t[6];
-        for (int k = 0; k < 6; k++) t[k] = (iwall ? 0.0 : taui[k]) + (jwall ? 0.0 : tau[j][k]);
-        const double sc = rr * F;
-        fx += sc * (t[0] * dx + t[3] * dy + t[4] * dz);
-        fy += sc * (t[3] * dx + t[1] * dy + t[5] * dz);
-        fz += sc * (t[4] * dx + t[5] * dy + t[2] * dz);
-      }
-      const double mm = mi * mj;
-      fxi += mm * fx;
-      fyi += mm * fy;
-      fzi += mm * fz;
-
-      // eq. 12 first term
-      const double vdx = (si.vcx - sj.vcx) * dx + (si.vcy - sj.vcy) * dy + (si.vcz - sj.vcz) * dz;
-      double drho_i = mj * F * vdx, drho_j = mi * F * vdx;
-      if (DIFF > 0 && !iwall && !jwall) {
-        // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
-        // The hydrostatic density step is the Tait EOS's answer to the pressure step of eq. 13,
-        // about each particle's own state: rho_a [(1 + dP/(P_a + B))^(1/gamma) - 1]. A
-        // hydrostatic Tait column is then an exact fixed point; the form about rho0 pulls the
-        // density towards a linear profile.
-        double hji = 0.0, hij = 0.0;
-        if (DIFF >= 2) {
-          const double gdx = g[0] * dx + g[1] * dy + g[2] * dz;    // P^H_j - P^H_i = -gdx
-          const double inv_pbj = sj.aux;    // 1 / (P_j + B)
-          if (DIFF == 2) {
-            hji = trhoi * tait_series(-gdx * inv_pbi);
-            hij = trhoj * tait_series(gdx * inv_pbj);
-          } else {
-            hji = trhoi * tait_step(-gdx * inv_pbi);
-            hij = trhoj * tait_step(gdx * inv_pbj);
-          }
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const State &sj = st[j];
+        const int jwall = WALLS ? wall[j] : 0;
+        jidx[k] = j;
+        dx[k] = si.x - sj.x;
+        dy[k] = si.y - sj.y;
+        dz[k] = si.z - sj.z;
+        rhoj[k] = sj.rho;
+        irj[k] = sj.inv_rho;
+        pj[k] = sj.p;
+        mj[k] = sj.m;
+        auxj[k] = sj.aux;
+        trj[k] = sj.trho;
+        epj[k] = POROUS ? eps[j] : 1.0;
+        dvx[k] = si.vvx - sj.vvx;
+        dvy[k] = si.vvy - sj.vvy;
+        dvz[k] = si.vvz - sj.vvz;
+        dcx[k] = si.vcx - sj.vcx;
+        dcy[k] = si.vcy - sj.vcy;
+        dcz[k] = si.vcz - sj.vcz;
+        use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
+        fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
+        if (VARVISC) {
+          // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
+          const double muj = jwall ? mui : sj.mu;
+          v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
         }
-        // POROUS: the true density diffuses; eps turns its rate into the superficial one's
-        drho_i -= hdiff * F * (trhoj - trhoi - hji) * volj * epsi;
-        drho_j -= hdiff * F * (trhoi - trhoj - hij) * voli * epsj;
+        if (SPS) {
+          // walls carry no SPS stress
+          for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
+        }
       }
-      drhoi += drho_i;
-      if (newton || j < nlocal) {
-        f[j][0] -= mm * fx;
-        f[j][1] -= mm * fy;
-        f[j][2] -= mm * fz;
-        drho[j] += drho_j;
+      for (int k = nb; k < BLOCK; k++) {
+        // padding: outside the support, finite everywhere
+        dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = dcx[k] = dcy[k] = dcz[k] = 0.0;
+        rhoj[k] = irj[k] = mj[k] = trj[k] = epj[k] = 1.0;
+        pj[k] = auxj[k] = v4[k] = use[k] = fluid[k] = 0.0;
+        if (SPS)
+          for (int c = 0; c < 6; c++) t[c][k] = 0.0;
+      }
+      for (int k = 0; k < BLOCK; k++) {
+        const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
+        // grad_i W_ij = F (x_i - x_j)
+        const double inside = r2 < cutsq_k ? use[k] : 0.0;
+        const double F = fs * u * u * u * inside;
+        const double rr = inv_rhoi * irj[k];
+        // eq. 15 symmetric pressure term
+        const double fpair = -(pi + pj[k]) * rr * F;
+        // eq. 17 first term; POROUS: 2 / (eps_i + eps_j) turns eps div tau of the
+        // superficial sums into div tau
+        const double visc = (VARVISC ? v4[k] : visc0) * F * r2 / ((rhoi + rhoj[k]) * (r2 + eta2)) *
+            (POROUS ? 2.0 / (epsi + epj[k]) : 1.0);
+        double fx = fpair * dx[k] + visc * dvx[k];
+        double fy = fpair * dy[k] + visc * dvy[k];
+        double fz = fpair * dz[k] + visc * dvz[k];
+        if (SPS) {
+          // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W
+          const double sc = rr * F;
+          fx += sc * (t[0][k] * dx[k] + t[3][k] * dy[k] + t[4][k] * dz[k]);
+          fy += sc * (t[3][k] * dx[k] + t[1][k] * dy[k] + t[5][k] * dz[k]);
+          fz += sc * (t[4][k] * dx[k] + t[5][k] * dy[k] + t[2][k] * dz[k]);
+        }
+        const double mm = mi * mj[k];
+        ofx[k] = mm * fx;
+        ofy[k] = mm * fy;
+        ofz[k] = mm * fz;
+        // eq. 12 first term
+        const double vdx = dcx[k] * dx[k] + dcy[k] * dy[k] + dcz[k] * dz[k];
+        double drho_i = mj[k] * F * vdx, drho_j = mi * F * vdx;
+        if (DIFF > 0) {
+          // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
+          // The hydrostatic density step is the Tait EOS's answer to the pressure step of
+          // eq. 13, about each particle's own state: rho_a [(1 + dP/(P_a + B))^(1/gamma) - 1].
+          // A hydrostatic Tait column is then an exact fixed point; the form about rho0 pulls
+          // the density towards a linear profile.
+          double hji = 0.0, hij = 0.0;
+          if (DIFF >= 2) {
+            const double gdx = g[0] * dx[k] + g[1] * dy[k] + g[2] * dz[k];    // P^H_j - P^H_i = -gdx
+            if (DIFF == 2) {
+              hji = trhoi * tait_series(-gdx * inv_pbi);
+              hij = trj[k] * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
+            } else {
+              hji = trhoi * tait_step(-gdx * inv_pbi);
+              hij = trj[k] * tait_step(gdx * auxj[k]);
+            }
+          }
+          // POROUS: the true density diffuses; eps turns its rate into the superficial one's
+          const double volj = mj[k] * irj[k];
+          const double hdf = hd * F * fluid[k];
+          drho_i -= hdf * (trj[k] - trhoi - hji) * volj * epsi;
+          drho_j -= hdf * (trhoi - trj[k] - hij) * voli * epj[k];
+        }
+        odi[k] = drho_i;
+        odj[k] = drho_j;
+      }
+      for (int k = 0; k < nb; k++) {
+        fxi += ofx[k];
+        fyi += ofy[k];
+        fzi += ofz[k];
+        drhoi += odi[k];
+        const int j = jidx[k];
+        if (newton || j < nlocal) {
+          f[j][0] -= ofx[k];
+          f[j][1] -= ofy[k];
+          f[j][2] -= ofz[k];
+          drho[j] += odj[k];
+        }
       }
     }
     f[i][0] += fxi;
