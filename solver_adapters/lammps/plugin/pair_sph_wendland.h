@@ -53,7 +53,7 @@ class PairSPHWendland : public Pair {
   enum Scheme { SCHEME_WCSPH, SCHEME_EDAC };
   enum Diffusion { DIFF_NONE, DIFF_MOLTENI, DIFF_FOURTAKAS };
   enum Wall { WALL_DBC, WALL_MDBC };
-  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD, REV_SUM, FWD_RHO, REV_PAVG, REV_AHAT, REV_RATE };
+  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD, REV_SUM, FWD_RHO, REV_AHAT, REV_GSUM, REV_RATE };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
   static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
 
@@ -81,6 +81,7 @@ class PairSPHWendland : public Pair {
   double *pressure, *mu, *gammadot, *shepard, *vol;
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
+  double *pcount;    // EDAC: neighbours in the average pressure
   int comm_stage;
   // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
   // ghost), so that a neighbour costs two cache lines instead of one per array; filled once
@@ -128,9 +129,8 @@ class PairSPHWendland : public Pair {
   void edac_compute();
   template <class Fn> void support_pairs(Fn fn) const;
   void summation_density();
-  void average_pressure();
   void remove_mean_rate();
-  template <bool SPS, bool VARVISC, bool GSUM> void edac_forces_t();
+  template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void edac_forces_t();
 };
 
 }    // namespace LAMMPS_NS

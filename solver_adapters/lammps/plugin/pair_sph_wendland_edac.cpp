@@ -45,24 +45,29 @@ void PairSPHWendland::edac_compute()
     mu[i] = mu0;
   }
   if (hbp || sps || rate_output || shepard_output) velocity_gradients();
-  if (bql) average_pressure();
   const bool gsum = bql || tvf;
+  // the average pressure is summed in the force pass: the BQL term needs it only afterwards
   if (sps) {
-    if (hbp) gsum ? edac_forces_t<true, true, true>() : edac_forces_t<true, true, false>();
-    else gsum ? edac_forces_t<true, false, true>() : edac_forces_t<true, false, false>();
+    if (hbp) bql ? edac_forces_t<true, true, true, true>() : (gsum ? edac_forces_t<true, true, true, false>() : edac_forces_t<true, true, false, false>());
+    else bql ? edac_forces_t<true, false, true, true>() : (gsum ? edac_forces_t<true, false, true, false>() : edac_forces_t<true, false, false, false>());
   } else {
-    if (hbp) gsum ? edac_forces_t<false, true, true>() : edac_forces_t<false, true, false>();
-    else gsum ? edac_forces_t<false, false, true>() : edac_forces_t<false, false, false>();
+    if (hbp) bql ? edac_forces_t<false, true, true, true>() : (gsum ? edac_forces_t<false, true, true, false>() : edac_forces_t<false, true, false, false>());
+    else bql ? edac_forces_t<false, false, true, true>() : (gsum ? edac_forces_t<false, false, true, false>() : edac_forces_t<false, false, false, false>());
   }
   if (zero_mean) remove_mean_rate();
   if (!gsum) return;
   if (force->newton_pair) {
-    comm_stage = REV_AHAT;
-    comm->reverse_comm(this, 3);
+    comm_stage = bql ? REV_GSUM : REV_AHAT;
+    comm->reverse_comm(this, bql ? 5 : 3);
   }
-  // G_a complete for local atoms: the BQL force and the transport acceleration
+  // G_a complete for local atoms: the BQL force and the transport acceleration. pavg_a: the
+  // plain mean pressure over the particle and its neighbours within 2h, fluid and wall (Basa
+  // et al. 2009; PySPH's ComputeAveragePressure)
   double **f = atom->f;
   const int *type = atom->type;
+  if (bql)
+    for (int i = 0; i < atom->nlocal; i++)
+      if (!is_wall[type[i]]) pavg[i] = (pavg[i] + p[i]) / (pcount[i] + 1.0);
   const double pb = pb_factor * rho0 * c0 * c0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (is_wall[type[i]]) continue;
@@ -148,33 +153,9 @@ void PairSPHWendland::summation_density()
   comm->forward_comm(this, 1);
 }
 
-// pavg_a: the plain mean pressure over the particle and its neighbours within 2h, fluid and
-// wall (Basa et al. 2009; PySPH's ComputeAveragePressure), for local fluid particles.
-void PairSPHWendland::average_pressure()
-{
-  const int nlocal = atom->nlocal;
-  const double *p = atom->esph;
-  for (int i = 0; i < nlocal + atom->nghost; i++) pavg[i] = nsum[i] = 0.0;    // nsum counts here
-  support_pairs([&](int i, int j, double, bool to_i, bool to_j) {
-    if (to_i) {
-      pavg[i] += p[j];
-      nsum[i] += 1.0;
-    }
-    if (to_j) {
-      pavg[j] += p[i];
-      nsum[j] += 1.0;
-    }
-  });
-  if (force->newton_pair) {
-    comm_stage = REV_PAVG;
-    comm->reverse_comm(this, 2);
-  }
-  for (int i = 0; i < nlocal; i++)
-    if (!is_wall[atom->type[i]]) pavg[i] = (pavg[i] + p[i]) / (nsum[i] + 1.0);
-}
-
-// GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity
-template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t()
+// GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity; BQL:
+// also the sums of the average pressure (pavg, pcount)
+template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::edac_forces_t()
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -195,6 +176,8 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
   if (GSUM)
     for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
+  if (BQL)
+    for (int i = 0; i < nall; i++) pavg[i] = pcount[i] = 0.0;
   // volumes and inverse densities once per particle, not divisions per pair (nsum is free
   // once the density and the average pressure are made)
   double *inv_rho = nsum;
@@ -213,6 +196,7 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
     const double mi = mass_of(i), voli = vol[i], inv_mi = 1.0 / mi;
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
+    double pavgi = 0.0, ncounti = 0.0;
     const Span js = near_pairs(ii, i);
     for (int jj = 0; jj < js.n; jj++) {
       const int j = js.j[jj] & NEIGHMASK;
@@ -258,6 +242,10 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
       const double damp = nu_e2 * rhoi * rhoj * inv_rsum * vv * F * rsq * inv_reg * (pi - pj);
       const double cdiv = c2 * F * vdx;
       dpi += rhoi * inv_rhoj * mj * cdiv + damp * inv_mi;
+      if (BQL) {
+        pavgi += pj;
+        ncounti += 1.0;
+      }
       if (GSUM) {
         gxi += vv * F * dx;
         gyi += vv * F * dy;
@@ -268,6 +256,10 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
         f[j][1] -= fy;
         f[j][2] -= fz;
         dp_dt[j] += rhoj * inv_rhoi * mi * cdiv - damp / mj;
+        if (BQL) {
+          pavg[j] += pi;
+          pcount[j] += 1.0;
+        }
         if (GSUM) {
           ahat[j][0] -= vv * F * dx;
           ahat[j][1] -= vv * F * dy;
@@ -280,6 +272,10 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
     f[i][1] += fyi;
     f[i][2] += fzi;
     dp_dt[i] += dpi;
+    if (BQL) {
+      pavg[i] += pavgi;
+      pcount[i] += ncounti;
+    }
     if (GSUM) {
       ahat[i][0] += gxi;
       ahat[i][1] += gyi;
