@@ -23,6 +23,7 @@
 #include "force.h"
 #include "neigh_list.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -154,116 +155,150 @@ void PairSPHWendland::summation_density()
 }
 
 // GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity; BQL:
-// also the sums of the average pressure (pavg, pcount)
+// also the sums of the average pressure (pavg, pcount). Blocked like the WCSPH force pass
+// (pair_forces_t): gather, a branch-free vectorised loop, then sums and scatters in list order.
 template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::edac_forces_t()
 {
+  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  double **x = atom->x;
-  double **v = atom->v;
   double **f = atom->f;
-  double **vest = atom->vest;
-  const double *rho = atom->rho;
-  const double *p = atom->esph;
   double *dp_dt = atom->desph;
-  const int *type = atom->type;
-  const int *wall = is_wall.data();
   const int newton = force->newton_pair;
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;
   const double c2 = c0 * c0;
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
+  const double fs = fscale;
   if (GSUM)
     for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
   if (BQL)
     for (int i = 0; i < nall; i++) pavg[i] = pcount[i] = 0.0;
-  // volumes and inverse densities once per particle, not divisions per pair (nsum is free
-  // once the density and the average pressure are made)
-  double *inv_rho = nsum;
-  for (int i = 0; i < nall; i++) {
-    inv_rho[i] = 1.0 / rho[i];
-    vol[i] = mass_of(i) * inv_rho[i];
-  }
+  pack_state(false);    // aux: the volume
+  const State *st = state.data();
+  const unsigned char *wall = wall_atom.data();
+
+  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK], pj[BLOCK];
+  alignas(64) double mj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
+  alignas(64) double dvx[BLOCK], dvy[BLOCK], dvz[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+  alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+  alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
+  int jidx[BLOCK], jfluid[BLOCK];
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int iwall = wall[type[i]];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double *vvi = iwall ? vstar[i] : vest[i];    // viscous term: no-slip wall velocity
-    const double *vci = iwall ? v[i] : vest[i];        // pressure equation: the wall's own
-    const double rhoi = rho[i], inv_rhoi = inv_rho[i], pi = p[i], mui = mu[i];
-    const double mi = mass_of(i), voli = vol[i], inv_mi = 1.0 / mi;
+    const State &si = st[i];
+    const int iwall = wall[i];
+    // viscous term: the no-slip wall velocity (vv); pressure equation: the wall's own (vc)
+    const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu;
+    const double mi = si.m, voli = si.aux, inv_mi = 1.0 / mi;
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
     double pavgi = 0.0, ncounti = 0.0;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const int jwall = wall[type[j]];
-      if (iwall && jwall) continue;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
-      const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
-      const double rhoj = rho[j], inv_rhoj = inv_rho[j], pj = p[j];
-      const double mj = mass_of(j), volj = vol[j];
-      const double vv = voli * voli + volj * volj;
-      const double inv_rsum = 1.0 / (rhoi + rhoj), inv_reg = 1.0 / (rsq + eta2);
-      const double pij = (rhoj * pi + rhoi * pj) * inv_rsum;
-
-      const double fpair = -vv * pij * F;
-      double visc4 = visc0;
-      if (VARVISC) {
-        const double muj = jwall ? mui : mu[j];
-        visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const State &sj = st[j];
+        const int jwall = wall[j];
+        jidx[k] = j;
+        jfluid[k] = !jwall;
+        dx[k] = si.x - sj.x;
+        dy[k] = si.y - sj.y;
+        dz[k] = si.z - sj.z;
+        rhoj[k] = sj.rho;
+        irj[k] = sj.inv_rho;
+        pj[k] = sj.p;
+        mj[k] = sj.m;
+        volj[k] = sj.aux;
+        dvx[k] = si.vvx - sj.vvx;
+        dvy[k] = si.vvy - sj.vvy;
+        dvz[k] = si.vvz - sj.vvz;
+        dcx[k] = si.vcx - sj.vcx;
+        dcy[k] = si.vcy - sj.vcy;
+        dcz[k] = si.vcz - sj.vcz;
+        use[k] = (iwall && jwall) ? 0.0 : 1.0;
+        if (VARVISC) {
+          const double muj = jwall ? mui : sj.mu;
+          v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+        }
+        if (SPS)
+          for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
       }
-      const double mm = mi * mj;
-      const double visc = mm * visc4 * F * rsq * inv_rsum * inv_reg;
-      const double *vvj = jwall ? vstar[j] : vest[j];
-      double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
-      double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
-      double fz = fpair * dz + visc * (vvi[2] - vvj[2]);
-      if (SPS) {
-        double t[6];
-        for (int k = 0; k < 6; k++) t[k] = (iwall ? 0.0 : taui[k]) + (jwall ? 0.0 : tau[j][k]);
-        const double sc = mm * F * inv_rhoi * inv_rhoj;
-        fx += sc * (t[0] * dx + t[3] * dy + t[4] * dz);
-        fy += sc * (t[3] * dx + t[1] * dy + t[5] * dz);
-        fz += sc * (t[4] * dx + t[5] * dy + t[2] * dz);
+      for (int k = nb; k < BLOCK; k++) {
+        // padding: outside the support, finite everywhere
+        dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = dcx[k] = dcy[k] = dcz[k] = 0.0;
+        rhoj[k] = irj[k] = mj[k] = volj[k] = 1.0;
+        pj[k] = v4[k] = use[k] = 0.0;
+        if (SPS)
+          for (int c = 0; c < 6; c++) t[c][k] = 0.0;
       }
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-
-      const double *vcj = jwall ? v[j] : vest[j];
-      const double vdx = (vci[0] - vcj[0]) * dx + (vci[1] - vcj[1]) * dy + (vci[2] - vcj[2]) * dz;
-      const double damp = nu_e2 * rhoi * rhoj * inv_rsum * vv * F * rsq * inv_reg * (pi - pj);
-      const double cdiv = c2 * F * vdx;
-      dpi += rhoi * inv_rhoj * mj * cdiv + damp * inv_mi;
-      if (BQL) {
-        pavgi += pj;
-        ncounti += 1.0;
+      for (int k = 0; k < BLOCK; k++) {
+        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double inside = rsq < cutsq_k ? use[k] : 0.0;
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
+        const double F = fs * u * u * u * inside;    // grad_i W_ij = F (x_i - x_j)
+        const double vv = voli * voli + volj[k] * volj[k];
+        const double inv_rsum = 1.0 / (rhoi + rhoj[k]), inv_reg = 1.0 / (rsq + eta2);
+        const double pij = (rhoj[k] * pi + rhoi * pj[k]) * inv_rsum;
+        const double fpair = -vv * pij * F;
+        const double mm = mi * mj[k];
+        const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg;
+        double fx = fpair * dx[k] + visc * dvx[k];
+        double fy = fpair * dy[k] + visc * dvy[k];
+        double fz = fpair * dz[k] + visc * dvz[k];
+        if (SPS) {
+          const double sc = mm * F * inv_rhoi * irj[k];
+          fx += sc * (t[0][k] * dx[k] + t[3][k] * dy[k] + t[4][k] * dz[k]);
+          fy += sc * (t[3][k] * dx[k] + t[1][k] * dy[k] + t[5][k] * dz[k]);
+          fz += sc * (t[4][k] * dx[k] + t[5][k] * dy[k] + t[2][k] * dz[k]);
+        }
+        ofx[k] = fx;
+        ofy[k] = fy;
+        ofz[k] = fz;
+        const double vdx = dcx[k] * dx[k] + dcy[k] * dy[k] + dcz[k] * dz[k];
+        const double damp = nu_e2 * rhoi * rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - pj[k]);
+        const double cdiv = c2 * F * vdx;
+        odi[k] = rhoi * irj[k] * mj[k] * cdiv + damp * inv_mi;
+        odj[k] = rhoj[k] * inv_rhoi * mi * cdiv - damp / mj[k];
+        if (GSUM) {
+          ogx[k] = vv * F * dx[k];
+          ogy[k] = vv * F * dy[k];
+          ogz[k] = vv * F * dz[k];
+        }
+        if (BQL) use[k] = inside;    // the average pressure's pair count
       }
-      if (GSUM) {
-        gxi += vv * F * dx;
-        gyi += vv * F * dy;
-        gzi += vv * F * dz;
-      }
-      if (!jwall && (newton || j < nlocal)) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        dp_dt[j] += rhoj * inv_rhoi * mi * cdiv - damp / mj;
+      for (int k = 0; k < nb; k++) {
+        fxi += ofx[k];
+        fyi += ofy[k];
+        fzi += ofz[k];
+        dpi += odi[k];
         if (BQL) {
-          pavg[j] += pi;
-          pcount[j] += 1.0;
+          pavgi += use[k] * pj[k];
+          ncounti += use[k];
         }
         if (GSUM) {
-          ahat[j][0] -= vv * F * dx;
-          ahat[j][1] -= vv * F * dy;
-          ahat[j][2] -= vv * F * dz;
+          gxi += ogx[k];
+          gyi += ogy[k];
+          gzi += ogz[k];
+        }
+        const int j = jidx[k];
+        if (jfluid[k] && (newton || j < nlocal)) {
+          f[j][0] -= ofx[k];
+          f[j][1] -= ofy[k];
+          f[j][2] -= ofz[k];
+          dp_dt[j] += odj[k];
+          if (BQL) {
+            pavg[j] += use[k] * pi;
+            pcount[j] += use[k];
+          }
+          if (GSUM) {
+            ahat[j][0] -= ogx[k];
+            ahat[j][1] -= ogy[k];
+            ahat[j][2] -= ogz[k];
+          }
         }
       }
     }
