@@ -127,7 +127,6 @@ class PairSPHWendland : public Pair {
 
   // scheme edac (pair_sph_wendland_edac.cpp)
   void edac_compute();
-  template <class Fn> void support_pairs(Fn fn) const;
   void summation_density();
   void remove_mean_rate();
   template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void edac_forces_t();

@@ -105,51 +105,65 @@ void PairSPHWendland::remove_mean_rate()
     if (!is_wall[type[i]]) dp_dt[i] -= mean;
 }
 
-// Calls fn(i, j, rsq, to_i, to_j) for every fluid-fluid and fluid-wall pair within 2h, with
-// to_i / to_j telling whether the pair contributes to i / j (a fluid particle, owned here or
-// a ghost that newton's reverse comm folds back).
-template <class Fn> void PairSPHWendland::support_pairs(Fn fn) const
+// rho_a = sum_b m_b W_ab over fluid and wall neighbours and itself, for fluid particles; wall
+// particles keep rho0 (their lattice volume). Ghosts get the new density by forward comm.
+// Blocked like the force passes; a pair adds to j only where j is a fluid particle, owned here
+// or a ghost that newton's reverse comm folds back.
+void PairSPHWendland::summation_density()
 {
+  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  double *rho = atom->rho;
   double **x = atom->x;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
   const int *type = atom->type;
   const int *wall = is_wall.data();
   const int newton = force->newton_pair;
-  const double cutsq_k = cut * cut;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, a = alpha;
+  for (int i = 0; i < nall; i++) nsum[i] = 0.0;
+  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], use[BLOCK], w[BLOCK];
+  int jidx[BLOCK], toj[BLOCK];
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int iwall = wall[type[i]];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double mi = rmass ? rmass[i] : mass[type[i]];
+    double si = 0.0;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const int jwall = wall[type[j]];
-      if (iwall && jwall) continue;
-      double rsq = 0.0;
-      for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[j][k]) * (x[i][k] - x[j][k]);
-      if (rsq >= cutsq_k) continue;
-      fn(i, j, rsq, !iwall, !jwall && (newton || j < nlocal));
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const int jwall = wall[type[j]];
+        jidx[k] = j;
+        toj[k] = !jwall && (newton || j < nlocal);
+        dx[k] = xi - x[j][0];
+        dy[k] = yi - x[j][1];
+        dz[k] = zi - x[j][2];
+        mj[k] = rmass ? rmass[j] : mass[type[j]];
+        use[k] = (iwall && jwall) ? 0.0 : 1.0;
+      }
+      for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = mj[k] = use[k] = 0.0;
+      for (int k = 0; k < BLOCK; k++) {
+        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u2 = u * u;
+        w[k] = a * u2 * u2 * (2.0 * q + 1.0) * (rsq < cutsq_k ? use[k] : 0.0);
+      }
+      for (int k = 0; k < nb; k++) {
+        si += mj[k] * w[k];
+        if (toj[k]) nsum[jidx[k]] += mi * w[k];
+      }
     }
+    if (!iwall) nsum[i] += si;
   }
-}
-
-// rho_a = sum_b m_b W_ab over fluid and wall neighbours and itself, for fluid particles; wall
-// particles keep rho0 (their lattice volume). Ghosts get the new density by forward comm.
-void PairSPHWendland::summation_density()
-{
-  const int nlocal = atom->nlocal;
-  double *rho = atom->rho;
-  for (int i = 0; i < nlocal + atom->nghost; i++) nsum[i] = 0.0;
-  support_pairs([&](int i, int j, double rsq, bool to_i, bool to_j) {
-    const double w = kernel_w(std::sqrt(rsq));
-    if (to_i) nsum[i] += mass_of(j) * w;
-    if (to_j) nsum[j] += mass_of(i) * w;
-  });
   if (force->newton_pair) {
     comm_stage = REV_SUM;
     comm->reverse_comm(this, 1);
   }
   for (int i = 0; i < nlocal; i++)
-    if (!is_wall[atom->type[i]]) rho[i] = nsum[i] + mass_of(i) * alpha;    // alpha = W(0)
+    if (!is_wall[type[i]]) rho[i] = nsum[i] + mass_of(i) * alpha;    // alpha = W(0)
   comm_stage = FWD_RHO;
   comm->forward_comm(this, 1);
 }
