@@ -498,41 +498,53 @@ void PairSPHWendland::wall_density_and_velocity()
   const double *gv[3] = {atom->dvector[ighost[0]], atom->dvector[ighost[1]], atom->dvector[ighost[2]]};
   const double cutsq_k = cut * cut;
 
-  for (int i = 0; i < nall; i++) std::memset(node[i], 0, NODE * sizeof(double));
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int newton = force->newton_pair;
+  const double inv_h = 1.0 / h;
+  for (int i = 0; i < nall; i++) {
+    std::memset(node[i], 0, NODE * sizeof(double));
+    vol[i] = (rmass ? rmass[i] : mass[type[i]]) / rho[i];
+  }
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
+    const int iwall = is_wall[type[i]];
+    // a wall row sums into its own node locally; a fluid row adds to each wall neighbour's
+    double own[NODE] = {};
     const Span js = node_pairs(ii, i);
     for (int jj = 0; jj < js.n; jj++) {
       const int j = js.j[jj] & NEIGHMASK;
-      if (is_wall[type[i]] == is_wall[type[j]]) continue;
-      const int w = is_wall[type[i]] ? i : j;
-      const int f = (w == i) ? j : i;
-      if (w >= nlocal && !force->newton_pair) continue;
+      if (iwall == is_wall[type[j]]) continue;
+      const int w = iwall ? i : j;
+      const int f = iwall ? j : i;
+      if (w >= nlocal && !newton) continue;
       double y[3], rsq = 0.0;
       for (int k = 0; k < 3; k++) {
         y[k] = x[f][k] - (x[w][k] + gv[k][w]);
         rsq += y[k] * y[k];
       }
       if (rsq >= cutsq_k) continue;
-      const double r = std::sqrt(rsq);
-      const double vol = mass_of(f) / rho[f];
-      const double wv = kernel_w(r) * vol;
+      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
+      const double wv = alpha * u3 * u * (2.0 * q + 1.0) * vol[f];
       // scaled by h so every matrix entry is O(1) and det_min is dimensionless
-      const double fg = -kernel_f(r) * h * vol;
-      double *s = node[w];
+      const double fg = -fscale * u3 * h * vol[f];
+      double *s = iwall ? own : node[w];
       const double ff = e ? field[f] / e[f] : field[f];
+      const double *vf = vest[f];
       s[0] += wv;
       s[16] += ff * wv;
-      for (int c = 0; c < 3; c++) s[20 + 4 * c] += vest[f][c] * wv;
+      for (int c = 0; c < 3; c++) s[20 + 4 * c] += vf[c] * wv;
       for (int k = 0; k < 3; k++) {
-        const double yh = y[k] / h, gk = fg * y[k];
+        const double yh = y[k] * inv_h, gk = fg * y[k];
         s[1 + k] += yh * wv;
         s[4 * (1 + k)] += gk;
         s[17 + k] += ff * gk;
-        for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vest[f][c] * gk;
-        for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] / h;
+        for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vf[c] * gk;
+        for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] * inv_h;
       }
     }
+    if (iwall)
+      for (int k = 0; k < NODE; k++) node[i][k] += own[k];
   }
   if (force->newton_pair) {
     comm_stage = REV_NODE;
