@@ -328,17 +328,20 @@ void PairSPHWendland::compact_lists()
   const int *type = atom->type;
   const int *ilist = list->ilist;
   const int inum = list->inum;
+  const int nall = atom->nlocal + atom->nghost;
   const bool nodes = wall_model == WALL_MDBC && !wall_types.empty();
   const double reachsq = (cut + neighbor->skin) * (cut + neighbor->skin);
   near_first.assign(inum + 1, 0);
   node_first.assign(inum + 1, 0);
   near_j.clear();
   node_j.clear();
+  // a wall particle farther than 2h + skin from every fluid particle is read by no pass before
+  // the next build: its ghost-node sums are skipped (its fields keep their last values)
+  wall_used.assign(nall, 0.0);
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int iwall = is_wall[type[i]];
     near_first[ii] = static_cast<int>(near_j.size());
-    node_first[ii] = static_cast<int>(node_j.size());
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -346,9 +349,29 @@ void PairSPHWendland::compact_lists()
       if (iwall && jwall) continue;    // no pass uses wall-wall pairs
       double rsq = 0.0;
       for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[j][k]) * (x[i][k] - x[j][k]);
-      if (rsq < reachsq) near_j.push_back(j);
-      if (!nodes || iwall == jwall) continue;
+      if (rsq >= reachsq) continue;
+      near_j.push_back(j);
+      if (iwall != jwall) wall_used[iwall ? i : j] = 1.0;
+    }
+  }
+  near_first[inum] = static_cast<int>(near_j.size());
+  if (nodes) {
+    // the pair of an owned wall and a fluid particle may be listed on another process only
+    comm_stage = REV_USED;
+    comm->reverse_comm(this, 1);
+    comm_stage = FWD_USED;
+    comm->forward_comm(this, 1);
+  }
+  for (int ii = 0; ii < inum && nodes; ii++) {
+    const int i = ilist[ii];
+    const int iwall = is_wall[type[i]];
+    node_first[ii] = static_cast<int>(node_j.size());
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (iwall == is_wall[type[j]]) continue;
       const int w = iwall ? i : j, f = iwall ? j : i;
+      if (wall_used[w] == 0.0) continue;
       double ysq = 0.0;
       for (int k = 0; k < 3; k++) {
         const double y = x[f][k] - (x[w][k] + atom->dvector[ighost[k]][w]);
@@ -357,7 +380,6 @@ void PairSPHWendland::compact_lists()
       if (ysq < reachsq) node_j.push_back(j);
     }
   }
-  near_first[inum] = static_cast<int>(near_j.size());
   node_first[inum] = static_cast<int>(node_j.size());
   lists_built = neighbor->ncalls;
 }
@@ -551,7 +573,7 @@ void PairSPHWendland::wall_density_and_velocity()
     comm->reverse_comm(this, NODE);
   }
   for (int i = 0; i < nlocal; i++)
-    if (is_wall[type[i]]) solve_wall_node(i);
+    if (is_wall[type[i]] && (!compact || wall_used[i] != 0.0)) solve_wall_node(i);
   comm_stage = FWD_WALL;
   comm->forward_comm(this, 4);
 }
@@ -1020,6 +1042,8 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
       for (int k = 0; k < 3; k++) buf[m++] = vstar[j][k];
     } else if (comm_stage == FWD_RHO) {
       buf[m++] = atom->rho[j];
+    } else if (comm_stage == FWD_USED) {
+      buf[m++] = wall_used[j];
     } else {
       buf[m++] = mu[j];
       for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
@@ -1037,6 +1061,8 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
       for (int k = 0; k < 3; k++) vstar[i][k] = buf[m++];
     } else if (comm_stage == FWD_RHO) {
       atom->rho[i] = buf[m++];
+    } else if (comm_stage == FWD_USED) {
+      wall_used[i] = buf[m++];
     } else {
       mu[i] = buf[m++];
       for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
@@ -1052,6 +1078,8 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
       for (int k = 0; k < NODE; k++) buf[m++] = node[i][k];
     else if (comm_stage == REV_SUM)
       buf[m++] = nsum[i];
+    else if (comm_stage == REV_USED)
+      buf[m++] = wall_used[i];
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM) {
       for (int k = 0; k < 3; k++) buf[m++] = ahat[i][k];
       if (comm_stage == REV_GSUM) {
@@ -1076,6 +1104,8 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
       for (int k = 0; k < NODE; k++) node[j][k] += buf[m++];
     else if (comm_stage == REV_SUM)
       nsum[j] += buf[m++];
+    else if (comm_stage == REV_USED)
+      wall_used[j] += buf[m++];
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM) {
       for (int k = 0; k < 3; k++) ahat[j][k] += buf[m++];
       if (comm_stage == REV_GSUM) {
@@ -1119,5 +1149,6 @@ double PairSPHWendland::memory_usage()
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
   const int edac_cols = scheme == SCHEME_EDAC ? 6 : 0;
   return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
-      lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1);
+      lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
+      static_cast<double>(wall_used.capacity()) * sizeof(double);
 }
