@@ -648,76 +648,80 @@ void PairSPHWendland::velocity_gradients()
 // The strain rate D = sym(grad v), with (grad v)_kl = Sum_b V_b (v_b - v_a)_k (grad_a W_ab)_l,
 // into grad[a][0..5] (xx yy zz xy xz yz), and the Shepard sum (self included) into grad[a][6].
 // Only D is needed (shear rate, SPS), which halves the per-pair stores of a full gradient.
-// Walls use their no-slip velocity.
+// Walls use their no-slip velocity. Blocked like the force pass (pair_forces_t).
 template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
 {
+  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  double **x = atom->x;
-  double **vest = atom->vest;
-  const double *rho = atom->rho;
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
-  const int *wall = is_wall.data();
   const int newton = force->newton_pair;
-  const double cutsq_k = cut * cut, inv_h = 1.0 / h;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, fs = fscale, a = alpha;
   // stored components: 2D xx yy xy (slots 0 1 3), 3D all six
   constexpr int NC = DIM == 2 ? 3 : 6;
   constexpr int slot[6] = {0, 1, DIM == 2 ? 3 : 2, 3, 4, 5};
+  pack_state(scheme == SCHEME_WCSPH);
+  const State *st = state.data();
+  const unsigned char *wall = wall_atom.data();
+  for (int i = 0; i < nall; i++) std::memset(grad[i], 0, GRAD * sizeof(double));
 
-  // particle volumes once per particle, not a division per pair
-  for (int i = 0; i < nall; i++) {
-    std::memset(grad[i], 0, GRAD * sizeof(double));
-    vol[i] = (rmass ? rmass[i] : mass[type[i]]) / rho[i];
-  }
+  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
+  alignas(64) double volj[BLOCK], use[BLOCK], p[NC + 1][BLOCK];
+  int jidx[BLOCK];
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int iwall = WALLS ? wall[type[i]] : 0;
-    const double *vi = iwall ? vstar[i] : vest[i];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double vxi = vi[0], vyi = vi[1], vzi = vi[2];
-    const double voli = vol[i];
+    const State &si = st[i];
+    const int iwall = WALLS ? wall[i] : 0;
+    const double voli = si.m * si.inv_rho;
     double gi[NC + 1] = {};
     if (SHEP) gi[NC] = alpha * voli;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      int jwall = 0;
-      if (WALLS) {
-        jwall = wall[type[j]];
-        if (iwall && jwall) continue;
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const State &sj = st[j];
+        jidx[k] = j;
+        dx[k] = si.x - sj.x;
+        dy[k] = si.y - sj.y;
+        dz[k] = si.z - sj.z;
+        ux[k] = sj.vvx - si.vvx;
+        uy[k] = sj.vvy - si.vvy;
+        uz[k] = sj.vvz - si.vvz;
+        volj[k] = sj.m * sj.inv_rho;
+        use[k] = (WALLS && iwall && wall[j]) ? 0.0 : 1.0;
       }
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
-      const double F = fscale * u3;
-      const double *vj = jwall ? vstar[j] : vest[j];
-      const double volj = vol[j];
-      const double ux = (vj[0] - vxi) * F, uy = (vj[1] - vyi) * F;
-      double p[NC + 1];
-      p[0] = ux * dx;
-      p[1] = uy * dy;
-      if (DIM == 2) {
-        p[2] = 0.5 * (ux * dy + uy * dx);
-      } else {
-        const double uz = (vj[2] - vzi) * F;
-        p[2] = uz * dz;
-        p[3] = 0.5 * (ux * dy + uy * dx);
-        p[4] = 0.5 * (ux * dz + uz * dx);
-        p[5] = 0.5 * (uy * dz + uz * dy);
+      for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = ux[k] = uy[k] = uz[k] = volj[k] = use[k] = 0.0;
+      for (int k = 0; k < BLOCK; k++) {
+        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double inside = rsq < cutsq_k ? use[k] : 0.0;
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u * inside;
+        const double F = fs * u3;
+        const double fx = ux[k] * F, fy = uy[k] * F;
+        p[0][k] = fx * dx[k];
+        p[1][k] = fy * dy[k];
+        if (DIM == 2) {
+          p[2][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
+        } else {
+          const double fz = uz[k] * F;
+          p[2][k] = fz * dz[k];
+          p[3][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
+          p[4][k] = 0.5 * (fx * dz[k] + fz * dx[k]);
+          p[5][k] = 0.5 * (fy * dz[k] + fz * dy[k]);
+        }
+        if (SHEP) p[NC][k] = a * u3 * u * (2.0 * q + 1.0);
       }
-      if (SHEP) p[NC] = alpha * u3 * u * (2.0 * q + 1.0);
-      for (int k = 0; k < NC + SHEP; k++) gi[k] += volj * p[k];
-      if (newton || j < nlocal) {
-        double *gj = grad[j];
-        for (int k = 0; k < NC; k++) gj[slot[k]] += voli * p[k];
-        if (SHEP) gj[6] += voli * p[NC];
+      for (int k = 0; k < nb; k++) {
+        for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
+        const int j = jidx[k];
+        if (newton || j < nlocal) {
+          double *gj = grad[j];
+          for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
+          if (SHEP) gj[6] += voli * p[NC][k];
+        }
       }
     }
     double *g = grad[i];
-    for (int k = 0; k < NC; k++) g[slot[k]] += gi[k];
+    for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
     g[6] += gi[NC];
   }
 }
