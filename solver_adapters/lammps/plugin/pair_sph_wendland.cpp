@@ -641,8 +641,11 @@ void PairSPHWendland::velocity_gradients()
     shepard[i] = grad[i][6];
     if (!is_wall[type[i]]) effective_viscosity(i);
   }
+  // ghosts need only what the force pass reads: the HBP viscosity and the SPS stress
+  const int nvisc = (hbp ? 1 : 0) + (sps ? 6 : 0);
+  if (nvisc == 0) return;
   comm_stage = FWD_VISC;
-  comm->forward_comm(this, 7);
+  comm->forward_comm(this, nvisc);
 }
 
 // The strain rate D = sym(grad v), with (grad v)_kl = Sum_b V_b (v_b - v_a)_k (grad_a W_ab)_l,
@@ -1049,8 +1052,9 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
     } else if (comm_stage == FWD_USED) {
       buf[m++] = wall_used[j];
     } else {
-      buf[m++] = mu[j];
-      for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
+      if (hbp) buf[m++] = mu[j];
+      if (sps)
+        for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
     }
   }
   return m;
@@ -1068,8 +1072,9 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
     } else if (comm_stage == FWD_USED) {
       wall_used[i] = buf[m++];
     } else {
-      mu[i] = buf[m++];
-      for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
+      if (hbp) mu[i] = buf[m++];
+      if (sps)
+        for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
     }
   }
 }
