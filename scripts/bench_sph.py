@@ -51,10 +51,11 @@ def lattice_lines(n: int, atom_style: str) -> list[str]:
             f"neighbor {SKIN} bin", "neigh_modify every 10 delay 0 check yes", "timestep 0.005"]
 
 
-def wendland_input(n: int, steps: int, hbp: bool, diffusion: str = "fourtakas", edac: bool = False) -> str:
+def wendland_input(n: int, steps: int, hbp: bool, diffusion: str = "fourtakas", edac: bool = False,
+                   library: Path | None = None) -> str:
     visc = "viscosity hbp 0.1 0.8 0.05 10.0 5.0" if hbp else "viscosity newtonian 0.1"
     scheme = " scheme edac background 8.0 bql yes mean_pressure zero" if edac else ""
-    return "\n".join([f"plugin load {plugin.plugin_path()}"] + lattice_lines(n, "sph") + [
+    return "\n".join([f"plugin load {library or plugin.plugin_path()}"] + lattice_lines(n, "sph") + [
         "set group all sph/rho 1.0",
         f"pair_style sph/wendland rho0 1.0 c0 10.0 dp 1.0 coefh 1.0 delta 0.1 diffusion {diffusion} "
         f"gravity 0.0 0.0 -0.01 {visc}{scheme}",
@@ -106,6 +107,12 @@ def pairs_on_lattice(n: int) -> int:
     return n**3 * per_atom // 2
 
 
+# issue 19's goals, per core, measured side by side in one run; the EDAC scheme (the default
+# preset's) is held to the same particle-step rate
+GOALS = {"ratio_vs_sph_taitwater_morris": 1.5, "ratio_vs_sph_taitwater_morris_hbp": 1.0,
+         "particle_steps_per_s": 1.5e6, "particle_steps_per_s_edac": 1.5e6}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=40, help="lattice edge (particles = n^3)")
@@ -113,17 +120,19 @@ def main() -> int:
     ap.add_argument("--rheo-steps", type=int, default=20, help="RHEO is about 10x slower")
     ap.add_argument("--repeat", type=int, default=2,
                     help="runs per style, interleaved; the fastest counts (the cores are shared)")
+    ap.add_argument("--plugin", type=Path, default=None,
+                    help="a built plugin library to bench instead of this checkout's (an older build, A/B)")
     args = ap.parse_args()
-    plugin.build()
+    lib = args.plugin.resolve() if args.plugin else plugin.build()
     pairs = pairs_on_lattice(args.n)
     inputs = {
-        "wendland_newtonian": (wendland_input(args.n, args.steps, False), 1),
-        "wendland_newtonian_molteni": (wendland_input(args.n, args.steps, False, "molteni"), 1),
-        "wendland_hbp": (wendland_input(args.n, args.steps, True), 1),
-        "wendland_edac": (wendland_input(args.n, args.steps, False, edac=True), 1),
+        "wendland_newtonian": (wendland_input(args.n, args.steps, False, library=lib), 1),
+        "wendland_newtonian_molteni": (wendland_input(args.n, args.steps, False, "molteni", library=lib), 1),
+        "wendland_hbp": (wendland_input(args.n, args.steps, True, library=lib), 1),
+        "wendland_edac": (wendland_input(args.n, args.steps, False, edac=True, library=lib), 1),
         "sph_taitwater_morris": (taitwater_input(args.n, args.steps), 1),
         "rheo": (rheo_input(args.n, args.rheo_steps), 1),
-        "wendland_newtonian_np2": (wendland_input(args.n, args.steps, False), 2),
+        "wendland_newtonian_np2": (wendland_input(args.n, args.steps, False, library=lib), 2),
     }
     runs: dict[str, dict] = {}
     with tempfile.TemporaryDirectory(prefix="bench_sph_") as tmp:
@@ -160,6 +169,13 @@ def main() -> int:
     # same ratio as the cost per step
     print(f"particle_steps_per_s_edac {args.n ** 3 / per_step['wendland_edac']:.4g}")
     print(f"edac_cost_per_step_vs_paper {per_step['wendland_edac'] / base:.3f} (same dt: the same ratio per R^2/nu)")
+    tait = per_step["sph_taitwater_morris"]
+    values = {"ratio_vs_sph_taitwater_morris": tait / base,
+              "ratio_vs_sph_taitwater_morris_hbp": tait / per_step["wendland_hbp"],
+              "particle_steps_per_s": args.n ** 3 / base,
+              "particle_steps_per_s_edac": args.n ** 3 / per_step["wendland_edac"]}
+    for name, goal in GOALS.items():
+        print(f"goal {name}: {values[name]:.4g} (>= {goal:.4g}) {'met' if values[name] >= goal else 'missed'}")
     return 0
 
 
