@@ -872,7 +872,7 @@ void PairSPHWendland::pack_state(bool wcsph)
     s.p = pressure[i];
     s.aux = wcsph ? 1.0 / (pressure[i] + B) : s.m * s.inv_rho;
     s.mu = mu[i];
-    s.trho = e ? rho[i] / e[i] : rho[i];
+    s.aux2 = wcsph ? (e ? rho[i] / e[i] : rho[i]) : 1.0 / s.m;
   }
 }
 
@@ -910,7 +910,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
     const int iwall = WALLS ? wall[i] : 0;
     // walls: no-slip velocity in the viscous term, their own velocity in continuity
     const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p;
-    const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.trho;
+    const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.aux2;
     const double mi = si.m, voli = mi * inv_rhoi;
     const double inv_pbi = si.aux;
     const double mui = si.mu;
@@ -932,7 +932,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         pj[k] = sj.p;
         mj[k] = sj.m;
         auxj[k] = sj.aux;
-        trj[k] = sj.trho;
+        trj[k] = sj.aux2;
         epj[k] = POROUS ? eps[j] : 1.0;
         dvx[k] = si.vvx - sj.vvx;
         dvy[k] = si.vvy - sj.vvy;

@@ -85,12 +85,13 @@ class PairSPHWendland : public Pair {
   int comm_stage;
   // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
   // ghost), so that a neighbour costs two cache lines instead of one per array; filled once
-  // per pass from the fields that pass reads (aux: 1/(P + B) for WCSPH, the volume for EDAC)
+  // per pass from the fields that pass reads (aux: 1/(P + B) for WCSPH, the volume for EDAC;
+  // aux2: the true density rho/eps for WCSPH, 1/m for EDAC)
   struct alignas(64) State {
     double x, y, z, m;
     double vvx, vvy, vvz, rho;    // velocity in the viscous term (walls: no-slip mirror)
     double vcx, vcy, vcz, inv_rho;    // velocity in continuity (walls: their own)
-    double p, aux, mu, trho;
+    double p, aux, mu, aux2;
   };
   std::vector<State> state;
   std::vector<unsigned char> wall_atom;    // per atom (owned and ghost): is a wall particle

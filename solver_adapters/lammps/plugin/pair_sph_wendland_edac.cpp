@@ -189,12 +189,12 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
     for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
   if (BQL)
     for (int i = 0; i < nall; i++) pavg[i] = pcount[i] = 0.0;
-  pack_state(false);    // aux: the volume
+  pack_state(false);    // aux: the volume, aux2: 1/m
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
 
   alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK], pj[BLOCK];
-  alignas(64) double mj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
+  alignas(64) double mj[BLOCK], imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
   alignas(64) double dvx[BLOCK], dvy[BLOCK], dvz[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
   alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
   alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
@@ -226,6 +226,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
         irj[k] = sj.inv_rho;
         pj[k] = sj.p;
         mj[k] = sj.m;
+        imj[k] = sj.aux2;
         volj[k] = sj.aux;
         dvx[k] = si.vvx - sj.vvx;
         dvy[k] = si.vvy - sj.vvy;
@@ -244,7 +245,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
       for (int k = nb; k < BLOCK; k++) {
         // padding: outside the support, finite everywhere
         dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = dcx[k] = dcy[k] = dcz[k] = 0.0;
-        rhoj[k] = irj[k] = mj[k] = volj[k] = 1.0;
+        rhoj[k] = irj[k] = mj[k] = imj[k] = volj[k] = 1.0;
         pj[k] = v4[k] = use[k] = 0.0;
         if (SPS)
           for (int c = 0; c < 6; c++) t[c][k] = 0.0;
@@ -255,7 +256,9 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
         const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
         const double F = fs * u * u * u * inside;    // grad_i W_ij = F (x_i - x_j)
         const double vv = voli * voli + volj[k] * volj[k];
-        const double inv_rsum = 1.0 / (rhoi + rhoj[k]), inv_reg = 1.0 / (rsq + eta2);
+        // 1/(rho_a + rho_b) and 1/(r^2 + eta^2) from one division
+        const double rsum = rhoi + rhoj[k], reg = rsq + eta2, inv_both = 1.0 / (rsum * reg);
+        const double inv_rsum = reg * inv_both, inv_reg = rsum * inv_both;
         const double pij = (rhoj[k] * pi + rhoi * pj[k]) * inv_rsum;
         const double fpair = -vv * pij * F;
         const double mm = mi * mj[k];
@@ -276,7 +279,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
         const double damp = nu_e2 * rhoi * rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - pj[k]);
         const double cdiv = c2 * F * vdx;
         odi[k] = rhoi * irj[k] * mj[k] * cdiv + damp * inv_mi;
-        odj[k] = rhoj[k] * inv_rhoi * mi * cdiv - damp / mj[k];
+        odj[k] = rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
         if (GSUM) {
           ogx[k] = vv * F * dx[k];
           ogy[k] = vv * F * dy[k];
