@@ -65,7 +65,7 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     det_min(1.0e-3), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0),
     dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
     gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr), grad(nullptr),
-    tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), pcount(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
+    tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
     rate_output(0), shepard_output(0), compact(1), lists_built(-1)
 {
   restartinfo = 0;
@@ -92,7 +92,6 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(pavg);
   memory->destroy(nsum);
   memory->destroy(ahat);
-  memory->destroy(pcount);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -453,11 +452,10 @@ void PairSPHWendland::grow_work()
     memory->destroy(pavg);
     memory->destroy(nsum);
     memory->destroy(ahat);
-    memory->destroy(pcount);
-    memory->create(pcount, nmax_work, "sph/wendland:pcount");
     memory->create(pavg, nmax_work, "sph/wendland:pavg");
     memory->create(nsum, nmax_work, "sph/wendland:nsum");
-    memory->create(ahat, nmax_work, 3, "sph/wendland:ahat");
+    // columns 3 and 4: the average pressure's sums, beside G_a so that a pair scatters one row
+    memory->create(ahat, nmax_work, 5, "sph/wendland:ahat");
   }
 }
 
@@ -1089,13 +1087,8 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
       buf[m++] = nsum[i];
     else if (comm_stage == REV_USED)
       buf[m++] = wall_used[i];
-    else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM) {
-      for (int k = 0; k < 3; k++) buf[m++] = ahat[i][k];
-      if (comm_stage == REV_GSUM) {
-        buf[m++] = pavg[i];
-        buf[m++] = pcount[i];
-      }
-    }
+    else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
+      for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) buf[m++] = ahat[i][k];
     else if (comm_stage == REV_RATE)
       buf[m++] = atom->desph[i];
     else
@@ -1115,13 +1108,8 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
       nsum[j] += buf[m++];
     else if (comm_stage == REV_USED)
       wall_used[j] += buf[m++];
-    else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM) {
-      for (int k = 0; k < 3; k++) ahat[j][k] += buf[m++];
-      if (comm_stage == REV_GSUM) {
-        pavg[j] += buf[m++];
-        pcount[j] += buf[m++];
-      }
-    }
+    else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
+      for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) ahat[j][k] += buf[m++];
     else if (comm_stage == REV_RATE)
       atom->desph[j] += buf[m++];
     else
@@ -1156,7 +1144,7 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
 double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
-  const int edac_cols = scheme == SCHEME_EDAC ? 6 : 0;
+  const int edac_cols = scheme == SCHEME_EDAC ? 7 : 0;
   return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
       lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
       static_cast<double>(wall_used.capacity()) * sizeof(double);

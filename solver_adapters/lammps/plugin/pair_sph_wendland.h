@@ -81,7 +81,6 @@ class PairSPHWendland : public Pair {
   double *pressure, *mu, *gammadot, *shepard, *vol;
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
-  double *pcount;    // EDAC: neighbours in the average pressure
   int comm_stage;
   // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
   // ghost), so that a neighbour costs two cache lines instead of one per array; filled once

@@ -68,7 +68,7 @@ void PairSPHWendland::edac_compute()
   const int *type = atom->type;
   if (bql)
     for (int i = 0; i < atom->nlocal; i++)
-      if (!is_wall[type[i]]) pavg[i] = (pavg[i] + p[i]) / (pcount[i] + 1.0);
+      if (!is_wall[type[i]]) pavg[i] = (ahat[i][3] + p[i]) / (ahat[i][4] + 1.0);
   const double pb = pb_factor * rho0 * c0 * c0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (is_wall[type[i]]) continue;
@@ -169,7 +169,7 @@ void PairSPHWendland::summation_density()
 }
 
 // GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity; BQL:
-// also the sums of the average pressure (pavg, pcount). Blocked like the WCSPH force pass
+// also the sums of the average pressure (ahat columns 3 and 4). Blocked like the WCSPH force pass
 // (pair_forces_t): gather, a branch-free vectorised loop, then sums and scatters in list order.
 template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::edac_forces_t()
 {
@@ -186,9 +186,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
   const double fs = fscale;
   if (GSUM)
-    for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
-  if (BQL)
-    for (int i = 0; i < nall; i++) pavg[i] = pcount[i] = 0.0;
+    for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = ahat[i][3] = ahat[i][4] = 0.0;
   pack_state(false);    // aux: the volume, aux2: 1/m
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
@@ -307,14 +305,15 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           f[j][1] -= ofy[k];
           f[j][2] -= ofz[k];
           dp_dt[j] += odj[k];
-          if (BQL) {
-            pavg[j] += use[k] * pi;
-            pcount[j] += use[k];
-          }
           if (GSUM) {
-            ahat[j][0] -= ogx[k];
-            ahat[j][1] -= ogy[k];
-            ahat[j][2] -= ogz[k];
+            double *aj = ahat[j];
+            aj[0] -= ogx[k];
+            aj[1] -= ogy[k];
+            aj[2] -= ogz[k];
+            if (BQL) {
+              aj[3] += use[k] * pi;
+              aj[4] += use[k];
+            }
           }
         }
       }
@@ -324,14 +323,14 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
     f[i][1] += fyi;
     f[i][2] += fzi;
     dp_dt[i] += dpi;
-    if (BQL) {
-      pavg[i] += pavgi;
-      pcount[i] += ncounti;
-    }
     if (GSUM) {
       ahat[i][0] += gxi;
       ahat[i][1] += gyi;
       ahat[i][2] += gzi;
+      if (BQL) {
+        ahat[i][3] += pavgi;
+        ahat[i][4] += ncounti;
+      }
     }
   }
 }
