@@ -929,15 +929,18 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         irj[k] = sj.inv_rho;
         pj[k] = sj.p;
         mj[k] = sj.m;
-        auxj[k] = sj.aux;
-        trj[k] = sj.aux2;
+        if (DIFF >= 2) auxj[k] = sj.aux;
+        // without walls or porosity the two velocities and the two densities are the same
+        if (POROUS) trj[k] = sj.aux2;
         epj[k] = POROUS ? eps[j] : 1.0;
         dvx[k] = si.vvx - sj.vvx;
         dvy[k] = si.vvy - sj.vvy;
         dvz[k] = si.vvz - sj.vvz;
-        dcx[k] = si.vcx - sj.vcx;
-        dcy[k] = si.vcy - sj.vcy;
-        dcz[k] = si.vcz - sj.vcz;
+        if (WALLS) {
+          dcx[k] = si.vcx - sj.vcx;
+          dcy[k] = si.vcy - sj.vcy;
+          dcz[k] = si.vcz - sj.vcz;
+        }
         use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
         fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
         if (VARVISC) {
@@ -986,7 +989,8 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         ofy[k] = mm * fy;
         ofz[k] = mm * fz;
         // eq. 12 first term
-        const double vdx = dcx[k] * dx[k] + dcy[k] * dy[k] + dcz[k] * dz[k];
+        const double vdx = WALLS ? dcx[k] * dx[k] + dcy[k] * dy[k] + dcz[k] * dz[k]
+                                 : dvx[k] * dx[k] + dvy[k] * dy[k] + dvz[k] * dz[k];
         double drho_i = mj[k] * F * vdx, drho_j = mi * F * vdx;
         if (DIFF > 0) {
           // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
@@ -999,17 +1003,18 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
             const double gdx = g[0] * dx[k] + g[1] * dy[k] + g[2] * dz[k];    // P^H_j - P^H_i = -gdx
             if (DIFF == 2) {
               hji = trhoi * tait_series(-gdx * inv_pbi);
-              hij = trj[k] * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
+              hij = (POROUS ? trj[k] : rhoj[k]) * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
             } else {
               hji = trhoi * tait_step(-gdx * inv_pbi);
-              hij = trj[k] * tait_step(gdx * auxj[k]);
+              hij = (POROUS ? trj[k] : rhoj[k]) * tait_step(gdx * auxj[k]);
             }
           }
           // POROUS: the true density diffuses; eps turns its rate into the superficial one's
           const double volj = mj[k] * irj[k];
           const double hdf = hd * F * fluid[k];
-          drho_i -= hdf * (trj[k] - trhoi - hji) * volj * epsi;
-          drho_j -= hdf * (trhoi - trj[k] - hij) * voli * epj[k];
+          const double trhoj = POROUS ? trj[k] : rhoj[k];
+          drho_i -= hdf * (trhoj - trhoi - hji) * volj * epsi;
+          drho_j -= hdf * (trhoi - trhoj - hij) * voli * epj[k];
         }
         odi[k] = drho_i;
         odj[k] = drho_j;
