@@ -652,7 +652,6 @@ void PairSPHWendland::velocity_gradients()
 // Walls use their no-slip velocity. Blocked like the force pass (pair_forces_t).
 template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
 {
-  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton = force->newton_pair;
@@ -882,7 +881,6 @@ void PairSPHWendland::pack_state(bool wcsph)
 // pairs get F = 0), then summed into i and scattered to j in list order.
 template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
 {
-  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   double **f = atom->f;
   double *drho = atom->drho;
@@ -895,12 +893,10 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
   const double fs = fscale, hd = hdiff;
 
-  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK];
-  alignas(64) double pj[BLOCK], mj[BLOCK], auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK];
-  alignas(64) double dvx[BLOCK], dvy[BLOCK], dvz[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+  Block b;
+  alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
   alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
   alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
-  int jidx[BLOCK];
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -921,21 +917,11 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         const int j = js.j[j0 + k] & NEIGHMASK;
         const State &sj = st[j];
         const int jwall = WALLS ? wall[j] : 0;
-        jidx[k] = j;
-        dx[k] = si.x - sj.x;
-        dy[k] = si.y - sj.y;
-        dz[k] = si.z - sj.z;
-        rhoj[k] = sj.rho;
-        irj[k] = sj.inv_rho;
-        pj[k] = sj.p;
-        mj[k] = sj.m;
+        b.gather(k, j, si, sj);
         if (DIFF >= 2) auxj[k] = sj.aux;
         // without walls or porosity the two velocities and the two densities are the same
         if (POROUS) trj[k] = sj.aux2;
         epj[k] = POROUS ? eps[j] : 1.0;
-        dvx[k] = si.vvx - sj.vvx;
-        dvy[k] = si.vvy - sj.vvy;
-        dvz[k] = si.vvz - sj.vvz;
         if (WALLS) {
           dcx[k] = si.vcx - sj.vcx;
           dcy[k] = si.vcy - sj.vcy;
@@ -954,44 +940,43 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         }
       }
       for (int k = nb; k < BLOCK; k++) {
-        // padding: outside the support, finite everywhere
-        dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = dcx[k] = dcy[k] = dcz[k] = 0.0;
-        rhoj[k] = irj[k] = mj[k] = trj[k] = epj[k] = 1.0;
-        pj[k] = auxj[k] = v4[k] = use[k] = fluid[k] = 0.0;
+        b.pad(k);
+        dcx[k] = dcy[k] = dcz[k] = auxj[k] = v4[k] = use[k] = fluid[k] = 0.0;
+        trj[k] = epj[k] = 1.0;
         if (SPS)
           for (int c = 0; c < 6; c++) t[c][k] = 0.0;
       }
       for (int k = 0; k < BLOCK; k++) {
-        const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double r2 = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
         const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
         // grad_i W_ij = F (x_i - x_j)
         const double inside = r2 < cutsq_k ? use[k] : 0.0;
         const double F = fs * u * u * u * inside;
-        const double rr = inv_rhoi * irj[k];
+        const double rr = inv_rhoi * b.irj[k];
         // eq. 15 symmetric pressure term
-        const double fpair = -(pi + pj[k]) * rr * F;
+        const double fpair = -(pi + b.pj[k]) * rr * F;
         // eq. 17 first term; POROUS: 2 / (eps_i + eps_j) turns eps div tau of the
         // superficial sums into div tau
-        const double visc = (VARVISC ? v4[k] : visc0) * F * r2 / ((rhoi + rhoj[k]) * (r2 + eta2)) *
+        const double visc = (VARVISC ? v4[k] : visc0) * F * r2 / ((rhoi + b.rhoj[k]) * (r2 + eta2)) *
             (POROUS ? 2.0 / (epsi + epj[k]) : 1.0);
-        double fx = fpair * dx[k] + visc * dvx[k];
-        double fy = fpair * dy[k] + visc * dvy[k];
-        double fz = fpair * dz[k] + visc * dvz[k];
+        double fx = fpair * b.dx[k] + visc * b.dvx[k];
+        double fy = fpair * b.dy[k] + visc * b.dvy[k];
+        double fz = fpair * b.dz[k] + visc * b.dvz[k];
         if (SPS) {
           // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W
           const double sc = rr * F;
-          fx += sc * (t[0][k] * dx[k] + t[3][k] * dy[k] + t[4][k] * dz[k]);
-          fy += sc * (t[3][k] * dx[k] + t[1][k] * dy[k] + t[5][k] * dz[k]);
-          fz += sc * (t[4][k] * dx[k] + t[5][k] * dy[k] + t[2][k] * dz[k]);
+          fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
+          fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
+          fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
         }
-        const double mm = mi * mj[k];
+        const double mm = mi * b.mj[k];
         ofx[k] = mm * fx;
         ofy[k] = mm * fy;
         ofz[k] = mm * fz;
         // eq. 12 first term
-        const double vdx = WALLS ? dcx[k] * dx[k] + dcy[k] * dy[k] + dcz[k] * dz[k]
-                                 : dvx[k] * dx[k] + dvy[k] * dy[k] + dvz[k] * dz[k];
-        double drho_i = mj[k] * F * vdx, drho_j = mi * F * vdx;
+        const double vdx = WALLS ? dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k]
+                                 : b.dvx[k] * b.dx[k] + b.dvy[k] * b.dy[k] + b.dvz[k] * b.dz[k];
+        double drho_i = b.mj[k] * F * vdx, drho_j = mi * F * vdx;
         if (DIFF > 0) {
           // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
           // The hydrostatic density step is the Tait EOS's answer to the pressure step of
@@ -1000,19 +985,19 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           // the density towards a linear profile.
           double hji = 0.0, hij = 0.0;
           if (DIFF >= 2) {
-            const double gdx = g[0] * dx[k] + g[1] * dy[k] + g[2] * dz[k];    // P^H_j - P^H_i = -gdx
+            const double gdx = g[0] * b.dx[k] + g[1] * b.dy[k] + g[2] * b.dz[k];    // P^H_j - P^H_i = -gdx
             if (DIFF == 2) {
               hji = trhoi * tait_series(-gdx * inv_pbi);
-              hij = (POROUS ? trj[k] : rhoj[k]) * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
+              hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
             } else {
               hji = trhoi * tait_step(-gdx * inv_pbi);
-              hij = (POROUS ? trj[k] : rhoj[k]) * tait_step(gdx * auxj[k]);
+              hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_step(gdx * auxj[k]);
             }
           }
           // POROUS: the true density diffuses; eps turns its rate into the superficial one's
-          const double volj = mj[k] * irj[k];
+          const double volj = b.mj[k] * b.irj[k];
           const double hdf = hd * F * fluid[k];
-          const double trhoj = POROUS ? trj[k] : rhoj[k];
+          const double trhoj = POROUS ? trj[k] : b.rhoj[k];
           drho_i -= hdf * (trhoj - trhoi - hji) * volj * epsi;
           drho_j -= hdf * (trhoi - trhoj - hij) * voli * epj[k];
         }
@@ -1024,7 +1009,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         fyi += ofy[k];
         fzi += ofz[k];
         drhoi += odi[k];
-        const int j = jidx[k];
+        const int j = b.jidx[k];
         if (newton || j < nlocal) {
           f[j][0] -= ofx[k];
           f[j][1] -= ofy[k];

@@ -93,6 +93,35 @@ class PairSPHWendland : public Pair {
     double p, aux, mu, aux2;
   };
   std::vector<State> state;
+  // a block of neighbours j of atom i for the blocked pair loops: the fields every force pass
+  // reads, as arrays the vectorised loop runs over (the passes add their own beside it)
+  static constexpr int BLOCK = 16;
+  struct Block {
+    alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK], pj[BLOCK];
+    alignas(64) double mj[BLOCK], dvx[BLOCK], dvy[BLOCK], dvz[BLOCK];
+    int jidx[BLOCK];
+    void gather(int k, int j, const State &si, const State &sj)
+    {
+      jidx[k] = j;
+      dx[k] = si.x - sj.x;
+      dy[k] = si.y - sj.y;
+      dz[k] = si.z - sj.z;
+      rhoj[k] = sj.rho;
+      irj[k] = sj.inv_rho;
+      pj[k] = sj.p;
+      mj[k] = sj.m;
+      dvx[k] = si.vvx - sj.vvx;
+      dvy[k] = si.vvy - sj.vvy;
+      dvz[k] = si.vvz - sj.vvz;
+    }
+    // padding beyond the row's end: finite everywhere (the passes give it F = 0)
+    void pad(int k)
+    {
+      jidx[k] = 0;
+      dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = pj[k] = 0.0;
+      rhoj[k] = irj[k] = mj[k] = 1.0;
+    }
+  };
   std::vector<unsigned char> wall_atom;    // per atom (owned and ghost): is a wall particle
   void pack_state(bool wcsph);
   double ncapped, nfallback;

@@ -111,7 +111,6 @@ void PairSPHWendland::remove_mean_rate()
 // or a ghost that newton's reverse comm folds back.
 void PairSPHWendland::summation_density()
 {
-  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   double *rho = atom->rho;
@@ -173,7 +172,6 @@ void PairSPHWendland::summation_density()
 // (pair_forces_t): gather, a branch-free vectorised loop, then sums and scatters in list order.
 template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::edac_forces_t()
 {
-  constexpr int BLOCK = 16;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   double **f = atom->f;
@@ -191,12 +189,12 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
 
-  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK], pj[BLOCK];
-  alignas(64) double mj[BLOCK], imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
-  alignas(64) double dvx[BLOCK], dvy[BLOCK], dvz[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+  Block b;
+  alignas(64) double imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
+  alignas(64) double dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
   alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
   alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
-  int jidx[BLOCK], jfluid[BLOCK];
+  int jfluid[BLOCK];
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -215,20 +213,10 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
         const int j = js.j[j0 + k] & NEIGHMASK;
         const State &sj = st[j];
         const int jwall = wall[j];
-        jidx[k] = j;
+        b.gather(k, j, si, sj);
         jfluid[k] = !jwall;
-        dx[k] = si.x - sj.x;
-        dy[k] = si.y - sj.y;
-        dz[k] = si.z - sj.z;
-        rhoj[k] = sj.rho;
-        irj[k] = sj.inv_rho;
-        pj[k] = sj.p;
-        mj[k] = sj.m;
         imj[k] = sj.aux2;
         volj[k] = sj.aux;
-        dvx[k] = si.vvx - sj.vvx;
-        dvy[k] = si.vvy - sj.vvy;
-        dvz[k] = si.vvz - sj.vvz;
         dcx[k] = si.vcx - sj.vcx;
         dcy[k] = si.vcy - sj.vcy;
         dcz[k] = si.vcz - sj.vcz;
@@ -241,47 +229,46 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
       }
       for (int k = nb; k < BLOCK; k++) {
-        // padding: outside the support, finite everywhere
-        dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = dcx[k] = dcy[k] = dcz[k] = 0.0;
-        rhoj[k] = irj[k] = mj[k] = imj[k] = volj[k] = 1.0;
-        pj[k] = v4[k] = use[k] = 0.0;
+        b.pad(k);
+        dcx[k] = dcy[k] = dcz[k] = v4[k] = use[k] = 0.0;
+        imj[k] = volj[k] = 1.0;
         if (SPS)
           for (int c = 0; c < 6; c++) t[c][k] = 0.0;
       }
       for (int k = 0; k < BLOCK; k++) {
-        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
         const double inside = rsq < cutsq_k ? use[k] : 0.0;
         const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
         const double F = fs * u * u * u * inside;    // grad_i W_ij = F (x_i - x_j)
         const double vv = voli * voli + volj[k] * volj[k];
         // 1/(rho_a + rho_b) and 1/(r^2 + eta^2) from one division
-        const double rsum = rhoi + rhoj[k], reg = rsq + eta2, inv_both = 1.0 / (rsum * reg);
+        const double rsum = rhoi + b.rhoj[k], reg = rsq + eta2, inv_both = 1.0 / (rsum * reg);
         const double inv_rsum = reg * inv_both, inv_reg = rsum * inv_both;
-        const double pij = (rhoj[k] * pi + rhoi * pj[k]) * inv_rsum;
+        const double pij = (b.rhoj[k] * pi + rhoi * b.pj[k]) * inv_rsum;
         const double fpair = -vv * pij * F;
-        const double mm = mi * mj[k];
+        const double mm = mi * b.mj[k];
         const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg;
-        double fx = fpair * dx[k] + visc * dvx[k];
-        double fy = fpair * dy[k] + visc * dvy[k];
-        double fz = fpair * dz[k] + visc * dvz[k];
+        double fx = fpair * b.dx[k] + visc * b.dvx[k];
+        double fy = fpair * b.dy[k] + visc * b.dvy[k];
+        double fz = fpair * b.dz[k] + visc * b.dvz[k];
         if (SPS) {
-          const double sc = mm * F * inv_rhoi * irj[k];
-          fx += sc * (t[0][k] * dx[k] + t[3][k] * dy[k] + t[4][k] * dz[k]);
-          fy += sc * (t[3][k] * dx[k] + t[1][k] * dy[k] + t[5][k] * dz[k]);
-          fz += sc * (t[4][k] * dx[k] + t[5][k] * dy[k] + t[2][k] * dz[k]);
+          const double sc = mm * F * inv_rhoi * b.irj[k];
+          fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
+          fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
+          fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
         }
         ofx[k] = fx;
         ofy[k] = fy;
         ofz[k] = fz;
-        const double vdx = dcx[k] * dx[k] + dcy[k] * dy[k] + dcz[k] * dz[k];
-        const double damp = nu_e2 * rhoi * rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - pj[k]);
+        const double vdx = dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k];
+        const double damp = nu_e2 * rhoi * b.rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - b.pj[k]);
         const double cdiv = c2 * F * vdx;
-        odi[k] = rhoi * irj[k] * mj[k] * cdiv + damp * inv_mi;
-        odj[k] = rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
+        odi[k] = rhoi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
+        odj[k] = b.rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
         if (GSUM) {
-          ogx[k] = vv * F * dx[k];
-          ogy[k] = vv * F * dy[k];
-          ogz[k] = vv * F * dz[k];
+          ogx[k] = vv * F * b.dx[k];
+          ogy[k] = vv * F * b.dy[k];
+          ogz[k] = vv * F * b.dz[k];
         }
         if (BQL) use[k] = inside;    // the average pressure's pair count
       }
@@ -291,7 +278,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
         fzi += ofz[k];
         dpi += odi[k];
         if (BQL) {
-          pavgi += use[k] * pj[k];
+          pavgi += use[k] * b.pj[k];
           ncounti += use[k];
         }
         if (GSUM) {
@@ -299,7 +286,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           gyi += ogy[k];
           gzi += ogz[k];
         }
-        const int j = jidx[k];
+        const int j = b.jidx[k];
         if (jfluid[k] && (newton || j < nlocal)) {
           f[j][0] -= ofx[k];
           f[j][1] -= ofy[k];
