@@ -11,8 +11,8 @@ interleaved repeats, because the development machine's cores are shared):
   default            + `neighbor ... multi` (per-type stencils; the adapter's input now)
   default_4dp        the default with the 4 dp section the laminar presets now use (a third of
                      the particles; the laminar answer is the same, see the README)
-The first four compute the same thing: their final fluid velocities are compared (max
-difference printed; measured 0, the passes see the same pairs in the same order).
+The first four are meant to compute the same thing: their final fluid velocities are compared
+(max difference printed; the passes see the same pairs in the same order).
 `neigh_modify exclude group wall wall` was measured too and is not kept: the exclusion test per
 candidate pair cost more (24.2 -> 31.7 ms per step at D/dp 10) than the wall-wall pairs it
 drops. Prints per variant the CPU ms per step and the ratio to one_type_full.
