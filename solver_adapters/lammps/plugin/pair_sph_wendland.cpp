@@ -13,6 +13,7 @@
 #include "utils.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -326,17 +327,20 @@ void PairSPHWendland::compact_lists()
   const int *type = atom->type;
   const int *ilist = list->ilist;
   const int inum = list->inum;
+  const int nall = atom->nlocal + atom->nghost;
   const bool nodes = wall_model == WALL_MDBC && !wall_types.empty();
   const double reachsq = (cut + neighbor->skin) * (cut + neighbor->skin);
   near_first.assign(inum + 1, 0);
   node_first.assign(inum + 1, 0);
   near_j.clear();
   node_j.clear();
+  // a wall particle farther than 2h + skin from every fluid particle is read by no pass before
+  // the next build: its ghost-node sums are skipped (its fields keep their last values)
+  wall_used.assign(nall, 0.0);
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int iwall = is_wall[type[i]];
     near_first[ii] = static_cast<int>(near_j.size());
-    node_first[ii] = static_cast<int>(node_j.size());
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -344,9 +348,29 @@ void PairSPHWendland::compact_lists()
       if (iwall && jwall) continue;    // no pass uses wall-wall pairs
       double rsq = 0.0;
       for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[j][k]) * (x[i][k] - x[j][k]);
-      if (rsq < reachsq) near_j.push_back(j);
-      if (!nodes || iwall == jwall) continue;
+      if (rsq >= reachsq) continue;
+      near_j.push_back(j);
+      if (iwall != jwall) wall_used[iwall ? i : j] = 1.0;
+    }
+  }
+  near_first[inum] = static_cast<int>(near_j.size());
+  if (nodes) {
+    // the pair of an owned wall and a fluid particle may be listed on another process only
+    comm_stage = REV_USED;
+    comm->reverse_comm(this, 1);
+    comm_stage = FWD_USED;
+    comm->forward_comm(this, 1);
+  }
+  for (int ii = 0; ii < inum && nodes; ii++) {
+    const int i = ilist[ii];
+    const int iwall = is_wall[type[i]];
+    node_first[ii] = static_cast<int>(node_j.size());
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (iwall == is_wall[type[j]]) continue;
       const int w = iwall ? i : j, f = iwall ? j : i;
+      if (wall_used[w] == 0.0) continue;
       double ysq = 0.0;
       for (int k = 0; k < 3; k++) {
         const double y = x[f][k] - (x[w][k] + atom->dvector[ighost[k]][w]);
@@ -355,7 +379,6 @@ void PairSPHWendland::compact_lists()
       if (ysq < reachsq) node_j.push_back(j);
     }
   }
-  near_first[inum] = static_cast<int>(near_j.size());
   node_first[inum] = static_cast<int>(node_j.size());
   lists_built = neighbor->ncalls;
 }
@@ -431,7 +454,8 @@ void PairSPHWendland::grow_work()
     memory->destroy(ahat);
     memory->create(pavg, nmax_work, "sph/wendland:pavg");
     memory->create(nsum, nmax_work, "sph/wendland:nsum");
-    memory->create(ahat, nmax_work, 3, "sph/wendland:ahat");
+    // columns 3 and 4: the average pressure's sums, beside G_a so that a pair scatters one row
+    memory->create(ahat, nmax_work, 5, "sph/wendland:ahat");
   }
 }
 
@@ -466,6 +490,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
     mu[i] = mu0;
   }
   if (hbp || sps || rate_output || shepard_output) velocity_gradients();
+  pack_state(true);
   pair_forces();
 
   pvector[0] = ncapped;
@@ -493,48 +518,60 @@ void PairSPHWendland::wall_density_and_velocity()
   const double *gv[3] = {atom->dvector[ighost[0]], atom->dvector[ighost[1]], atom->dvector[ighost[2]]};
   const double cutsq_k = cut * cut;
 
-  for (int i = 0; i < nall; i++) std::memset(node[i], 0, NODE * sizeof(double));
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int newton = force->newton_pair;
+  const double inv_h = 1.0 / h;
+  for (int i = 0; i < nall; i++) {
+    std::memset(node[i], 0, NODE * sizeof(double));
+    vol[i] = (rmass ? rmass[i] : mass[type[i]]) / rho[i];
+  }
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
+    const int iwall = is_wall[type[i]];
+    // a wall row sums into its own node locally; a fluid row adds to each wall neighbour's
+    double own[NODE] = {};
     const Span js = node_pairs(ii, i);
     for (int jj = 0; jj < js.n; jj++) {
       const int j = js.j[jj] & NEIGHMASK;
-      if (is_wall[type[i]] == is_wall[type[j]]) continue;
-      const int w = is_wall[type[i]] ? i : j;
-      const int f = (w == i) ? j : i;
-      if (w >= nlocal && !force->newton_pair) continue;
+      if (iwall == is_wall[type[j]]) continue;
+      const int w = iwall ? i : j;
+      const int f = iwall ? j : i;
+      if (w >= nlocal && !newton) continue;
       double y[3], rsq = 0.0;
       for (int k = 0; k < 3; k++) {
         y[k] = x[f][k] - (x[w][k] + gv[k][w]);
         rsq += y[k] * y[k];
       }
       if (rsq >= cutsq_k) continue;
-      const double r = std::sqrt(rsq);
-      const double vol = mass_of(f) / rho[f];
-      const double wv = kernel_w(r) * vol;
+      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
+      const double wv = alpha * u3 * u * (2.0 * q + 1.0) * vol[f];
       // scaled by h so every matrix entry is O(1) and det_min is dimensionless
-      const double fg = -kernel_f(r) * h * vol;
-      double *s = node[w];
+      const double fg = -fscale * u3 * h * vol[f];
+      double *s = iwall ? own : node[w];
       const double ff = e ? field[f] / e[f] : field[f];
+      const double *vf = vest[f];
       s[0] += wv;
       s[16] += ff * wv;
-      for (int c = 0; c < 3; c++) s[20 + 4 * c] += vest[f][c] * wv;
+      for (int c = 0; c < 3; c++) s[20 + 4 * c] += vf[c] * wv;
       for (int k = 0; k < 3; k++) {
-        const double yh = y[k] / h, gk = fg * y[k];
+        const double yh = y[k] * inv_h, gk = fg * y[k];
         s[1 + k] += yh * wv;
         s[4 * (1 + k)] += gk;
         s[17 + k] += ff * gk;
-        for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vest[f][c] * gk;
-        for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] / h;
+        for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vf[c] * gk;
+        for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] * inv_h;
       }
     }
+    if (iwall)
+      for (int k = 0; k < NODE; k++) node[i][k] += own[k];
   }
   if (force->newton_pair) {
     comm_stage = REV_NODE;
     comm->reverse_comm(this, NODE);
   }
   for (int i = 0; i < nlocal; i++)
-    if (is_wall[type[i]]) solve_wall_node(i);
+    if (is_wall[type[i]] && (!compact || wall_used[i] != 0.0)) solve_wall_node(i);
   comm_stage = FWD_WALL;
   comm->forward_comm(this, 4);
 }
@@ -602,83 +639,89 @@ void PairSPHWendland::velocity_gradients()
     shepard[i] = grad[i][6];
     if (!is_wall[type[i]]) effective_viscosity(i);
   }
+  // ghosts need only what the force pass reads: the HBP viscosity and the SPS stress
+  const int nvisc = (hbp ? 1 : 0) + (sps ? 6 : 0);
+  if (nvisc == 0) return;
   comm_stage = FWD_VISC;
-  comm->forward_comm(this, 7);
+  comm->forward_comm(this, nvisc);
 }
 
 // The strain rate D = sym(grad v), with (grad v)_kl = Sum_b V_b (v_b - v_a)_k (grad_a W_ab)_l,
 // into grad[a][0..5] (xx yy zz xy xz yz), and the Shepard sum (self included) into grad[a][6].
 // Only D is needed (shear rate, SPS), which halves the per-pair stores of a full gradient.
-// Walls use their no-slip velocity.
+// Walls use their no-slip velocity. Blocked like the force pass (pair_forces_t).
 template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  double **x = atom->x;
-  double **vest = atom->vest;
-  const double *rho = atom->rho;
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
-  const int *wall = is_wall.data();
   const int newton = force->newton_pair;
-  const double cutsq_k = cut * cut, inv_h = 1.0 / h;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, fs = fscale, a = alpha;
   // stored components: 2D xx yy xy (slots 0 1 3), 3D all six
   constexpr int NC = DIM == 2 ? 3 : 6;
   constexpr int slot[6] = {0, 1, DIM == 2 ? 3 : 2, 3, 4, 5};
+  pack_state(scheme == SCHEME_WCSPH);
+  const State *st = state.data();
+  const unsigned char *wall = wall_atom.data();
+  for (int i = 0; i < nall; i++) std::memset(grad[i], 0, GRAD * sizeof(double));
 
-  // particle volumes once per particle, not a division per pair
-  for (int i = 0; i < nall; i++) {
-    std::memset(grad[i], 0, GRAD * sizeof(double));
-    vol[i] = (rmass ? rmass[i] : mass[type[i]]) / rho[i];
-  }
+  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
+  alignas(64) double volj[BLOCK], use[BLOCK], p[NC + 1][BLOCK];
+  int jidx[BLOCK];
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int iwall = WALLS ? wall[type[i]] : 0;
-    const double *vi = iwall ? vstar[i] : vest[i];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double vxi = vi[0], vyi = vi[1], vzi = vi[2];
-    const double voli = vol[i];
+    const State &si = st[i];
+    const int iwall = WALLS ? wall[i] : 0;
+    const double voli = si.m * si.inv_rho;
     double gi[NC + 1] = {};
     if (SHEP) gi[NC] = alpha * voli;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      int jwall = 0;
-      if (WALLS) {
-        jwall = wall[type[j]];
-        if (iwall && jwall) continue;
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const State &sj = st[j];
+        jidx[k] = j;
+        dx[k] = si.x - sj.x;
+        dy[k] = si.y - sj.y;
+        dz[k] = si.z - sj.z;
+        ux[k] = sj.vvx - si.vvx;
+        uy[k] = sj.vvy - si.vvy;
+        uz[k] = sj.vvz - si.vvz;
+        volj[k] = sj.m * sj.inv_rho;
+        use[k] = (WALLS && iwall && wall[j]) ? 0.0 : 1.0;
       }
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
-      const double F = fscale * u3;
-      const double *vj = jwall ? vstar[j] : vest[j];
-      const double volj = vol[j];
-      const double ux = (vj[0] - vxi) * F, uy = (vj[1] - vyi) * F;
-      double p[NC + 1];
-      p[0] = ux * dx;
-      p[1] = uy * dy;
-      if (DIM == 2) {
-        p[2] = 0.5 * (ux * dy + uy * dx);
-      } else {
-        const double uz = (vj[2] - vzi) * F;
-        p[2] = uz * dz;
-        p[3] = 0.5 * (ux * dy + uy * dx);
-        p[4] = 0.5 * (ux * dz + uz * dx);
-        p[5] = 0.5 * (uy * dz + uz * dy);
+      for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = ux[k] = uy[k] = uz[k] = volj[k] = use[k] = 0.0;
+      for (int k = 0; k < BLOCK; k++) {
+        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double inside = rsq < cutsq_k ? use[k] : 0.0;
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u * inside;
+        const double F = fs * u3;
+        const double fx = ux[k] * F, fy = uy[k] * F;
+        p[0][k] = fx * dx[k];
+        p[1][k] = fy * dy[k];
+        if (DIM == 2) {
+          p[2][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
+        } else {
+          const double fz = uz[k] * F;
+          p[2][k] = fz * dz[k];
+          p[3][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
+          p[4][k] = 0.5 * (fx * dz[k] + fz * dx[k]);
+          p[5][k] = 0.5 * (fy * dz[k] + fz * dy[k]);
+        }
+        if (SHEP) p[NC][k] = a * u3 * u * (2.0 * q + 1.0);
       }
-      if (SHEP) p[NC] = alpha * u3 * u * (2.0 * q + 1.0);
-      for (int k = 0; k < NC + SHEP; k++) gi[k] += volj * p[k];
-      if (newton || j < nlocal) {
-        double *gj = grad[j];
-        for (int k = 0; k < NC; k++) gj[slot[k]] += voli * p[k];
-        if (SHEP) gj[6] += voli * p[NC];
+      for (int k = 0; k < nb; k++) {
+        for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
+        const int j = jidx[k];
+        if (newton || j < nlocal) {
+          double *gj = grad[j];
+          for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
+          if (SHEP) gj[6] += voli * p[NC][k];
+        }
       }
     }
     double *g = grad[i];
-    for (int k = 0; k < NC; k++) g[slot[k]] += gi[k];
+    for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
     g[6] += gi[NC];
   }
 }
@@ -790,126 +833,189 @@ template <bool WALLS, bool SPS, bool POROUS> void PairSPHWendland::pair_forces_d
   else var ? pair_forces_t<WALLS, SPS, 3, true, POROUS>() : pair_forces_t<WALLS, SPS, 3, false, POROUS>();
 }
 
-// DIFF: 0 none, 1 Molteni-Colagrossi, 2 Fourtakas with the hydrostatic correction by the
-// series alone, 3 Fourtakas with pow() where the series' range is exceeded. POROUS: rho is
-// the superficial density eps rho (see the header).
-template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
+void PairSPHWendland::pack_state(bool wcsph)
 {
-  const int nlocal = atom->nlocal;
+  const int nall = atom->nlocal + atom->nghost;
   double **x = atom->x;
   double **v = atom->v;
-  double **f = atom->f;
   double **vest = atom->vest;
   const double *rho = atom->rho;
   const double *rmass = atom->rmass;
   const double *mass = atom->mass;
-  double *drho = atom->drho;
   const int *type = atom->type;
-  const int *wall = is_wall.data();
+  const double *e = porosity ? atom->dvector[ieps] : nullptr;
+  if ((int) state.size() < nall) {
+    state.resize(nall);
+    wall_atom.resize(nall);
+  }
+  for (int i = 0; i < nall; i++) {
+    State &s = state[i];
+    const int w = is_wall[type[i]];
+    wall_atom[i] = w;
+    const double *vv = w ? vstar[i] : vest[i];
+    const double *vc = w ? v[i] : vest[i];
+    s.x = x[i][0];
+    s.y = x[i][1];
+    s.z = x[i][2];
+    s.m = rmass ? rmass[i] : mass[type[i]];
+    s.vvx = vv[0];
+    s.vvy = vv[1];
+    s.vvz = vv[2];
+    s.rho = rho[i];
+    s.vcx = vc[0];
+    s.vcy = vc[1];
+    s.vcz = vc[2];
+    s.inv_rho = 1.0 / rho[i];
+    s.p = pressure[i];
+    s.aux = wcsph ? 1.0 / (pressure[i] + B) : s.m * s.inv_rho;
+    s.mu = mu[i];
+    s.aux2 = wcsph ? (e ? rho[i] / e[i] : rho[i]) : 1.0 / s.m;
+  }
+}
+
+// DIFF: 0 none, 1 Molteni-Colagrossi, 2 Fourtakas with the hydrostatic correction by the
+// series alone, 3 Fourtakas with pow() where the series' range is exceeded. POROUS: rho is
+// the superficial density eps rho (see the header).
+// Each row's neighbours go in blocks of BLOCK: gathered into local arrays, the pair terms
+// computed in a branch-free loop that the compiler vectorises (pairs beyond 2h and wall-wall
+// pairs get F = 0), then summed into i and scattered to j in list order.
+template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
+{
+  const int nlocal = atom->nlocal;
+  double **f = atom->f;
+  double *drho = atom->drho;
+  const State *st = state.data();
+  const unsigned char *wall = wall_atom.data();
   const int newton = force->newton_pair;
-  const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0, inv_B = 1.0 / B;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
+  const double fs = fscale, hd = hdiff;
+
+  Block b;
+  alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+  alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
+  alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int iwall = WALLS ? wall[type[i]] : 0;
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const State &si = st[i];
+    const int iwall = WALLS ? wall[i] : 0;
     // walls: no-slip velocity in the viscous term, their own velocity in continuity
-    const double *vvi = iwall ? vstar[i] : vest[i];
-    const double *vci = iwall ? v[i] : vest[i];
-    const double rhoi = rho[i], inv_rhoi = 1.0 / rhoi, pi = pressure[i];
-    const double epsi = POROUS ? eps[i] : 1.0, trhoi = POROUS ? rhoi / epsi : rhoi;
-    const double mi = rmass ? rmass[i] : mass[type[i]], voli = mi * inv_rhoi;
-    const double inv_pbi = 1.0 / (pi + B);
-    const double mui = mu[i];
+    const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p;
+    const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.aux2;
+    const double mi = si.m, voli = mi * inv_rhoi;
+    const double inv_pbi = si.aux;
+    const double mui = si.mu;
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      int jwall = 0;
-      if (WALLS) {
-        jwall = wall[type[j]];
-        if (iwall && jwall) continue;
-      }
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
-      const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
-      const double rhoj = rho[j], inv_rhoj = 1.0 / rhoj;
-      const double epsj = POROUS ? eps[j] : 1.0, trhoj = POROUS ? rhoj / epsj : rhoj;
-      // eq. 14 for j inline: one memory stream less than reading a pressure array
-      const double xj = trhoj * inv_rho0, xj2 = xj * xj, xj7 = xj2 * xj2 * xj2 * xj;
-      const double pj = B * (xj7 - 1.0);
-      const double mj = rmass ? rmass[j] : mass[type[j]], volj = mj * inv_rhoj;
-      const double rr = inv_rhoi * inv_rhoj;
-
-      // eq. 15 symmetric pressure term
-      const double fpair = -(pi + pj) * rr * F;
-      // eq. 17 first term; per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0, and a
-      // wall takes the fluid's viscosity
-      double visc4 = visc0;
-      if (VARVISC) {
-        const double muj = jwall ? mui : mu[j];
-        visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
-      }
-      // POROUS: 2 / (eps_i + eps_j) turns eps div tau of the superficial sums into div tau
-      const double visc = visc4 * F * rsq / ((rhoi + rhoj) * (rsq + eta2)) *
-          (POROUS ? 2.0 / (epsi + epsj) : 1.0);
-      const double *vvj = jwall ? vstar[j] : vest[j];
-      double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
-      double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
-      double fz = fpair * dz + visc * (vvi[2] - vvj[2]);
-      if (SPS) {
-        // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W; walls carry no SPS stress
-        double t[6];
-        for (int k = 0; k < 6; k++) t[k] = (iwall ? 0.0 : taui[k]) + (jwall ? 0.0 : tau[j][k]);
-        const double sc = rr * F;
-        fx += sc * (t[0] * dx + t[3] * dy + t[4] * dz);
-        fy += sc * (t[3] * dx + t[1] * dy + t[5] * dz);
-        fz += sc * (t[4] * dx + t[5] * dy + t[2] * dz);
-      }
-      const double mm = mi * mj;
-      fxi += mm * fx;
-      fyi += mm * fy;
-      fzi += mm * fz;
-
-      // eq. 12 first term
-      const double *vcj = jwall ? v[j] : vest[j];
-      const double vdx = (vci[0] - vcj[0]) * dx + (vci[1] - vcj[1]) * dy + (vci[2] - vcj[2]) * dz;
-      double drho_i = mj * F * vdx, drho_j = mi * F * vdx;
-      if (DIFF > 0 && !iwall && !jwall) {
-        // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
-        // The hydrostatic density step is the Tait EOS's answer to the pressure step of eq. 13,
-        // about each particle's own state: rho_a [(1 + dP/(P_a + B))^(1/gamma) - 1]. A
-        // hydrostatic Tait column is then an exact fixed point; the form about rho0 pulls the
-        // density towards a linear profile.
-        double hji = 0.0, hij = 0.0;
-        if (DIFF >= 2) {
-          const double gdx = g[0] * dx + g[1] * dy + g[2] * dz;    // P^H_j - P^H_i = -gdx
-          const double ixj = POROUS ? rho0 / trhoj : rho0 * inv_rhoj, ixj2 = ixj * ixj;
-          const double inv_pbj = inv_B * ixj2 * ixj2 * ixj2 * ixj;    // 1 / (P_j + B)
-          if (DIFF == 2) {
-            hji = trhoi * tait_series(-gdx * inv_pbi);
-            hij = trhoj * tait_series(gdx * inv_pbj);
-          } else {
-            hji = trhoi * tait_step(-gdx * inv_pbi);
-            hij = trhoj * tait_step(gdx * inv_pbj);
-          }
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const State &sj = st[j];
+        const int jwall = WALLS ? wall[j] : 0;
+        b.gather(k, j, si, sj);
+        if (DIFF >= 2) auxj[k] = sj.aux;
+        // without walls or porosity the two velocities and the two densities are the same
+        if (POROUS) trj[k] = sj.aux2;
+        epj[k] = POROUS ? eps[j] : 1.0;
+        if (WALLS) {
+          dcx[k] = si.vcx - sj.vcx;
+          dcy[k] = si.vcy - sj.vcy;
+          dcz[k] = si.vcz - sj.vcz;
         }
-        // POROUS: the true density diffuses; eps turns its rate into the superficial one's
-        drho_i -= hdiff * F * (trhoj - trhoi - hji) * volj * epsi;
-        drho_j -= hdiff * F * (trhoi - trhoj - hij) * voli * epsj;
+        use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
+        fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
+        if (VARVISC) {
+          // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
+          const double muj = jwall ? mui : sj.mu;
+          v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+        }
+        if (SPS) {
+          // walls carry no SPS stress
+          for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
+        }
       }
-      drhoi += drho_i;
-      if (newton || j < nlocal) {
-        f[j][0] -= mm * fx;
-        f[j][1] -= mm * fy;
-        f[j][2] -= mm * fz;
-        drho[j] += drho_j;
+      for (int k = nb; k < BLOCK; k++) {
+        b.pad(k);
+        dcx[k] = dcy[k] = dcz[k] = auxj[k] = v4[k] = use[k] = fluid[k] = 0.0;
+        trj[k] = epj[k] = 1.0;
+        if (SPS)
+          for (int c = 0; c < 6; c++) t[c][k] = 0.0;
+      }
+      for (int k = 0; k < BLOCK; k++) {
+        const double r2 = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+        const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
+        // grad_i W_ij = F (x_i - x_j)
+        const double inside = r2 < cutsq_k ? use[k] : 0.0;
+        const double F = fs * u * u * u * inside;
+        const double rr = inv_rhoi * b.irj[k];
+        // eq. 15 symmetric pressure term
+        const double fpair = -(pi + b.pj[k]) * rr * F;
+        // eq. 17 first term; POROUS: 2 / (eps_i + eps_j) turns eps div tau of the
+        // superficial sums into div tau
+        const double visc = (VARVISC ? v4[k] : visc0) * F * r2 / ((rhoi + b.rhoj[k]) * (r2 + eta2)) *
+            (POROUS ? 2.0 / (epsi + epj[k]) : 1.0);
+        double fx = fpair * b.dx[k] + visc * b.dvx[k];
+        double fy = fpair * b.dy[k] + visc * b.dvy[k];
+        double fz = fpair * b.dz[k] + visc * b.dvz[k];
+        if (SPS) {
+          // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W
+          const double sc = rr * F;
+          fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
+          fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
+          fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
+        }
+        const double mm = mi * b.mj[k];
+        ofx[k] = mm * fx;
+        ofy[k] = mm * fy;
+        ofz[k] = mm * fz;
+        // eq. 12 first term
+        const double vdx = WALLS ? dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k]
+                                 : b.dvx[k] * b.dx[k] + b.dvy[k] * b.dy[k] + b.dvz[k] * b.dz[k];
+        double drho_i = b.mj[k] * F * vdx, drho_j = mi * F * vdx;
+        if (DIFF > 0) {
+          // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
+          // The hydrostatic density step is the Tait EOS's answer to the pressure step of
+          // eq. 13, about each particle's own state: rho_a [(1 + dP/(P_a + B))^(1/gamma) - 1].
+          // A hydrostatic Tait column is then an exact fixed point; the form about rho0 pulls
+          // the density towards a linear profile.
+          double hji = 0.0, hij = 0.0;
+          if (DIFF >= 2) {
+            const double gdx = g[0] * b.dx[k] + g[1] * b.dy[k] + g[2] * b.dz[k];    // P^H_j - P^H_i = -gdx
+            if (DIFF == 2) {
+              hji = trhoi * tait_series(-gdx * inv_pbi);
+              hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
+            } else {
+              hji = trhoi * tait_step(-gdx * inv_pbi);
+              hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_step(gdx * auxj[k]);
+            }
+          }
+          // POROUS: the true density diffuses; eps turns its rate into the superficial one's
+          const double volj = b.mj[k] * b.irj[k];
+          const double hdf = hd * F * fluid[k];
+          const double trhoj = POROUS ? trj[k] : b.rhoj[k];
+          drho_i -= hdf * (trhoj - trhoi - hji) * volj * epsi;
+          drho_j -= hdf * (trhoi - trhoj - hij) * voli * epj[k];
+        }
+        odi[k] = drho_i;
+        odj[k] = drho_j;
+      }
+      for (int k = 0; k < nb; k++) {
+        fxi += ofx[k];
+        fyi += ofy[k];
+        fzi += ofz[k];
+        drhoi += odi[k];
+        const int j = b.jidx[k];
+        if (newton || j < nlocal) {
+          f[j][0] -= ofx[k];
+          f[j][1] -= ofy[k];
+          f[j][2] -= ofz[k];
+          drho[j] += odj[k];
+        }
       }
     }
     f[i][0] += fxi;
@@ -931,9 +1037,12 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
       for (int k = 0; k < 3; k++) buf[m++] = vstar[j][k];
     } else if (comm_stage == FWD_RHO) {
       buf[m++] = atom->rho[j];
+    } else if (comm_stage == FWD_USED) {
+      buf[m++] = wall_used[j];
     } else {
-      buf[m++] = mu[j];
-      for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
+      if (hbp) buf[m++] = mu[j];
+      if (sps)
+        for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
     }
   }
   return m;
@@ -948,9 +1057,12 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
       for (int k = 0; k < 3; k++) vstar[i][k] = buf[m++];
     } else if (comm_stage == FWD_RHO) {
       atom->rho[i] = buf[m++];
+    } else if (comm_stage == FWD_USED) {
+      wall_used[i] = buf[m++];
     } else {
-      mu[i] = buf[m++];
-      for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
+      if (hbp) mu[i] = buf[m++];
+      if (sps)
+        for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
     }
   }
 }
@@ -963,11 +1075,10 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
       for (int k = 0; k < NODE; k++) buf[m++] = node[i][k];
     else if (comm_stage == REV_SUM)
       buf[m++] = nsum[i];
-    else if (comm_stage == REV_PAVG) {
-      buf[m++] = pavg[i];
-      buf[m++] = nsum[i];    // the neighbour count, once the density sum is used
-    } else if (comm_stage == REV_AHAT)
-      for (int k = 0; k < 3; k++) buf[m++] = ahat[i][k];
+    else if (comm_stage == REV_USED)
+      buf[m++] = wall_used[i];
+    else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
+      for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) buf[m++] = ahat[i][k];
     else if (comm_stage == REV_RATE)
       buf[m++] = atom->desph[i];
     else
@@ -985,11 +1096,10 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
       for (int k = 0; k < NODE; k++) node[j][k] += buf[m++];
     else if (comm_stage == REV_SUM)
       nsum[j] += buf[m++];
-    else if (comm_stage == REV_PAVG) {
-      pavg[j] += buf[m++];
-      nsum[j] += buf[m++];
-    } else if (comm_stage == REV_AHAT)
-      for (int k = 0; k < 3; k++) ahat[j][k] += buf[m++];
+    else if (comm_stage == REV_USED)
+      wall_used[j] += buf[m++];
+    else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
+      for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) ahat[j][k] += buf[m++];
     else if (comm_stage == REV_RATE)
       atom->desph[j] += buf[m++];
     else
@@ -1024,7 +1134,8 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
 double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
-  const int edac_cols = scheme == SCHEME_EDAC ? 5 : 0;
+  const int edac_cols = scheme == SCHEME_EDAC ? 7 : 0;
   return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
-      lists * sizeof(int);
+      lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
+      static_cast<double>(wall_used.capacity()) * sizeof(double);
 }

@@ -53,7 +53,7 @@ class PairSPHWendland : public Pair {
   enum Scheme { SCHEME_WCSPH, SCHEME_EDAC };
   enum Diffusion { DIFF_NONE, DIFF_MOLTENI, DIFF_FOURTAKAS };
   enum Wall { WALL_DBC, WALL_MDBC };
-  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD, REV_SUM, FWD_RHO, REV_PAVG, REV_AHAT, REV_RATE };
+  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD, REV_SUM, FWD_RHO, REV_AHAT, REV_GSUM, REV_RATE, REV_USED, FWD_USED };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
   static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
 
@@ -82,6 +82,48 @@ class PairSPHWendland : public Pair {
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   int comm_stage;
+  // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
+  // ghost), so that a neighbour costs two cache lines instead of one per array; filled once
+  // per pass from the fields that pass reads (aux: 1/(P + B) for WCSPH, the volume for EDAC;
+  // aux2: the true density rho/eps for WCSPH, 1/m for EDAC)
+  struct alignas(64) State {
+    double x, y, z, m;
+    double vvx, vvy, vvz, rho;    // velocity in the viscous term (walls: no-slip mirror)
+    double vcx, vcy, vcz, inv_rho;    // velocity in continuity (walls: their own)
+    double p, aux, mu, aux2;
+  };
+  std::vector<State> state;
+  // a block of neighbours j of atom i for the blocked pair loops: the fields every force pass
+  // reads, as arrays the vectorised loop runs over (the passes add their own beside it)
+  static constexpr int BLOCK = 16;
+  struct Block {
+    alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], rhoj[BLOCK], irj[BLOCK], pj[BLOCK];
+    alignas(64) double mj[BLOCK], dvx[BLOCK], dvy[BLOCK], dvz[BLOCK];
+    int jidx[BLOCK];
+    void gather(int k, int j, const State &si, const State &sj)
+    {
+      jidx[k] = j;
+      dx[k] = si.x - sj.x;
+      dy[k] = si.y - sj.y;
+      dz[k] = si.z - sj.z;
+      rhoj[k] = sj.rho;
+      irj[k] = sj.inv_rho;
+      pj[k] = sj.p;
+      mj[k] = sj.m;
+      dvx[k] = si.vvx - sj.vvx;
+      dvy[k] = si.vvy - sj.vvy;
+      dvz[k] = si.vvz - sj.vvz;
+    }
+    // padding beyond the row's end: finite everywhere (the passes give it F = 0)
+    void pad(int k)
+    {
+      jidx[k] = 0;
+      dx[k] = dy[k] = dz[k] = dvx[k] = dvy[k] = dvz[k] = pj[k] = 0.0;
+      rhoj[k] = irj[k] = mj[k] = 1.0;
+    }
+  };
+  std::vector<unsigned char> wall_atom;    // per atom (owned and ghost): is a wall particle
+  void pack_state(bool wcsph);
   double ncapped, nfallback;
   int rate_output, shepard_output;
 
@@ -92,6 +134,7 @@ class PairSPHWendland : public Pair {
   int compact;
   bigint lists_built;    // neighbor->ncalls at the last compaction
   std::vector<int> near_first, near_j, node_first, node_j;
+  std::vector<double> wall_used;    // per atom: a wall particle within 2h + skin of a fluid one
   struct Span {
     const int *j;
     int n;
@@ -114,11 +157,9 @@ class PairSPHWendland : public Pair {
 
   // scheme edac (pair_sph_wendland_edac.cpp)
   void edac_compute();
-  template <class Fn> void support_pairs(Fn fn) const;
   void summation_density();
-  void average_pressure();
   void remove_mean_rate();
-  template <bool SPS, bool VARVISC, bool GSUM> void edac_forces_t();
+  template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void edac_forces_t();
 };
 
 }    // namespace LAMMPS_NS

@@ -23,6 +23,7 @@
 #include "force.h"
 #include "neigh_list.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -45,24 +46,29 @@ void PairSPHWendland::edac_compute()
     mu[i] = mu0;
   }
   if (hbp || sps || rate_output || shepard_output) velocity_gradients();
-  if (bql) average_pressure();
   const bool gsum = bql || tvf;
+  // the average pressure is summed in the force pass: the BQL term needs it only afterwards
   if (sps) {
-    if (hbp) gsum ? edac_forces_t<true, true, true>() : edac_forces_t<true, true, false>();
-    else gsum ? edac_forces_t<true, false, true>() : edac_forces_t<true, false, false>();
+    if (hbp) bql ? edac_forces_t<true, true, true, true>() : (gsum ? edac_forces_t<true, true, true, false>() : edac_forces_t<true, true, false, false>());
+    else bql ? edac_forces_t<true, false, true, true>() : (gsum ? edac_forces_t<true, false, true, false>() : edac_forces_t<true, false, false, false>());
   } else {
-    if (hbp) gsum ? edac_forces_t<false, true, true>() : edac_forces_t<false, true, false>();
-    else gsum ? edac_forces_t<false, false, true>() : edac_forces_t<false, false, false>();
+    if (hbp) bql ? edac_forces_t<false, true, true, true>() : (gsum ? edac_forces_t<false, true, true, false>() : edac_forces_t<false, true, false, false>());
+    else bql ? edac_forces_t<false, false, true, true>() : (gsum ? edac_forces_t<false, false, true, false>() : edac_forces_t<false, false, false, false>());
   }
   if (zero_mean) remove_mean_rate();
   if (!gsum) return;
   if (force->newton_pair) {
-    comm_stage = REV_AHAT;
-    comm->reverse_comm(this, 3);
+    comm_stage = bql ? REV_GSUM : REV_AHAT;
+    comm->reverse_comm(this, bql ? 5 : 3);
   }
-  // G_a complete for local atoms: the BQL force and the transport acceleration
+  // G_a complete for local atoms: the BQL force and the transport acceleration. pavg_a: the
+  // plain mean pressure over the particle and its neighbours within 2h, fluid and wall (Basa
+  // et al. 2009; PySPH's ComputeAveragePressure)
   double **f = atom->f;
   const int *type = atom->type;
+  if (bql)
+    for (int i = 0; i < atom->nlocal; i++)
+      if (!is_wall[type[i]]) pavg[i] = (ahat[i][3] + p[i]) / (ahat[i][4] + 1.0);
   const double pb = pb_factor * rho0 * c0 * c0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (is_wall[type[i]]) continue;
@@ -99,179 +105,203 @@ void PairSPHWendland::remove_mean_rate()
     if (!is_wall[type[i]]) dp_dt[i] -= mean;
 }
 
-// Calls fn(i, j, rsq, to_i, to_j) for every fluid-fluid and fluid-wall pair within 2h, with
-// to_i / to_j telling whether the pair contributes to i / j (a fluid particle, owned here or
-// a ghost that newton's reverse comm folds back).
-template <class Fn> void PairSPHWendland::support_pairs(Fn fn) const
-{
-  const int nlocal = atom->nlocal;
-  double **x = atom->x;
-  const int *type = atom->type;
-  const int *wall = is_wall.data();
-  const int newton = force->newton_pair;
-  const double cutsq_k = cut * cut;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    const int iwall = wall[type[i]];
-    const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const int jwall = wall[type[j]];
-      if (iwall && jwall) continue;
-      double rsq = 0.0;
-      for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[j][k]) * (x[i][k] - x[j][k]);
-      if (rsq >= cutsq_k) continue;
-      fn(i, j, rsq, !iwall, !jwall && (newton || j < nlocal));
-    }
-  }
-}
-
 // rho_a = sum_b m_b W_ab over fluid and wall neighbours and itself, for fluid particles; wall
 // particles keep rho0 (their lattice volume). Ghosts get the new density by forward comm.
+// Blocked like the force passes; a pair adds to j only where j is a fluid particle, owned here
+// or a ghost that newton's reverse comm folds back.
 void PairSPHWendland::summation_density()
 {
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   double *rho = atom->rho;
-  for (int i = 0; i < nlocal + atom->nghost; i++) nsum[i] = 0.0;
-  support_pairs([&](int i, int j, double rsq, bool to_i, bool to_j) {
-    const double w = kernel_w(std::sqrt(rsq));
-    if (to_i) nsum[i] += mass_of(j) * w;
-    if (to_j) nsum[j] += mass_of(i) * w;
-  });
+  double **x = atom->x;
+  const double *rmass = atom->rmass;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
+  const int *wall = is_wall.data();
+  const int newton = force->newton_pair;
+  const double cutsq_k = cut * cut, inv_h = 1.0 / h, a = alpha;
+  for (int i = 0; i < nall; i++) nsum[i] = 0.0;
+  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], use[BLOCK], w[BLOCK];
+  int jidx[BLOCK], toj[BLOCK];
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int iwall = wall[type[i]];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double mi = rmass ? rmass[i] : mass[type[i]];
+    double si = 0.0;
+    const Span js = near_pairs(ii, i);
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const int jwall = wall[type[j]];
+        jidx[k] = j;
+        toj[k] = !jwall && (newton || j < nlocal);
+        dx[k] = xi - x[j][0];
+        dy[k] = yi - x[j][1];
+        dz[k] = zi - x[j][2];
+        mj[k] = rmass ? rmass[j] : mass[type[j]];
+        use[k] = (iwall && jwall) ? 0.0 : 1.0;
+      }
+      for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = mj[k] = use[k] = 0.0;
+      for (int k = 0; k < BLOCK; k++) {
+        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u2 = u * u;
+        w[k] = a * u2 * u2 * (2.0 * q + 1.0) * (rsq < cutsq_k ? use[k] : 0.0);
+      }
+      for (int k = 0; k < nb; k++) {
+        si += mj[k] * w[k];
+        if (toj[k]) nsum[jidx[k]] += mi * w[k];
+      }
+    }
+    if (!iwall) nsum[i] += si;
+  }
   if (force->newton_pair) {
     comm_stage = REV_SUM;
     comm->reverse_comm(this, 1);
   }
   for (int i = 0; i < nlocal; i++)
-    if (!is_wall[atom->type[i]]) rho[i] = nsum[i] + mass_of(i) * alpha;    // alpha = W(0)
+    if (!is_wall[type[i]]) rho[i] = nsum[i] + mass_of(i) * alpha;    // alpha = W(0)
   comm_stage = FWD_RHO;
   comm->forward_comm(this, 1);
 }
 
-// pavg_a: the plain mean pressure over the particle and its neighbours within 2h, fluid and
-// wall (Basa et al. 2009; PySPH's ComputeAveragePressure), for local fluid particles.
-void PairSPHWendland::average_pressure()
-{
-  const int nlocal = atom->nlocal;
-  const double *p = atom->esph;
-  for (int i = 0; i < nlocal + atom->nghost; i++) pavg[i] = nsum[i] = 0.0;    // nsum counts here
-  support_pairs([&](int i, int j, double, bool to_i, bool to_j) {
-    if (to_i) {
-      pavg[i] += p[j];
-      nsum[i] += 1.0;
-    }
-    if (to_j) {
-      pavg[j] += p[i];
-      nsum[j] += 1.0;
-    }
-  });
-  if (force->newton_pair) {
-    comm_stage = REV_PAVG;
-    comm->reverse_comm(this, 2);
-  }
-  for (int i = 0; i < nlocal; i++)
-    if (!is_wall[atom->type[i]]) pavg[i] = (pavg[i] + p[i]) / (nsum[i] + 1.0);
-}
-
-// GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity
-template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t()
+// GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity; BQL:
+// also the sums of the average pressure (ahat columns 3 and 4). Blocked like the WCSPH force pass
+// (pair_forces_t): gather, a branch-free vectorised loop, then sums and scatters in list order.
+template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::edac_forces_t()
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  double **x = atom->x;
-  double **v = atom->v;
   double **f = atom->f;
-  double **vest = atom->vest;
-  const double *rho = atom->rho;
-  const double *p = atom->esph;
   double *dp_dt = atom->desph;
-  const int *type = atom->type;
-  const int *wall = is_wall.data();
   const int newton = force->newton_pair;
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;
   const double c2 = c0 * c0;
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
+  const double fs = fscale;
   if (GSUM)
-    for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = 0.0;
-  // volumes and inverse densities once per particle, not divisions per pair (nsum is free
-  // once the density and the average pressure are made)
-  double *inv_rho = nsum;
-  for (int i = 0; i < nall; i++) {
-    inv_rho[i] = 1.0 / rho[i];
-    vol[i] = mass_of(i) * inv_rho[i];
-  }
+    for (int i = 0; i < nall; i++) ahat[i][0] = ahat[i][1] = ahat[i][2] = ahat[i][3] = ahat[i][4] = 0.0;
+  pack_state(false);    // aux: the volume, aux2: 1/m
+  const State *st = state.data();
+  const unsigned char *wall = wall_atom.data();
+
+  Block b;
+  alignas(64) double imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
+  alignas(64) double dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+  alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+  alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
+  int jfluid[BLOCK];
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int iwall = wall[type[i]];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double *vvi = iwall ? vstar[i] : vest[i];    // viscous term: no-slip wall velocity
-    const double *vci = iwall ? v[i] : vest[i];        // pressure equation: the wall's own
-    const double rhoi = rho[i], inv_rhoi = inv_rho[i], pi = p[i], mui = mu[i];
-    const double mi = mass_of(i), voli = vol[i], inv_mi = 1.0 / mi;
+    const State &si = st[i];
+    const int iwall = wall[i];
+    // viscous term: the no-slip wall velocity (vv); pressure equation: the wall's own (vc)
+    const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu;
+    const double mi = si.m, voli = si.aux, inv_mi = 1.0 / mi;
     const double *taui = tau[i];
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
+    double pavgi = 0.0, ncounti = 0.0;
     const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const int jwall = wall[type[j]];
-      if (iwall && jwall) continue;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
-      const double F = fscale * u * u * u;    // grad_i W_ij = F (x_i - x_j)
-      const double rhoj = rho[j], inv_rhoj = inv_rho[j], pj = p[j];
-      const double mj = mass_of(j), volj = vol[j];
-      const double vv = voli * voli + volj * volj;
-      const double inv_rsum = 1.0 / (rhoi + rhoj), inv_reg = 1.0 / (rsq + eta2);
-      const double pij = (rhoj * pi + rhoi * pj) * inv_rsum;
-
-      const double fpair = -vv * pij * F;
-      double visc4 = visc0;
-      if (VARVISC) {
-        const double muj = jwall ? mui : mu[j];
-        visc4 = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+      const int nb = std::min(BLOCK, js.n - j0);
+      for (int k = 0; k < nb; k++) {
+        const int j = js.j[j0 + k] & NEIGHMASK;
+        const State &sj = st[j];
+        const int jwall = wall[j];
+        b.gather(k, j, si, sj);
+        jfluid[k] = !jwall;
+        imj[k] = sj.aux2;
+        volj[k] = sj.aux;
+        dcx[k] = si.vcx - sj.vcx;
+        dcy[k] = si.vcy - sj.vcy;
+        dcz[k] = si.vcz - sj.vcz;
+        use[k] = (iwall && jwall) ? 0.0 : 1.0;
+        if (VARVISC) {
+          const double muj = jwall ? mui : sj.mu;
+          v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+        }
+        if (SPS)
+          for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
       }
-      const double mm = mi * mj;
-      const double visc = mm * visc4 * F * rsq * inv_rsum * inv_reg;
-      const double *vvj = jwall ? vstar[j] : vest[j];
-      double fx = fpair * dx + visc * (vvi[0] - vvj[0]);
-      double fy = fpair * dy + visc * (vvi[1] - vvj[1]);
-      double fz = fpair * dz + visc * (vvi[2] - vvj[2]);
-      if (SPS) {
-        double t[6];
-        for (int k = 0; k < 6; k++) t[k] = (iwall ? 0.0 : taui[k]) + (jwall ? 0.0 : tau[j][k]);
-        const double sc = mm * F * inv_rhoi * inv_rhoj;
-        fx += sc * (t[0] * dx + t[3] * dy + t[4] * dz);
-        fy += sc * (t[3] * dx + t[1] * dy + t[5] * dz);
-        fz += sc * (t[4] * dx + t[5] * dy + t[2] * dz);
+      for (int k = nb; k < BLOCK; k++) {
+        b.pad(k);
+        dcx[k] = dcy[k] = dcz[k] = v4[k] = use[k] = 0.0;
+        imj[k] = volj[k] = 1.0;
+        if (SPS)
+          for (int c = 0; c < 6; c++) t[c][k] = 0.0;
       }
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-
-      const double *vcj = jwall ? v[j] : vest[j];
-      const double vdx = (vci[0] - vcj[0]) * dx + (vci[1] - vcj[1]) * dy + (vci[2] - vcj[2]) * dz;
-      const double damp = nu_e2 * rhoi * rhoj * inv_rsum * vv * F * rsq * inv_reg * (pi - pj);
-      const double cdiv = c2 * F * vdx;
-      dpi += rhoi * inv_rhoj * mj * cdiv + damp * inv_mi;
-      if (GSUM) {
-        gxi += vv * F * dx;
-        gyi += vv * F * dy;
-        gzi += vv * F * dz;
-      }
-      if (!jwall && (newton || j < nlocal)) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        dp_dt[j] += rhoj * inv_rhoi * mi * cdiv - damp / mj;
+      for (int k = 0; k < BLOCK; k++) {
+        const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+        const double inside = rsq < cutsq_k ? use[k] : 0.0;
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
+        const double F = fs * u * u * u * inside;    // grad_i W_ij = F (x_i - x_j)
+        const double vv = voli * voli + volj[k] * volj[k];
+        // 1/(rho_a + rho_b) and 1/(r^2 + eta^2) from one division
+        const double rsum = rhoi + b.rhoj[k], reg = rsq + eta2, inv_both = 1.0 / (rsum * reg);
+        const double inv_rsum = reg * inv_both, inv_reg = rsum * inv_both;
+        const double pij = (b.rhoj[k] * pi + rhoi * b.pj[k]) * inv_rsum;
+        const double fpair = -vv * pij * F;
+        const double mm = mi * b.mj[k];
+        const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg;
+        double fx = fpair * b.dx[k] + visc * b.dvx[k];
+        double fy = fpair * b.dy[k] + visc * b.dvy[k];
+        double fz = fpair * b.dz[k] + visc * b.dvz[k];
+        if (SPS) {
+          const double sc = mm * F * inv_rhoi * b.irj[k];
+          fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
+          fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
+          fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
+        }
+        ofx[k] = fx;
+        ofy[k] = fy;
+        ofz[k] = fz;
+        const double vdx = dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k];
+        const double damp = nu_e2 * rhoi * b.rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - b.pj[k]);
+        const double cdiv = c2 * F * vdx;
+        odi[k] = rhoi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
+        odj[k] = b.rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
         if (GSUM) {
-          ahat[j][0] -= vv * F * dx;
-          ahat[j][1] -= vv * F * dy;
-          ahat[j][2] -= vv * F * dz;
+          ogx[k] = vv * F * b.dx[k];
+          ogy[k] = vv * F * b.dy[k];
+          ogz[k] = vv * F * b.dz[k];
+        }
+        if (BQL) use[k] = inside;    // the average pressure's pair count
+      }
+      for (int k = 0; k < nb; k++) {
+        fxi += ofx[k];
+        fyi += ofy[k];
+        fzi += ofz[k];
+        dpi += odi[k];
+        if (BQL) {
+          pavgi += use[k] * b.pj[k];
+          ncounti += use[k];
+        }
+        if (GSUM) {
+          gxi += ogx[k];
+          gyi += ogy[k];
+          gzi += ogz[k];
+        }
+        const int j = b.jidx[k];
+        if (jfluid[k] && (newton || j < nlocal)) {
+          f[j][0] -= ofx[k];
+          f[j][1] -= ofy[k];
+          f[j][2] -= ofz[k];
+          dp_dt[j] += odj[k];
+          if (GSUM) {
+            double *aj = ahat[j];
+            aj[0] -= ogx[k];
+            aj[1] -= ogy[k];
+            aj[2] -= ogz[k];
+            if (BQL) {
+              aj[3] += use[k] * pi;
+              aj[4] += use[k];
+            }
+          }
         }
       }
     }
@@ -284,6 +314,10 @@ template <bool SPS, bool VARVISC, bool GSUM> void PairSPHWendland::edac_forces_t
       ahat[i][0] += gxi;
       ahat[i][1] += gyi;
       ahat[i][2] += gzi;
+      if (BQL) {
+        ahat[i][3] += pavgi;
+        ahat[i][4] += ncounti;
+      }
     }
   }
 }
