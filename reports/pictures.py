@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import os
 import re
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -311,3 +313,34 @@ def draw(kind, run_dir, out, title):
     except MissingCaseFiles as err:
         return _placeholder(out, title, f"the run's case files are not here ({err}); "
                                         "a run restored from the campaign archive keeps none"), False
+
+
+def draw_apart(kind, run_dir, out, title, timeout_s=300):
+    """`draw` in a process of its own (VTK is not safe in a Snakemake job thread, and a crash
+    there must not take the workflow down); returns (path, drawn, why). A picture that could
+    not be drawn is a placeholder stating why."""
+    root = Path(__file__).resolve().parent.parent
+    argv = [sys.executable, "-m", "reports.pictures", kind, str(Path(run_dir).resolve()),
+            str(Path(out).resolve()), title]
+    try:
+        done = subprocess.run(argv, cwd=root, capture_output=True, text=True, timeout=timeout_s)
+        last = (done.stdout.strip().splitlines() or [""])[-1]
+        if done.returncode == 0 and last in ("drawn", "placeholder"):
+            return Path(out), last == "drawn", ""
+        lines = [ln for ln in done.stderr.splitlines() if ln.strip() and "WARN" not in ln]
+        why = f"drawing failed (exit {done.returncode}): {lines[-1][:200] if lines else ''}"
+    except subprocess.TimeoutExpired:
+        why = f"drawing took longer than {timeout_s} s"
+    return _placeholder(out, title, why), False, why
+
+
+def main(argv=None):
+    """python -m reports.pictures KIND RUN_DIR OUT TITLE: prints drawn or placeholder."""
+    kind, run_dir, out, title = (argv or sys.argv[1:])[:4]
+    _, drawn = draw(kind, run_dir, out, title)
+    print("drawn" if drawn else "placeholder")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -95,3 +95,22 @@ def test_cfd_dem_picture_draws_the_packing_inside_the_o_grid(config, tmp_path):
     assert r.max() < scene.geometry.R
     out, drawn = pictures.draw("cfd_dem", tmp_path / "run", tmp_path / "cd.png", "cfd_dem")
     assert drawn and _coloured_fraction(out) > 0.05
+
+
+def test_a_picture_drawn_apart_from_a_worker_thread(config, tmp_path):
+    """The rule draws in a process of its own: from a thread (as a Snakemake job runs), the
+    picture is drawn, and a drawing that fails leaves a placeholder with the reason."""
+    import threading
+
+    scene = build_scene(config, "newt_re20", "sph", "L0")
+    sph_render(scene, tmp_path / "run" / "case")
+    got = {}
+    worker = threading.Thread(target=lambda: got.update(ok=pictures.draw_apart(
+        "sph_pipe", tmp_path / "run", tmp_path / "a.png", "thread")))
+    worker.start()
+    worker.join()
+    out, drawn, why = got["ok"]
+    assert drawn and not why and _coloured_fraction(out) > 0.05
+    (tmp_path / "run" / "case" / "pipe.data").write_text("Atoms # sph\n\n1 1 x\n")
+    out, drawn, why = pictures.draw_apart("sph_pipe", tmp_path / "run", tmp_path / "b.png", "bad")
+    assert not drawn and "drawing failed" in why and out.exists()

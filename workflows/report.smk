@@ -96,10 +96,10 @@ rule scene_picture:
         from analysis.summary import result_row
         from pipebench.result import write_text_atomic
         from reports.paper_vs import caption_rst
-        from reports.pictures import draw
+        from reports.pictures import draw_apart
 
         row, _ = result_row("scene", config, input[0])
         title = f"{row['solver']} {row['case']} {row['level']} ({row['status']})"
-        _, drawn = draw(wildcards.kind, Path(input[0]).parent, output.png, title)
-        note = "" if drawn else "The run's case files are not here (restored from the archive).\n\n"
+        _, drawn, why = draw_apart(wildcards.kind, Path(input[0]).parent, output.png, title)
+        note = "" if drawn else (f"No picture: {why or 'the run keeps no case files (restored from the archive)'}.\n\n")
         write_text_atomic(note + caption_rst([row], config), output.caption)
