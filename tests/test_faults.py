@@ -118,7 +118,9 @@ def test_openfoam_divergence_is_unstable(config, tmp_path, monkeypatch, relax_u,
     out = tmp_path / "result.nc"
     ds = run_case(config, "openfoam", "newt_re20", "L0", out)
     recorded(out, status.UNSTABLE, reason, ["log.simpleFoam"])
-    assert ds.attrs["n_steps"] < 200  # caught as it blows up, not at max_iterations (20 000)
+    # caught as it blows up (the log is read between polls, so a fast machine gets a few hundred
+    # iterations further), not at max_iterations (20 000)
+    assert ds.attrs["n_steps"] < 2000
 
 
 @pytest.mark.openfoam

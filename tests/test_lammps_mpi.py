@@ -103,7 +103,11 @@ def test_killed_mpiexec_leaves_no_rank(config, tmp_path):
     """The wrapper's kill at the budget (run_logged: SIGKILL to the launcher's process group)
     ends the 2 ranks too, although hydra starts its proxy and ranks in sessions of their own:
     ps finds the ranks and their proxy while the run lasts, and none of them 10 s after."""
-    scene = build_scene(tiny_config(config, 2), "newt_re20", "sph", "L0")
+    cfg = tiny_config(config, 2)
+    # no step limit and a steady test it cannot pass: only the kill ends it, on any machine
+    cfg["presets"]["smoke"]["sph"]["laminar"].update(ladder=[12], max_steps=10**9,
+                                                      steady_tolerance=1e-9)
+    scene = build_scene(cfg, "newt_re20", "sph", "L0")
     case_dir = (tmp_path / "case").resolve()
     render(scene, case_dir)
     argv, env = driver_command(case_dir, 600.0, ranks=2)  # the driver would run on for 10 minutes
