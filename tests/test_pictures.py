@@ -59,6 +59,7 @@ def test_openfoam_wedge_mesh_is_drawn_from_its_poly_mesh(config, tmp_path):
     assert sorted(p.name for p in case.iterdir()) == before  # nothing written into the case
 
 
+@pytest.mark.slow  # make smoke draws it from its run; the browser test sees it
 @pytest.mark.solver
 @pytest.mark.yade
 def test_sph_dem_picture_draws_the_packing_the_run_starts_from(config, tmp_path):
@@ -79,6 +80,7 @@ def test_a_run_without_case_files_gets_a_picture_saying_so(tmp_path):
         pictures.draw("mesh", tmp_path / "run", tmp_path / "y.png", "")
 
 
+@pytest.mark.slow  # make smoke draws it from its run; the browser test sees it
 @pytest.mark.solver
 @pytest.mark.openfoam
 @pytest.mark.yade

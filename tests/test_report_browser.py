@@ -126,5 +126,7 @@ def test_first_page_is_the_paper_comparison_table(rendered):
     header = rendered["rows"][0]
     assert header[:3] == ["figure", "method", "paper"] and header[-1] == "verdict"
     methods = {(r[0], r[1]) for r in rendered["rows"][1:]}
-    assert {("fig06", "CFD"), ("fig06", "SPH"), ("fig11", "CFD-DEM"), ("fig12", "SPH-DEM")} <= methods
+    # an SPH method names its scheme: the smoke runs edac and the paper's WCSPH for Fig 6
+    assert {("fig06", "CFD"), ("fig06", "SPH (edac)"), ("fig06", "SPH (paper)"),
+            ("fig11", "CFD-DEM"), ("fig12", "SPH-DEM (paper)")} <= methods
     assert len(rendered["verdicts"]) == len(rendered["rows"]) - 1  # every verdict coloured

@@ -3,6 +3,7 @@ with their own settings, path, hash and rows; adding one leaves the regime's own
 
 import csv
 import json
+import os
 import subprocess
 import sys
 
@@ -14,6 +15,8 @@ from pipebench.config import builtin_config, regime_settings, run_keys, validate
 from pipebench.provenance import stale_reason
 from pipebench.result import base_attrs, make_result, read_result, write_atomic
 from pipebench.scene import build_scene
+
+from pathlib import Path
 
 from conftest import ROOT
 
@@ -92,6 +95,8 @@ def test_campaign_archives_and_restores_each_scheme_and_the_sph_dem_archive(tmp_
     assert len(restored) == len(campaign.run_dirs(ROOT / "campaign" / "default"))
 
 
+# make smoke runs both schemes of newt_re20 (checked by the smoke_outputs test below)
+@pytest.mark.slow
 @pytest.mark.solver
 def test_two_schemes_of_one_case_run_to_two_places_and_both_rows(tmp_path):
     """Real SPH runs through `snakemake custom`: the regime's edac and the paper's WCSPH of one
@@ -125,3 +130,26 @@ def test_two_schemes_of_one_case_run_to_two_places_and_both_rows(tmp_path):
         ("sph", "edac", "two_schemes"), ("sph", "paper", "two_schemes")]
     caption = (tmp_path / "results" / "report" / "captions" / "custom.rst").read_text()
     assert "sph (edac)" in caption and "sph (paper)" in caption
+
+
+RESULTS = Path(os.environ.get("PIPEBENCH_RESULTS", ROOT / "results"))  # where make smoke wrote
+
+
+@pytest.mark.smoke_outputs
+def test_make_smoke_ran_both_schemes_of_newt_re20_into_fig06():
+    """The smoke preset runs newt_re20 at D/dp 10 with edac (solver sph) and the paper's WCSPH
+    (sph@paper): two result paths, each with its scheme, and two Fig 6 rows (make test runs this
+    after make smoke)."""
+    table = RESULTS / "tables" / "fig06.csv"
+    if not table.exists():
+        if os.environ.get("PIPEBENCH_REQUIRE_REPORT"):
+            pytest.fail(f"{table} is missing: make smoke did not write it")
+        pytest.skip("no smoke Fig 6 table: run make smoke first")
+    for key, scheme in (("sph", "edac"), ("sph@paper", "paper")):
+        a = read_result(RESULTS / "runs" / "smoke" / key / "newt_re20" / "L0" / "result.nc").attrs
+        assert (a["solver"], a["scheme"], a["run_key"]) == ("sph", scheme, key)
+        assert a["status"] in ("ok", "over_budget") and a["n_steps"] > 0, a["reason"]
+    with open(table) as fh:
+        rows = [r for r in csv.DictReader(fh)
+                if (r["case"], r["solver"], r["level"]) == ("newt_re20", "sph", "L0")]
+    assert sorted(r["scheme"] for r in rows) == ["edac", "paper"]

@@ -16,6 +16,9 @@ rule dpmfoam_run:
         settings=run_settings,
     log:
         "results/logs/runs/{preset}/{solver}/{case}/{level}.log",
+    # the longest jobs of a target (minutes each): started first, so that the short runs fill
+    # the other cores meanwhile instead of leaving one idle at the end
+    priority: 50
     threads: 1
     resources:
         mem_mb=2000,
