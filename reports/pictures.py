@@ -140,6 +140,16 @@ def _two_views(pv, title, views):
     return plotter
 
 
+def _finish_panel(plotter, along_axis, face):
+    """The camera of a panel: along the flow axis x, or oblique with the legend."""
+    if along_axis:
+        plotter.view_yz()
+    else:
+        plotter.view_isometric()
+        plotter.add_legend(bcolor="white", size=(0.22, 0.22), face=face)
+    plotter.reset_camera()
+
+
 PALETTE = ["#1f77b4", "#d62728", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#7f7f7f"]
 
 
@@ -212,12 +222,7 @@ def draw_lammps(pv, run_dir, out, title, with_packing=False):
                 centres, d = centres[near], d[near]  # the spheres the layer cuts
             plotter.add_mesh(_spheres(pv, centres, d), color="#bcbd22", label="DEM sphere",
                              smooth_shading=True, opacity=0.6 if view == "section" else 1.0)
-        if view == "section":
-            plotter.view_yz()
-        else:
-            plotter.view_isometric()
-            plotter.add_legend(bcolor="white", size=(0.22, 0.22), face="circle")
-        plotter.reset_camera()
+        _finish_panel(plotter, along_axis=view == "section", face="circle")
     return _save(plotter, out)
 
 
@@ -239,12 +244,7 @@ def draw_cfd_dem(pv, run_dir, out, title):
                                  edge_color="black", line_width=0.4, label=name)
         plotter.add_mesh(_spheres(pv, centres, d), color="#bcbd22", label="DEM sphere",
                          smooth_shading=True)
-        if col == 0:
-            plotter.view_yz()
-        else:
-            plotter.view_isometric()
-            plotter.add_legend(bcolor="white", size=(0.22, 0.22), face="rectangle")
-        plotter.reset_camera()
+        _finish_panel(plotter, along_axis=col == 0, face="rectangle")
     return _save(plotter, out)
 
 

@@ -107,8 +107,8 @@ def pairs_on_lattice(n: int) -> int:
     return n**3 * per_atom // 2
 
 
-# issue 19's goals, per core, measured side by side in one run; the EDAC scheme (the default
-# preset's) is held to the same particle-step rate
+# the kernel's speed goals, per core, each judged on ratios measured side by side in this run; the
+# EDAC scheme (the default preset's) is held to the same particle-step rate
 GOALS = {"ratio_vs_sph_taitwater_morris": 1.5, "ratio_vs_sph_taitwater_morris_hbp": 1.0,
          "particle_steps_per_s": 1.5e6, "particle_steps_per_s_edac": 1.5e6}
 
