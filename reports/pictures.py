@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pipebench.tables import atomic_file
+
 KINDS = ("openfoam_wedge", "openfoam_ogrid", "sph_pipe", "cfd_dem", "sph_dem")
 WINDOW = (1400, 640)
 # LAMMPS data-file columns of the position, per atom style the adapters write
@@ -263,17 +265,15 @@ def _extent(points):
 
 
 def _save(plotter, out):
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".png")
-    os.close(fd)
+    from PIL import Image
+
     try:
-        plotter.screenshot(tmp)
+        image = plotter.screenshot(None, return_img=True)
     finally:
         plotter.close()
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, out)
-    return out
+    with atomic_file(out) as tmp:
+        Image.fromarray(image).save(tmp, format="PNG")
+    return Path(out)
 
 
 def _placeholder(out, title, why):
@@ -287,15 +287,10 @@ def _placeholder(out, title, why):
     ax.axis("off")
     ax.text(0.5, 0.6, title, ha="center", va="center", fontsize=12)
     ax.text(0.5, 0.3, f"no picture: {why}", ha="center", va="center", fontsize=10, wrap=True)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=100)
+    with atomic_file(out) as tmp:
+        fig.savefig(tmp, dpi=100, format="png")
     plt.close(fig)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, out)
-    return out
+    return Path(out)
 
 
 def draw(kind, run_dir, out, title):
