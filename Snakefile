@@ -28,10 +28,13 @@ if results_dir_errors():
 validate(config, "workflows/schema/config.schema.yaml")
 
 
+# every rule's {preset} is one the config defines (the schema names smoke, default and paper)
+wildcard_constraints:
+    preset="|".join(config["presets"]),
+
+
 include: "workflows/common.smk"
-include: "workflows/openfoam.smk"
-include: "workflows/dpmfoam.smk"
-include: "workflows/lammps.smk"
+include: "workflows/run.smk"
 include: "workflows/analysis.smk"
 include: "workflows/report.smk"
 include: "workflows/dem.smk"

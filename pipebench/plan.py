@@ -1,5 +1,5 @@
 """Campaign planner (`make plan PRESET=paper [CORES=N NODES=M]`): predicted core-hours and wall time
-per rule and in total, with their uncertainty, from a cost model in two separate parts.
+per solver (the workflow's `run` jobs) and in total, with their uncertainty, from a cost model in two separate parts.
 
 CPU time of a run = c + steps x (a + b x elements), one core:
 - per-step cost (a + b x elements, c the start-up CPU): linear least squares on relative
@@ -37,7 +37,8 @@ from scipy.optimize import lsq_linear
 
 ROOT = Path(__file__).resolve().parent.parent
 ARCHIVE = Path(__file__).with_name("measured_costs.csv")
-RULES = {"openfoam": "openfoam_run", "sph": "lammps_run", "cfd_dem": "dpmfoam_run"}
+# the plan's rows: the jobs of the workflow's rule `run`, per solver
+RULES = {"openfoam": "run openfoam", "sph": "run sph", "cfd_dem": "run cfd_dem"}
 TOLERANCE = 0.25  # held-out level predicted within 25 %
 STEADY_WINDOW = 0.1  # the drive's window over t_dev (render.py's steady_window default)
 # the paper's Table 3 methods, by the names its single-phase rows stand for (analysis/cost.py)
@@ -339,7 +340,7 @@ def planned_runs(config, model):
 
 
 def summarise(runs, cores):
-    """Per rule: core-hours with their uncertainty and wall hours on `cores` cores (list
+    """Per solver row: core-hours with their uncertainty and wall hours on `cores` cores (list
     scheduling by core-hours, never shorter than the longest run)."""
     table = {}
     for r in runs:

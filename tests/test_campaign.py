@@ -43,7 +43,7 @@ def campaign(tmp_path, *args):
 
 
 def run_jobs(dry_run_output):
-    """The (case, level) of every openfoam_run job a dry run lists."""
+    """The (case, level) of every solver run job a dry run lists."""
     return sorted(line.split("/")[4:6] for line in dry_run_output.splitlines()
                   if line.strip().startswith("output: results/runs/"))
 

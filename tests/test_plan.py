@@ -87,7 +87,7 @@ def test_openfoam_steps_grow_as_resolution_squared_plus_a_fixed_part():
 def test_paper_plan_prints_every_rule_its_uncertainty_the_paper_methods_and_the_check(capsys):
     assert plan.main(["--preset", "paper", "--cores", "12"]) == 0
     out = capsys.readouterr().out
-    for text in ("openfoam_run", "lammps_run", "dpmfoam_run", "total", "+-", "budget bound",
+    for text in ("run openfoam", "run sph", "run cfd_dem", "total", "+-", "budget bound",
                  "CFD 0.05 h", "SPH 12.6 h", "CFD-DEM 23.6 h", "SPH-DEM 372 h",
                  "held out", "openfoam steps", "openfoam cpu", "sph      steps", "sph      cost"):
         assert text in out, text

@@ -93,14 +93,29 @@ def run_settings(wildcards):
     return regime_settings(dict(config, preset=wildcards.preset), wildcards.solver, c["family"]) or {}
 
 
-def openfoam_ranks(wildcards):
-    """MPI ranks of an OpenFOAM run: the case's openfoam_ranks, 1 (serial) by default."""
-    return config["cases"][wildcards.case].get("openfoam_ranks", 1)
+# Per solver of rule `run`: the MPI launcher its adapter uses for ranks > 1 (CFD-DEM runs serial)
+# and the scheduling priority; the DPMFoam runs are the longest jobs of a target (minutes each),
+# started first so that the short runs fill the other cores meanwhile.
+RUN_SOLVERS = "openfoam|cfd_dem|sph|sph_dem|sph@[a-z]+"  # sph@scheme: a further scheme of sph
+MPI_LAUNCHER = {"openfoam": "mpirun", "sph": "mpiexec", "sph_dem": "mpiexec"}
+RUN_PRIORITY = {"cfd_dem": 50}
 
 
-def lammps_ranks(wildcards):
-    """MPI ranks of an SPH or SPH-DEM run: the regime setting ranks, 1 (serial) by default."""
-    return run_settings(wildcards).get("ranks", 1)
+def run_ranks(wildcards):
+    """MPI ranks of a run, 1 (serial) by default: OpenFOAM the case's openfoam_ranks, SPH and
+    SPH-DEM the regime setting ranks, CFD-DEM always 1."""
+    solver, _ = split_run_key(wildcards.solver)
+    if solver == "openfoam":
+        return config["cases"][wildcards.case].get("openfoam_ranks", 1)
+    return run_settings(wildcards).get("ranks", 1) if solver in MPI_LAUNCHER else 1
+
+
+def run_mpi(wildcards):
+    return MPI_LAUNCHER[split_run_key(wildcards.solver)[0]] if run_ranks(wildcards) > 1 else ""
+
+
+def run_priority(wildcards):
+    return RUN_PRIORITY.get(split_run_key(wildcards.solver)[0], 0)
 
 
 def run_minutes(wildcards):

@@ -58,7 +58,6 @@ rule dem_packing:
     output:
         "results/packings/{preset}/cs{pct}_seed{seed}.nc",
     wildcard_constraints:
-        preset="smoke|default|paper",
         pct="[0-9]+",
         seed="[0-9]+",
     params:

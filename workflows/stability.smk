@@ -29,7 +29,6 @@ rule stability_run:
     output:
         "results/runs/{preset}/stability/{solver}/{point}/{level}/result.nc",
     wildcard_constraints:
-        preset="smoke|default|paper",
         solver="openfoam|sph|cfd_dem|sph_dem",
         point="[a-z0-9_]+",
         level="L[0-9]+",

@@ -1,12 +1,13 @@
-# OpenFOAM runs: one job per (case, level); the adapter renders, runs and reads the case.
+# Solver runs: one job per (run key, case, level) for every solver; the adapter renders, runs and
+# reads the case (pipebench.pipeline.run_case). Threads, MPI booking and priority come per solver
+# from the helpers in common.smk (run_ranks, run_mpi, run_priority).
 
 
-rule openfoam_run:
+rule run:
     output:
         "results/runs/{preset}/{solver}/{case}/{level}/result.nc",
     wildcard_constraints:
-        preset="smoke|default|paper",
-        solver="openfoam",
+        solver=RUN_SOLVERS,
         case="[a-z0-9_]+",
         level="L[0-9]+",
     params:
@@ -15,14 +16,15 @@ rule openfoam_run:
         settings=run_settings,
     log:
         "results/logs/runs/{preset}/{solver}/{case}/{level}.log",
-    threads: openfoam_ranks
+    priority: run_priority
+    threads: run_ranks
     resources:
         mem_mb=2000,
         runtime=run_minutes,
-        # MPI runs (case field openfoam_ranks > 1): a cluster executor books `tasks` ranks of
-        # one CPU each on one node and leaves the launch to the adapter's mpirun
-        mpi=lambda w: "mpirun" if openfoam_ranks(w) > 1 else "",
-        tasks=openfoam_ranks,
+        # MPI runs (ranks > 1): a cluster executor books `tasks` ranks of one CPU each on one
+        # node and leaves the launch to the adapter's own launcher (run_mpi)
+        mpi=run_mpi,
+        tasks=run_ranks,
         cpus_per_task=1,
         nodes=1,
     run:
