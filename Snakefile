@@ -15,6 +15,8 @@ from snakemake.utils import validate
 
 # absolute, so that --directory elsewhere still finds the built-in case matrix
 configfile: os.path.join(workflow.basedir, "workflows", "config", "config.yaml")
+
+
 # the report's first page: Paper vs PipeBench (rule paper_comparison, workflows/report.smk)
 report: "workflows/report/workflow.rst"
 

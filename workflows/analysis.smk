@@ -6,20 +6,28 @@ rule figure:
         runs=lambda w: figure_runs(w.fig),
         pept=lambda w: figure_pept(w.fig),
     output:
-        png=report("results/figures/{fig}.png", caption="report/figure.rst", category="Figures",
-                   labels={"figure": "{fig}", "kind": "profiles"}),
+        png=report(
+            "results/figures/{fig}.png",
+            caption="report/figure.rst",
+            category="Figures",
+            labels={"figure": "{fig}", "kind": "profiles"},
+        ),
         svg="results/figures/{fig}.svg",
-        csv=report("results/tables/{fig}.csv", caption="report/table.rst", category="Tables",
-                   labels={"table": "{fig}"}),
+        csv=report(
+            "results/tables/{fig}.csv",
+            caption="report/table.rst",
+            category="Tables",
+            labels={"table": "{fig}"},
+        ),
         caption="results/report/captions/{fig}.rst",  # per-run lines the captions include
     wildcard_constraints:
         fig="fig0[6-9]|fig1[0-3]|custom",
-    params:
-        cases=lambda w: figure_cases(w.fig),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        cases=lambda w: figure_cases(w.fig),
     run:
         from analysis.figures import make_figure
 
@@ -29,8 +37,17 @@ rule figure:
         from pipebench.result import write_text_atomic
         from reports.paper_vs import caption_rst
 
-        rows = make_figure(wildcards.fig, config, params.cases, list(input.runs), pending,
-                           output.png, output.svg, output.csv, pept=list(input.pept))
+        rows = make_figure(
+            wildcards.fig,
+            config,
+            params.cases,
+            list(input.runs),
+            pending,
+            output.png,
+            output.svg,
+            output.csv,
+            pept=list(input.pept),
+        )
         write_text_atomic(caption_rst(rows, config), output.caption)
 
 
@@ -45,8 +62,12 @@ rule table3:
     input:
         [p for case in table3_cases() for p in case_runs(case)],
     output:
-        report("results/tables/table3.csv", caption="report/table3.rst", category="Tables",
-               labels={"table": "table3"}),
+        report(
+            "results/tables/table3.csv",
+            caption="report/table3.rst",
+            category="Tables",
+            labels={"table": "table3"},
+        ),
     threads: 1
     resources:
         mem_mb=1000,
@@ -62,8 +83,12 @@ rule smoke_table:
     input:
         [p for case in config.get("smoke_cases", []) for p in case_runs(case)],
     output:
-        report("results/tables/smoke.csv", caption="report/smoke_table.rst", category="Tables",
-               labels={"table": "smoke"}),
+        report(
+            "results/tables/smoke.csv",
+            caption="report/smoke_table.rst",
+            category="Tables",
+            labels={"table": "smoke"},
+        ),
     threads: 1
     resources:
         mem_mb=1000,
@@ -128,9 +153,13 @@ def convergence_inputs(scope):
     if scope == "custom":
         return figure_runs("custom")
     if scope == "smoke":
-        runs, solver = [p for case in config.get("smoke_cases", []) for p in case_runs(case)], "openfoam"
+        runs, solver = [
+            p for case in config.get("smoke_cases", []) for p in case_runs(case)
+        ], "openfoam"
     else:
-        runs = [p for fig in ("fig06", "fig07", "fig08", "fig09", "fig10") for p in figure_runs(fig)]
+        runs = [
+            p for fig in ("fig06", "fig07", "fig08", "fig09", "fig10") for p in figure_runs(fig)
+        ]
         solver = scope
     return [p for p in runs if split_run_key(p.split("/")[3])[0] == solver]
 
@@ -139,8 +168,12 @@ rule convergence:
     input:
         lambda w: convergence_inputs(w.scope),
     output:
-        report("results/tables/convergence_{scope}.csv", caption="report/convergence.rst",
-               category="Tables", labels={"table": "convergence_{scope}"}),
+        report(
+            "results/tables/convergence_{scope}.csv",
+            caption="report/convergence.rst",
+            category="Tables",
+            labels={"table": "convergence_{scope}"},
+        ),
     wildcard_constraints:
         scope="openfoam|sph|smoke|custom",
     threads: 1
@@ -152,9 +185,10 @@ rule convergence:
         from analysis.figures import figure_table
 
         rows, datasets = figure_table("all", config, list(input), [])
-        errors = [r["rms_error"] for r in rows[:len(datasets)]]
-        write_convergence_table(convergence_rows(datasets, errors, scalar="wall_shear_stress"),
-                                output[0])
+        errors = [r["rms_error"] for r in rows[: len(datasets)]]
+        write_convergence_table(
+            convergence_rows(datasets, errors, scalar="wall_shear_stress"), output[0]
+        )
 
 
 rule convergence_openfoam:
@@ -171,8 +205,12 @@ rule mesh_agreement:
     input:
         agreement_runs(),
     output:
-        report("results/tables/mesh_agreement_openfoam.csv", caption="report/mesh_agreement.rst",
-               category="Tables", labels={"table": "mesh_agreement"}),
+        report(
+            "results/tables/mesh_agreement_openfoam.csv",
+            caption="report/mesh_agreement.rst",
+            category="Tables",
+            labels={"table": "mesh_agreement"},
+        ),
     threads: 1
     resources:
         mem_mb=1000,
@@ -198,15 +236,20 @@ def cost_families(scope):
 def cost_outputs(scope):
     """Error against cost (issue 17): a figure per family of the scope and the scope's table."""
     return [f"results/figures/cost_{fam}.png" for fam in cost_families(scope)] + [
-        f"results/tables/error_cost_{scope}.csv"]
+        f"results/tables/error_cost_{scope}.csv"
+    ]
 
 
 rule cost_figure:
     input:
         lambda w: family_runs(w.family),
     output:
-        png=report("results/figures/cost_{family}.png", caption="report/error_cost.rst",
-                   category="Figures", labels={"figure": "cost_{family}", "kind": "error vs cost"}),
+        png=report(
+            "results/figures/cost_{family}.png",
+            caption="report/error_cost.rst",
+            category="Figures",
+            labels={"figure": "cost_{family}", "kind": "error vs cost"},
+        ),
         caption="results/report/captions/cost_{family}.rst",
     wildcard_constraints:
         family="|".join(sorted(set(FIGURE_FAMILIES.values()))),
@@ -227,8 +270,12 @@ rule error_cost:
     input:
         lambda w: [p for fam in cost_families(w.scope) for p in family_runs(fam)],
     output:
-        report("results/tables/error_cost_{scope}.csv", caption="report/error_cost_table.rst",
-               category="Tables", labels={"table": "error_cost_{scope}"}),
+        report(
+            "results/tables/error_cost_{scope}.csv",
+            caption="report/error_cost_table.rst",
+            category="Tables",
+            labels={"table": "error_cost_{scope}"},
+        ),
     wildcard_constraints:
         scope="smoke|all",
     threads: 1

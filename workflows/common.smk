@@ -1,5 +1,12 @@
 # Helpers shared by the rule files: which runs a figure needs, budgets, pending solvers.
-from pipebench.config import FIGURE_FAMILIES, custom_case_names, levels, regime_settings, run_keys, split_run_key
+from pipebench.config import (
+    FIGURE_FAMILIES,
+    custom_case_names,
+    levels,
+    regime_settings,
+    run_keys,
+    split_run_key,
+)
 from pipebench.status import NOT_AVAILABLE, NOT_RUN
 from solver_adapters import PENDING, available
 
@@ -30,7 +37,9 @@ def preset_runs(key, case):
     only where its `cases` name it or it has none."""
     settings = regime_settings(config, key, config["cases"][case]["family"]) or {}
     further = split_run_key(key)[1] is not None
-    return case in settings.get("cases", [case]) or (case in custom_case_names(config) and not further)
+    return case in settings.get("cases", [case]) or (
+        case in custom_case_names(config) and not further
+    )
 
 
 def case_keys(case):
@@ -42,8 +51,12 @@ def case_keys(case):
 
 def case_runs(case):
     c = config["cases"][case]
-    return [run_path(k, case, lv) for k in case_keys(case) if selected(k) and preset_runs(k, case)
-            for lv in levels(config, k, c["family"])]
+    return [
+        run_path(k, case, lv)
+        for k in case_keys(case)
+        if selected(k) and preset_runs(k, case)
+        for lv in levels(config, k, c["family"])
+    ]
 
 
 def case_pending(case):
@@ -51,8 +64,11 @@ def case_pending(case):
     (not_available), that solvers_to_run leaves out or the preset's `cases` omits (not_run).
     A further scheme is an addition where a preset asks for it: no row where it does not run."""
     c = config["cases"][case]
-    return [(case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s, case))
-            for s in c["solvers"] if not (selected(s) and preset_runs(s, case))]
+    return [
+        (case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s, case))
+        for s in c["solvers"]
+        if not (selected(s) and preset_runs(s, case))
+    ]
 
 
 def pending_reason(key, case=None):
@@ -84,13 +100,18 @@ SMOKE_FIGURES = ["fig06", "fig11", "fig12", "fig13"]
 
 def smoke_outputs():
     figures = [out for fig in SMOKE_FIGURES for out in figure_outputs(fig)]
-    return figures + ["results/tables/smoke.csv", "results/tables/convergence_smoke.csv",
-                      "results/tables/paper_vs_pipebench_smoke.csv"]
+    return figures + [
+        "results/tables/smoke.csv",
+        "results/tables/convergence_smoke.csv",
+        "results/tables/paper_vs_pipebench_smoke.csv",
+    ]
 
 
 def run_settings(wildcards):
     c = config["cases"][wildcards.case]
-    return regime_settings(dict(config, preset=wildcards.preset), wildcards.solver, c["family"]) or {}
+    return (
+        regime_settings(dict(config, preset=wildcards.preset), wildcards.solver, c["family"]) or {}
+    )
 
 
 # Per solver of rule `run`: the MPI launcher its adapter uses for ranks > 1 (CFD-DEM runs serial)
@@ -135,5 +156,9 @@ def agreement_levels(case):
 
 
 def agreement_runs():
-    return [run_path("openfoam", case, level) for pair in MESH_PAIRS for case in pair
-            for level in agreement_levels(pair[0])]
+    return [
+        run_path("openfoam", case, level)
+        for pair in MESH_PAIRS
+        for case in pair
+        for level in agreement_levels(pair[0])
+    ]

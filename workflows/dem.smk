@@ -7,22 +7,29 @@ rule dem_contact_code:
     output:
         contact="results/dem/contact/{code}.csv",
         oblique="results/dem/oblique/{code}.csv",
-    wildcard_constraints:
-        code="yade|lammps|openfoam",
-    params:
-        # a changed sweep reruns the job (Snakemake's params rerun trigger)
-        sweep=lambda w: dem_settings(config)["contact"],
     log:
         "results/logs/dem/contact_{code}.log",
+    wildcard_constraints:
+        code="yade|lammps|openfoam",
     threads: 1
     resources:
         mem_mb=2000,
         runtime=lambda w: int(dem_settings(config)["contact"].get("budget_s", 600) / 60) + 2,
+    params:
+        # a changed sweep reruns the job (Snakemake's params rerun trigger)
+        sweep=lambda w: dem_settings(config)["contact"],
     run:
         from verification.dem.run import run_code
 
-        run_code(wildcards.code, params.sweep, f"results/dem/contact/{wildcards.code}_runs",
-                 output.contact, output.oblique, params.sweep.get("budget_s", 600), log[0])
+        run_code(
+            wildcards.code,
+            params.sweep,
+            f"results/dem/contact/{wildcards.code}_runs",
+            output.contact,
+            output.oblique,
+            params.sweep.get("budget_s", 600),
+            log[0],
+        )
 
 
 rule dem_contact:
@@ -30,12 +37,24 @@ rule dem_contact:
         contact=code_tables(config, "contact"),
         oblique=code_tables(config, "oblique"),
     output:
-        csv=report("results/tables/dem_contact.csv", caption="report/dem_contact.rst",
-                   category="Tables", labels={"table": "dem_contact"}),
-        oblique=report("results/tables/dem_oblique.csv", caption="report/dem_contact.rst",
-                       category="Tables", labels={"table": "dem_oblique"}),
-        png=report("results/figures/dem_contact.png", caption="report/dem_contact.rst",
-                   category="Figures", labels={"figure": "dem_contact", "kind": "contact"}),
+        csv=report(
+            "results/tables/dem_contact.csv",
+            caption="report/dem_contact.rst",
+            category="Tables",
+            labels={"table": "dem_contact"},
+        ),
+        oblique=report(
+            "results/tables/dem_oblique.csv",
+            caption="report/dem_contact.rst",
+            category="Tables",
+            labels={"table": "dem_oblique"},
+        ),
+        png=report(
+            "results/figures/dem_contact.png",
+            caption="report/dem_contact.rst",
+            category="Figures",
+            labels={"figure": "dem_contact", "kind": "contact"},
+        ),
         svg="results/figures/dem_contact.svg",
     log:
         "results/logs/dem/dem_contact.log",
@@ -57,26 +76,32 @@ rule dem_contact:
 rule dem_packing:
     output:
         "results/packings/{preset}/cs{pct}_seed{seed}.nc",
+    log:
+        "results/logs/dem/packings/{preset}/cs{pct}_seed{seed}.log",
     wildcard_constraints:
         pct="[0-9]+",
         seed="[0-9]+",
-    params:
-        packings=lambda w: dem_settings(config)["packings"],
-    log:
-        "results/logs/dem/packings/{preset}/cs{pct}_seed{seed}.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        packings=lambda w: dem_settings(config)["packings"],
     run:
         import shutil
-
         from solver_adapters.yade.packing import make_packing
 
         work = log[0].removesuffix(".log")
-        make_packing(int(wildcards.pct) / 100, R=0.02, L=params.packings["L"], d_p=0.004,
-                     seed=int(wildcards.seed), out_path=output[0],
-                     settle_s=params.packings.get("settle_s", 0.0), work_dir=work)
+        make_packing(
+            int(wildcards.pct) / 100,
+            R=0.02,
+            L=params.packings["L"],
+            d_p=0.004,
+            seed=int(wildcards.seed),
+            out_path=output[0],
+            settle_s=params.packings.get("settle_s", 0.0),
+            work_dir=work,
+        )
         shutil.copyfile(f"{work}/packing.log", log[0])
 
 

@@ -8,7 +8,9 @@ from pathlib import Path
 def picture_kind(path):
     solver, case = Path(path).parts[3:5]
     if solver == "openfoam":
-        return "openfoam_ogrid" if config["cases"][case].get("mesh") == "ogrid" else "openfoam_wedge"
+        return (
+            "openfoam_ogrid" if config["cases"][case].get("mesh") == "ogrid" else "openfoam_wedge"
+        )
     return {"sph": "sph_pipe", "cfd_dem": "cfd_dem", "sph_dem": "sph_dem"}.get(solver)
 
 
@@ -23,8 +25,11 @@ def picture_sources():
 
 
 def scene_pictures(scope):
-    runs = ([p for fig in SMOKE_FIGURES for p in figure_runs(fig)] if scope == "smoke" else
-            list(picture_sources().values()))
+    runs = (
+        [p for fig in SMOKE_FIGURES for p in figure_runs(fig)]
+        if scope == "smoke"
+        else list(picture_sources().values())
+    )
     kinds = sorted({picture_kind(p) for p in runs} - {None})
     return [f"results/figures/scene_{kind}.png" for kind in kinds]
 
@@ -54,12 +59,17 @@ rule report:
 
 rule paper_comparison:
     input:
-        lambda w: [f"results/tables/{fig}.csv"
-                   for fig in (SMOKE_FIGURES if w.scope == "smoke" else FIGURES)],
+        lambda w: [
+            f"results/tables/{fig}.csv"
+            for fig in (SMOKE_FIGURES if w.scope == "smoke" else FIGURES)
+        ],
     output:
-        csv=report("results/tables/paper_vs_pipebench_{scope}.csv",
-                   caption="report/paper_vs_pipebench.rst", category="Paper vs PipeBench",
-                   labels={"table": "paper_vs_pipebench_{scope}"}),
+        csv=report(
+            "results/tables/paper_vs_pipebench_{scope}.csv",
+            caption="report/paper_vs_pipebench.rst",
+            category="Paper vs PipeBench",
+            labels={"table": "paper_vs_pipebench_{scope}"},
+        ),
         rst="results/report/paper_vs_pipebench_{scope}.rst",  # the first page includes it
     wildcard_constraints:
         scope="smoke|all",
@@ -69,7 +79,6 @@ rule paper_comparison:
         runtime=10,
     run:
         from pathlib import Path
-
         from analysis.summary import write_csv_atomic
         from pipebench.result import write_text_atomic
         from reports.paper_vs import COLUMNS, comparison_rows, comparison_rst
@@ -83,8 +92,12 @@ rule scene_picture:
     input:
         lambda w: picture_sources()[w.kind],
     output:
-        png=report("results/figures/scene_{kind}.png", caption="report/scene.rst",
-                   category="Scenes", labels={"figure": "scene_{kind}", "kind": "scene"}),
+        png=report(
+            "results/figures/scene_{kind}.png",
+            caption="report/scene.rst",
+            category="Scenes",
+            labels={"figure": "scene_{kind}", "kind": "scene"},
+        ),
         caption="results/report/captions/scene_{kind}.rst",
     wildcard_constraints:
         kind="openfoam_wedge|openfoam_ogrid|sph_pipe|cfd_dem|sph_dem",
@@ -101,5 +114,11 @@ rule scene_picture:
         row, _ = result_row("scene", config, input[0])
         title = f"{row['solver']} {row['case']} {row['level']} ({row['status']})"
         _, drawn, why = draw_apart(wildcards.kind, Path(input[0]).parent, output.png, title)
-        note = "" if drawn else (f"No picture: {why or 'the run keeps no case files (restored from the archive)'}.\n\n")
+        note = (
+            ""
+            if drawn
+            else (
+                f"No picture: {why or 'the run keeps no case files (restored from the archive)'}.\n\n"
+            )
+        )
         write_text_atomic(note + caption_rst([row], config), output.caption)

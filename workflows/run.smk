@@ -6,16 +6,12 @@
 rule run:
     output:
         "results/runs/{preset}/{solver}/{case}/{level}/result.nc",
+    log:
+        "results/logs/runs/{preset}/{solver}/{case}/{level}.log",
     wildcard_constraints:
         solver=RUN_SOLVERS,
         case="[a-z0-9_]+",
         level="L[0-9]+",
-    params:
-        # a changed case or preset reruns the job (Snakemake's params rerun trigger)
-        case=lambda w: config["cases"][w.case],
-        settings=run_settings,
-    log:
-        "results/logs/runs/{preset}/{solver}/{case}/{level}.log",
     priority: run_priority
     threads: run_ranks
     resources:
@@ -27,8 +23,18 @@ rule run:
         tasks=run_ranks,
         cpus_per_task=1,
         nodes=1,
+    params:
+        # a changed case or preset reruns the job (Snakemake's params rerun trigger)
+        case=lambda w: config["cases"][w.case],
+        settings=run_settings,
     run:
         from pipebench.pipeline import run_case
 
-        run_case(dict(config, preset=wildcards.preset), wildcards.solver, wildcards.case,
-                 wildcards.level, output[0], log[0])
+        run_case(
+            dict(config, preset=wildcards.preset),
+            wildcards.solver,
+            wildcards.case,
+            wildcards.level,
+            output[0],
+            log[0],
+        )

@@ -6,17 +6,26 @@ from pipebench.config import stability_config, stability_points
 
 def stability_run_path(name):
     point = stability_points(config)[name]
-    return (f"results/runs/{config['preset']}/stability/{point['solver']}/{name}/"
-            f"{point.get('level', 'L0')}/result.nc")
+    return (
+        f"results/runs/{config['preset']}/stability/{point['solver']}/{name}/"
+        f"{point.get('level', 'L0')}/result.nc"
+    )
 
 
 def stability_runs():
-    return {n: stability_run_path(n) for n, p in stability_points(config).items() if selected(p["solver"])}
+    return {
+        n: stability_run_path(n)
+        for n, p in stability_points(config).items()
+        if selected(p["solver"])
+    }
 
 
 def stability_pending():
-    return {n: (NOT_RUN if available(p["solver"]) else NOT_AVAILABLE, pending_reason(p["solver"]))
-            for n, p in stability_points(config).items() if not selected(p["solver"])}
+    return {
+        n: (NOT_RUN if available(p["solver"]) else NOT_AVAILABLE, pending_reason(p["solver"]))
+        for n, p in stability_points(config).items()
+        if not selected(p["solver"])
+    }
 
 
 def stability_point_settings(w):
@@ -25,30 +34,34 @@ def stability_point_settings(w):
     return next(iter(cfg["presets"][w.preset][solver].values()))
 
 
+# a rule of its own, not rule `run`: its job runs the point's derived config (stability_config)
+# under the stability/ path and checks that the path's solver and level are the point's
 rule stability_run:
     output:
         "results/runs/{preset}/stability/{solver}/{point}/{level}/result.nc",
+    log:
+        "results/logs/runs/{preset}/stability/{solver}/{point}/{level}.log",
     wildcard_constraints:
         solver="openfoam|sph|cfd_dem|sph_dem",
         point="[a-z0-9_]+",
         level="L[0-9]+",
-    params:
-        # a changed point, base case or preset reruns the job (Snakemake's params rerun trigger)
-        case=lambda w: stability_config(config, w.point, w.preset)[0]["cases"][w.point],
-        settings=stability_point_settings,
-    log:
-        "results/logs/runs/{preset}/stability/{solver}/{point}/{level}.log",
     threads: 1
     resources:
         mem_mb=2000,
         runtime=lambda w: max(1, int(stability_point_settings(w)["budget_s"] / 60) + 2),
+    params:
+        # a changed point, base case or preset reruns the job (Snakemake's params rerun trigger)
+        case=lambda w: stability_config(config, w.point, w.preset)[0]["cases"][w.point],
+        settings=stability_point_settings,
     run:
         from pipebench.pipeline import run_case
 
         cfg, solver, name, level = stability_config(config, wildcards.point, wildcards.preset)
         if (solver, level) != (wildcards.solver, wildcards.level):
-            raise ValueError(f"stability point {name!r} is solver {solver} level {level}, "
-                             f"not {wildcards.solver} {wildcards.level}")
+            raise ValueError(
+                f"stability point {name!r} is solver {solver} level {level}, "
+                f"not {wildcards.solver} {wildcards.level}"
+            )
         run_case(cfg, solver, name, level, output[0], log[0])
 
 
@@ -56,10 +69,18 @@ rule stability_map:
     input:
         lambda w: list(stability_runs().values()),
     output:
-        csv=report("results/tables/stability.csv", caption="report/stability.rst",
-                   category="Tables", labels={"table": "stability"}),
-        png=report("results/figures/stability.png", caption="report/stability.rst",
-                   category="Figures", labels={"figure": "stability", "kind": "stability map"}),
+        csv=report(
+            "results/tables/stability.csv",
+            caption="report/stability.rst",
+            category="Tables",
+            labels={"table": "stability"},
+        ),
+        png=report(
+            "results/figures/stability.png",
+            caption="report/stability.rst",
+            category="Figures",
+            labels={"figure": "stability", "kind": "stability map"},
+        ),
         svg="results/figures/stability.svg",
         caption="results/report/captions/stability.rst",  # per-point lines the caption includes
     threads: 1
@@ -67,7 +88,12 @@ rule stability_map:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.stability import stability_caption, stability_figure, stability_rows, write_stability_table
+        from analysis.stability import (
+            stability_caption,
+            stability_figure,
+            stability_rows,
+            write_stability_table,
+        )
         from pipebench.result import write_text_atomic
 
         rows = stability_rows(config, config["preset"], stability_runs(), stability_pending())
