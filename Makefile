@@ -58,9 +58,10 @@ smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES) --report results/report.html
 	@echo "smoke: results/figures/fig06.png results/tables/fig06.csv results/report.html"
 
-# ruff's rule set is in pyproject.toml; it runs first, in well under a second
+# ruff's rule set and snakefmt's line length are in pyproject.toml; both run first, in about a second
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/snakefmt --check Snakefile workflows
 
 # the browser test opens the report the smoke target just built: seconds, no second smoke run
 test: setup lint
