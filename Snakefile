@@ -10,7 +10,19 @@ sys.path.insert(0, workflow.basedir)
 from snakemake.exceptions import WorkflowError
 
 from pipebench.config import ConfigError, results_dir_errors, validate_config
+from pipebench.runner import die_with_parent, kill_children_on
 from snakemake.utils import validate
+
+# a `run:` job runs in a child `snakemake --mode subprocess` under a shell: it ends with that
+# shell, so that a signal to the workflow's process group leaves no job (and so no solver) behind
+if workflow.subprocess_exec:
+    die_with_parent()
+
+
+onstart:
+    # SIGTERM and SIGINT end the running local jobs at once instead of waiting for them to finish
+    if workflow.local_exec:
+        kill_children_on()
 
 
 # absolute, so that --directory elsewhere still finds the built-in case matrix

@@ -5,6 +5,7 @@ Commands are argument lists, never shell strings, so no user text reaches a shel
 
 from __future__ import annotations
 
+import ctypes
 import os
 import re
 import shutil
@@ -16,6 +17,7 @@ from pathlib import Path
 
 SAFE_NAME = re.compile(r"^[A-Za-z0-9_.+-]+$")
 SETPRIV = shutil.which("setpriv", path="/usr/bin:/bin")  # util-linux, on every Debian
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 @dataclass
@@ -49,6 +51,42 @@ def dying_with_parent(argv):
     session for the budget's group kill, is killed when the job that started it dies (a killed
     workflow leaves no orphan solver writing into a case that its rerun renders anew)."""
     return [SETPRIV, "--pdeathsig", "KILL", "--", *argv] if SETPRIV else list(argv)
+
+
+def die_with_parent():
+    """Have the kernel SIGKILL this process when its parent dies (prctl PR_SET_PDEATHSIG), as
+    dying_with_parent does for a solver: a workflow job process then ends with the shell that
+    Snakemake spawned it from, and its solver with it, instead of running on as an orphan."""
+    parent = os.getppid()
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) != 0:
+        raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
+    if os.getppid() != parent:  # the parent died before the request took hold
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def kill_children_on(signums=(signal.SIGTERM, signal.SIGINT)):
+    """On each of signums, SIGKILL this process's children, then run the handler that was there:
+    Snakemake's own stop (no new jobs; SIGTERM otherwise waits for the running ones, SIGINT
+    raises KeyboardInterrupt) then finds its jobs ended instead of waiting up to their budget."""
+    import psutil
+
+    def install(signum, previous):
+        def handler(num, frame):
+            for child in psutil.Process().children():
+                try:
+                    child.kill()
+                except psutil.NoSuchProcess:
+                    pass
+            if callable(previous):
+                previous(num, frame)
+            elif previous != signal.SIG_IGN:
+                signal.signal(num, signal.SIG_DFL)
+                os.kill(os.getpid(), num)
+        signal.signal(signum, handler)
+
+    for signum in signums:
+        install(signum, signal.getsignal(signum))
 
 
 def exit_words(returncode):

@@ -239,6 +239,44 @@ def test_killed_workflow_resumes_without_recomputing(tmp_path):
     assert read_result(runs / KILLED / "result.nc").attrs["status"] in status.RUN_STATUSES
 
 
+def naming(folder):
+    """Live processes whose command line names folder (the workflow's job processes and solvers)."""
+    found = []
+    for proc in psutil.process_iter(["cmdline"]):
+        try:
+            if str(folder) in " ".join(proc.info["cmdline"] or []) and proc.status() != psutil.STATUS_ZOMBIE:
+                found.append(proc)
+        except psutil.Error:
+            pass
+    return found
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("signum, to_group", [
+    (signal.SIGTERM, False),  # kill PID: Snakemake alone waited for the running job to finish
+    (signal.SIGINT, True),  # Ctrl-C: the same wait, in Snakemake and in the job process
+    pytest.param(signal.SIGTERM, True, marks=pytest.mark.slow),  # left the job and its driver
+    pytest.param(signal.SIGINT, False, marks=pytest.mark.slow),
+], ids=["SIGTERM-snakemake", "SIGINT-group", "SIGTERM-group", "SIGINT-snakemake"])
+def test_stopped_workflow_leaves_no_job_or_solver(tmp_path, signum, to_group):
+    target = "results/runs/smoke/sph/newt_re20/L0/result.nc"
+    flow = snakemake(tmp_path, [target], start_new_session=True)
+    case = (tmp_path / target).parent / "case"
+    try:
+        wait_for(lambda: case_processes(case, is_driver), 60, "the SPH driver start")
+        os.killpg(flow.pid, signum) if to_group else flow.send_signal(signum)
+        stopped = time.monotonic()
+        log = flow.communicate(timeout=10)[0]
+        wait_for(lambda: not naming(tmp_path), 5, "the end of every job process and solver")
+    finally:
+        for proc in naming(tmp_path):
+            proc.kill()
+    assert time.monotonic() - stopped < 5
+    assert flow.returncode != 0, log[-3000:]
+    assert not (tmp_path / target).exists()
+    assert not list((tmp_path / target).parent.glob("*.part"))
+
+
 # ---------------------------------------------------------------- CFD-DEM (DPMFoam)
 
 
