@@ -1,18 +1,21 @@
 """One run, end to end: Scene -> adapter render/run/read -> result.nc (atomic).
 
 Whatever happens inside the adapter, a result file with a status and a reason comes out:
-a crash or divergence is a recorded result, never a workflow failure.
+a crash or divergence is a recorded result, never a workflow failure. A full disk is the one
+exception: no result is written and run_case raises an error naming the run and ENOSPC.
 """
 
 from __future__ import annotations
 
+import errno
 import shutil
+import sys
 import traceback
 from pathlib import Path
 
 from solver_adapters import adapter
 
-from .result import base_attrs, make_result, with_reference, write_atomic
+from .result import base_attrs, make_result, with_reference, write_atomic, write_text_atomic
 from .config import split_run_key
 from .runner import check_name
 from .scene import build_scene
@@ -30,6 +33,26 @@ def run_case(config, solver, case_name, level, output, log_path=None):
         check_name(value, what)
     output = Path(output)
     scene = build_scene(config, case_name, solver, level)
+    try:
+        ds = run_scene(scene, base, output)
+    except OSError as exc:
+        if no_space(exc):
+            raise no_space_error(solver, case_name, level, output, exc) from exc
+        raise
+    if log_path:
+        summary = (f"{solver} {case_name} {level}: status={ds.attrs['status']} wall_s={ds.attrs['wall_s']:.3f} "
+                   f"n_steps={ds.attrs['n_steps']} reason={ds.attrs['reason']}\n")
+        try:
+            write_text_atomic(summary, log_path)
+        except OSError as exc:  # the written result stands: its summary is only a copy of it
+            if not no_space(exc):
+                raise
+            print(f"{exc}; the result is written: {summary}", file=sys.stderr)
+    return ds
+
+
+def run_scene(scene, base, output):
+    """The adapter's render, run and read of scene, written to output (a failure as a result)."""
     case_dir = output.parent / "case"
     try:
         module = adapter(base)
@@ -38,9 +61,11 @@ def run_case(config, solver, case_name, level, output, log_path=None):
         ds = module.read(scene, case_dir, run)
         keep_logs(case_dir, output.parent, getattr(run, "logs", []))
     except Exception as exc:  # a broken adapter must still leave a recorded result
+        if no_space(exc):
+            raise
         attrs = base_attrs(scene)
         attrs["reason"] = f"{type(exc).__name__}: {exc}"
-        (output.parent / "error.log").write_text(traceback.format_exc())
+        write_text_atomic(traceback.format_exc(), output.parent / "error.log")
         ds = make_result(attrs)
     try:
         ds = with_reference(ds, scene)
@@ -50,12 +75,23 @@ def run_case(config, solver, case_name, level, output, log_path=None):
     for stale in output.parent.glob(f".{output.name}.*.part"):
         stale.unlink(missing_ok=True)
     write_atomic(ds, output)
-    if log_path:
-        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-        Path(log_path).write_text(
-            f"{solver} {case_name} {level}: status={ds.attrs['status']} wall_s={ds.attrs['wall_s']:.3f} "
-            f"n_steps={ds.attrs['n_steps']} reason={ds.attrs['reason']}\n")
     return ds
+
+
+def no_space(exc):
+    """Whether exc, or an exception it arose from, is a file system out of space (or quota)."""
+    while exc is not None:
+        if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def no_space_error(solver, case_name, level, output, exc):
+    """A full disk is no property of the run: no result is written, so that the job fails and
+    its rerun, once there is room, redoes the run."""
+    return OSError(errno.ENOSPC, f"run {solver} {case_name} {level}: no space left on device in "
+                   f"{output.parent} ({exc}); no result written, rerun it when there is room")
 
 
 def keep_logs(case_dir, dest, names):

@@ -10,6 +10,8 @@ that changed (pipebench.provenance).
 
 from __future__ import annotations
 
+import errno
+import os
 import subprocess
 from pathlib import Path
 
@@ -20,7 +22,7 @@ from references.profiles import extra_profiles, reference_profile
 
 from .binning import N_SECTIONS, bin_profile, r_signed
 from .status import RUN_STATUSES
-from .tables import atomic_file
+from .tables import atomic_file, lacks_space
 
 REQUIRED_ATTRS = (
     "solver", "solver_version", "case", "family", "level", "status", "reason", "wall_s", "cores",
@@ -126,10 +128,19 @@ def _netcdf_safe(value):
     return value
 
 
+HDF5_OVERHEAD = 1 << 16  # bytes of HDF5 metadata beside a result's data, an upper bound
+
+
 def write_atomic(ds, path):
     """Write to a temporary file in the same folder, then rename: never a half-written result."""
     with atomic_file(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4")
+        except Exception as exc:
+            # netCDF reports a full disk as "Permission denied" or an HDF error: ask the disk
+            if lacks_space(Path(tmp).parent, ds.nbytes + HDF5_OVERHEAD):
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), tmp) from exc
+            raise
 
 
 def write_text_atomic(text, path):

@@ -4,6 +4,7 @@ sees a half-written one; CSV tables through it."""
 from __future__ import annotations
 
 import csv
+import errno
 import math
 import os
 import tempfile
@@ -22,9 +23,33 @@ def atomic_file(path):
         yield tmp
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
+    except OSError as exc:
+        # a failed write names no file (or the temporary one): name the file it was for
+        if exc.filename in (None, tmp):
+            raise OSError(exc.errno, exc.strerror, str(path)) from exc
+        raise
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def lacks_space(folder, nbytes):
+    """Whether writing nbytes into folder fails for want of space (ENOSPC or EDQUOT), asked of
+    the file system by writing them: for libraries that report a full disk as something else."""
+    fd, probe = tempfile.mkstemp(dir=folder, prefix=".space.", suffix=".part")
+    try:
+        block = bytes(min(nbytes, 1 << 20))
+        written = 0
+        while written < nbytes:
+            written += os.write(fd, block[:nbytes - written])
+        return False
+    except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            return True
+        raise
+    finally:
+        os.close(fd)
+        os.unlink(probe)
 
 
 def write_csv_atomic(rows, path, columns):

@@ -3,22 +3,28 @@ past its budget each end as a result.nc with its status word and reason, the sol
 no temporary file left; a killed workflow resumes without recomputing its finished runs, leaves
 no solver running, and a bad configfile loses no result."""
 
+import errno
+import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
 import threading
 import time
 
+import numpy as np
 import psutil
 import pytest
+import xarray as xr
 import yaml
 
 from conftest import ROOT
 from pipebench import status
 from pipebench.pipeline import run_case
-from pipebench.result import read_result
+from pipebench.result import read_result, write_atomic
+from pipebench.tables import atomic_file, write_csv_atomic
 from solver_adapters import openfoam
 
 pytestmark = pytest.mark.solver
@@ -171,6 +177,118 @@ def test_sph_over_budget_keeps_its_log(config, tmp_path):
     out = tmp_path / "result.nc"
     run_case(config, "sph", "newt_re20", "L0", out)
     recorded(out, status.OVER_BUDGET, "budget of 5 s ended", SPH_LOGS)
+
+
+# ---------------------------------------------------------------- a full disk
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 4 MiB tmpfs at tmp_path/disk (root only), unmounted afterwards."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(disk)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs to fill (needs root): {mounted.stderr.strip()}")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", "--lazy", str(disk)], check=True)
+
+
+def fill(disk):
+    """Write a filler file until the file system says ENOSPC."""
+    fd = os.open(disk / "filler", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+    try:
+        while True:
+            os.write(fd, bytes(1 << 16))
+    except OSError as exc:
+        assert exc.errno == errno.ENOSPC, exc
+    finally:
+        os.close(fd)
+
+
+def snapshot(folder):
+    """{relative path: bytes} of every file under folder but the filler."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.name != "filler"}
+
+
+def no_space_for(path):
+    """pytest.raises for an OSError ENOSPC whose message names path."""
+    return pytest.raises(OSError, match=rf"\[Errno {errno.ENOSPC}\] No space left on device: '{re.escape(str(path))}'")
+
+
+def test_full_disk_keeps_the_earlier_files_whole(small_disk):
+    """Each atomic writer on a full disk: an error naming the file and ENOSPC, the earlier file
+    byte for byte, no temporary file. netCDF said "Permission denied" of the temporary file, the
+    CSV and JSON writers named no file."""
+    result, table, outcome = small_disk / "result.nc", small_disk / "table.csv", small_disk / "outcome.json"
+    ds = xr.Dataset({"u_liquid": ("section", np.linspace(0, 1, 40))}, attrs={"status": "ok"})
+    write_atomic(ds, result)
+    write_csv_atomic([{"case": "newt_re20", "rms_error": 0.01}], table, ["case", "rms_error"])
+    with atomic_file(outcome) as tmp:
+        open(tmp, "w").write(json.dumps({"status": "ok"}))
+    before = snapshot(small_disk)
+    fill(small_disk)
+    with no_space_for(result):
+        write_atomic(ds.assign(u_liquid_std=ds.u_liquid * 2), result)
+    with no_space_for(table):
+        write_csv_atomic([{"case": "newt_re20", "rms_error": 0.02}] * 20000, table, ["case", "rms_error"])
+    with no_space_for(outcome), atomic_file(outcome) as tmp, open(tmp, "w") as fh:
+        fh.write(json.dumps({"status": "ok", "samples": list(range(10**5))}))
+    assert snapshot(small_disk) == before
+    assert read_result(result).attrs["status"] == "ok"
+
+
+@pytest.fixture(scope="module")
+def earlier_run(tmp_path_factory):
+    """A finished smoke OpenFOAM run's folder without its case: result.nc and logs (1.5 s)."""
+    from pipebench.config import builtin_config, validate_config
+
+    config = dict(validate_config(builtin_config()), preset="smoke")
+    folder = tmp_path_factory.mktemp("earlier")
+    assert run_case(config, "openfoam", "newt_re20", "L1", folder / "result.nc").attrs["status"] == status.OK
+    shutil.rmtree(folder / "case")
+    return folder
+
+
+def filling_before_the_write(disk, monkeypatch):
+    """The run as it is, then the disk fills (another writer) just before result.nc is written."""
+    import pipebench.pipeline as pipeline
+
+    real = pipeline.with_reference
+
+    def with_reference(ds, scene):
+        fill(disk)
+        return real(ds, scene)
+
+    monkeypatch.setattr(pipeline, "with_reference", with_reference)
+
+
+@pytest.mark.openfoam
+@pytest.mark.parametrize("when", ["before the run", "as the result is written"])
+def test_run_on_a_full_disk_writes_no_result(config, small_disk, earlier_run, monkeypatch, when):
+    """A full disk is no property of the run: run_case writes no result.nc (a rerun redoes the
+    run), leaves no temporary or half-written file, raises an error naming the run and ENOSPC,
+    and the runs already there stay whole. Before, a disk full before the run left an empty
+    error.log and an OSError naming no file; one full at the end said "Permission denied"."""
+    runs = small_disk / "runs" / "smoke" / "openfoam" / "newt_re20"
+    shutil.copytree(earlier_run, runs / "L1")
+    before = snapshot(small_disk)
+    out = runs / "L0" / "result.nc"
+    if when == "before the run":
+        fill(small_disk)
+    else:
+        filling_before_the_write(small_disk, monkeypatch)
+    with pytest.raises(OSError, match=r"run openfoam newt_re20 L0: no space left on device in .*L0 .*"
+                                      r"no result written, rerun it when there is room"):
+        run_case(config, "openfoam", "newt_re20", "L0", out, small_disk / "logs" / "L0.log")
+    left = {p.name for p in out.parent.iterdir()}
+    assert not left & {"result.nc", "error.log"} and not [n for n in left if n.endswith(".part")], left
+    assert not (small_disk / "logs" / "L0.log").exists()
+    assert {k: v for k, v in snapshot(small_disk).items() if not k.startswith("runs/smoke/openfoam/newt_re20/L0/")} == before
 
 
 # ---------------------------------------------------------------- the workflow
