@@ -28,7 +28,7 @@ from pathlib import Path
 from .config import builtin_config, load_yaml, merge, validate_config
 from .provenance import stale_reason
 from .tables import atomic_file, write_csv_atomic
-from .result import git_commit, read_result, write_text_atomic
+from .result import UnreadableResult, git_commit, read_result, write_text_atomic
 
 MONITOR_LINES = 20  # last monitor records: the run's final state and how it got there
 LOG_LINES = 200  # solver log tail: the end of the run and any error
@@ -75,8 +75,10 @@ def rule_log(results, preset, rel):
     return Path(results) / "logs" / "runs" / preset / f"{rel}.log"
 
 
-def archive(preset, results="results", campaign="campaign"):
-    """Copy every finished run of the preset into the campaign; returns the manifests."""
+def archive(preset, results="results", campaign="campaign", unreadable=None):
+    """Copy every finished run of the preset into the campaign; returns the manifests. A run
+    whose result.nc is unreadable is not archived (its archived copy, if any, stays): appended
+    to unreadable as (run, reason)."""
     source = Path(results) / "runs" / preset
     dest_root = Path(campaign) / preset
     commit = git_commit()
@@ -84,7 +86,12 @@ def archive(preset, results="results", campaign="campaign"):
     for run in run_dirs(source):
         rel = run.relative_to(source)
         dest = dest_root / rel
-        a = read_result(run / RESULT).attrs
+        try:
+            a = read_result(run / RESULT).attrs
+        except UnreadableResult as exc:
+            if unreadable is not None:
+                unreadable.append((str(rel), str(exc)))
+            continue
         _copy_atomic(run / RESULT, dest / RESULT)
         if (run / "monitor.jsonl").exists():
             write_text_atomic(tail(run / "monitor.jsonl", MONITOR_LINES),
@@ -139,16 +146,19 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
     for run in run_dirs(source):
         rel = run.relative_to(source)
         judged, reason = run_config(config, rel)
-        reason = reason or stale_reason(judged, read_result(run / RESULT).attrs)
+        try:
+            archived = read_result(run / RESULT).attrs
+        except UnreadableResult as exc:  # never copied over a run: listed like a stale one
+            stale.append((str(rel), str(exc)))
+            continue
+        reason = reason or stale_reason(judged, archived)
         if reason:
             stale.append((str(rel), reason))
             continue
         dest = dest_root / rel
-        if (dest / RESULT).exists() and not force:
-            present = read_result(dest / RESULT).attrs
-            if present["config_hash"] == read_result(run / RESULT).attrs["config_hash"]:
-                kept.append(str(rel))
-                continue
+        if (dest / RESULT).exists() and not force and present_hash(dest / RESULT) == archived["config_hash"]:
+            kept.append(str(rel))
+            continue
         for path in sorted(p for p in run.rglob("*") if p.is_file() and p.name != RESULT):
             name = "restored_from.json" if path.name == MANIFEST else path.relative_to(run)
             if path.name != "run.log":
@@ -160,6 +170,14 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
         _copy_atomic(run / RESULT, dest / RESULT)  # last: its presence means the run is complete
         restored.append(str(rel))
     return restored, kept, stale
+
+
+def present_hash(path):
+    """config_hash of a result already in results/, or None when it is unreadable (restored over)."""
+    try:
+        return read_result(path).attrs["config_hash"]
+    except UnreadableResult:
+        return None
 
 
 def main(argv=None):
@@ -175,11 +193,15 @@ def main(argv=None):
                         help="restore: overwrite runs already present with the same hash")
     args = parser.parse_args(argv)
     if args.action == "archive":
-        manifests = archive(args.preset, args.results, args.campaign)
+        unreadable = []
+        manifests = archive(args.preset, args.results, args.campaign, unreadable)
         size = sum(p.stat().st_size for p in (Path(args.campaign) / args.preset).rglob("*")
                    if p.is_file())
         print(f"archived {len(manifests)} runs of preset {args.preset!r} into "
-              f"{Path(args.campaign) / args.preset} ({size / 1e6:.2f} MB in all)")
+              f"{Path(args.campaign) / args.preset} ({size / 1e6:.2f} MB in all), "
+              f"{len(unreadable)} unreadable (not archived)")
+        for rel, reason in unreadable:
+            print(f"not archived {rel}: {reason}")
         return 0
     config = workflow_config(args.preset, args.configfile)
     restored, kept, stale = restore(args.preset, config, args.results, args.campaign, args.force)

@@ -78,10 +78,17 @@ def row_of(path):
 
 
 def harvest(dirs):
+    """Rows of every result.nc under dirs; an unreadable one is named on stderr and left out."""
+    from pipebench.result import UnreadableResult
+
     rows = []
     for d in dirs:
         for path in sorted(Path(d).rglob("result.nc")):
-            row = row_of(path)
+            try:
+                row = row_of(path)
+            except UnreadableResult as exc:
+                print(f"left out: {exc}", file=sys.stderr)
+                continue
             if row is not None and row["steps"] > 0:
                 rows.append(row)
     return rows

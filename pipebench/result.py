@@ -21,7 +21,7 @@ import xarray as xr
 from references.profiles import extra_profiles, reference_profile
 
 from .binning import N_SECTIONS, bin_profile, r_signed
-from .status import RUN_STATUSES
+from .status import LEGACY, RUN_STATUSES
 from .tables import atomic_file, lacks_space
 
 REQUIRED_ATTRS = (
@@ -149,9 +149,37 @@ def write_text_atomic(text, path):
         Path(tmp).write_text(text)
 
 
+NETCDF_SIGNATURES = (b"\x89HDF\r\n\x1a\n", b"CDF\x01", b"CDF\x02", b"CDF\x05")  # netCDF-4 (HDF5), classic
+
+
+class UnreadableResult(ValueError):
+    """A result.nc that holds no result: empty, truncated, overwritten, or not of the contract."""
+
+
 def read_result(path):
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        return ds.load()
+    """The Dataset of a result file; UnreadableResult, naming the file and what is wrong with
+    it, for a file that is no readable result (a missing one is FileNotFoundError)."""
+    path = Path(path)
+    size = path.stat().st_size
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+    except (OSError, ValueError, RuntimeError) as exc:
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+        what = ("an empty file" if size == 0 else f"a truncated or damaged netCDF file of {size} bytes"
+                if head.startswith(NETCDF_SIGNATURES) else f"not a netCDF file (it begins {head!r})")
+        raise UnreadableResult(f"{path}: unreadable result, {what} ({exc.__class__.__name__}: "
+                               f"{exc}); delete it and rerun its run") from exc
+    missing = [a for a in REQUIRED_ATTRS if a not in ds.attrs]
+    shape = ds["u_liquid"].shape if "u_liquid" in ds else None
+    status = ds.attrs.get("status")
+    if missing or shape != (N_SECTIONS,) or (status not in RUN_STATUSES and status not in LEGACY):
+        why = (f"lacks attributes {missing}" if missing else f"u_liquid has shape {shape}, expected "
+               f"({N_SECTIONS},)" if shape != (N_SECTIONS,) else f"status {status!r} is no status word")
+        raise UnreadableResult(f"{path}: not a result of the contract (pipebench.result): {why}; "
+                               "delete it and rerun its run")
+    return ds
 
 
 def key_numbers(profile, name):

@@ -1,7 +1,9 @@
 """Faults with the real solvers at tiny size: a solver killed mid-run, a diverging run and a run
 past its budget each end as a result.nc with its status word and reason, the solver log kept and
 no temporary file left; a killed workflow resumes without recomputing its finished runs, leaves
-no solver running, and a bad configfile loses no result."""
+no solver running, and a bad configfile loses no result; SIGTERM or SIGINT to the workflow ends
+its jobs and solvers at once; a full disk (a small tmpfs) leaves no result and no partial file
+and the earlier files whole; a damaged result.nc is named with what is wrong by every reader."""
 
 import errno
 import json
@@ -23,7 +25,7 @@ import yaml
 from conftest import ROOT
 from pipebench import status
 from pipebench.pipeline import run_case
-from pipebench.result import read_result, write_atomic
+from pipebench.result import UnreadableResult, read_result, write_atomic
 from pipebench.tables import atomic_file, write_csv_atomic
 from solver_adapters import openfoam
 
@@ -220,12 +222,12 @@ def no_space_for(path):
     return pytest.raises(OSError, match=rf"\[Errno {errno.ENOSPC}\] No space left on device: '{re.escape(str(path))}'")
 
 
-def test_full_disk_keeps_the_earlier_files_whole(small_disk):
+def test_full_disk_keeps_the_earlier_files_whole(small_disk, earlier_run):
     """Each atomic writer on a full disk: an error naming the file and ENOSPC, the earlier file
     byte for byte, no temporary file. netCDF said "Permission denied" of the temporary file, the
     CSV and JSON writers named no file."""
     result, table, outcome = small_disk / "result.nc", small_disk / "table.csv", small_disk / "outcome.json"
-    ds = xr.Dataset({"u_liquid": ("section", np.linspace(0, 1, 40))}, attrs={"status": "ok"})
+    ds = read_result(earlier_run / "result.nc")
     write_atomic(ds, result)
     write_csv_atomic([{"case": "newt_re20", "rms_error": 0.01}], table, ["case", "rms_error"])
     with atomic_file(outcome) as tmp:
@@ -289,6 +291,73 @@ def test_run_on_a_full_disk_writes_no_result(config, small_disk, earlier_run, mo
     assert not left & {"result.nc", "error.log"} and not [n for n in left if n.endswith(".part")], left
     assert not (small_disk / "logs" / "L0.log").exists()
     assert {k: v for k, v in snapshot(small_disk).items() if not k.startswith("runs/smoke/openfoam/newt_re20/L0/")} == before
+
+
+# ---------------------------------------------------------------- a corrupted result
+
+
+def corrupt(path, kind):
+    """Damage the result file at path as a lost write, a stray copy or a wrong file would."""
+    data = path.read_bytes()
+    path.write_bytes({"truncated": data[:len(data) // 2], "empty": b"", "garbage": b"not netCDF " * 200,
+                      "not a result": b""}[kind])
+    if kind == "not a result":  # a netCDF file, but of something else
+        xr.Dataset({"u_liquid": ("x", np.zeros(3))}, attrs={"status": "ok"}).to_netcdf(path)
+
+
+@pytest.mark.parametrize("kind, what", [
+    ("truncated", r"unreadable result, a truncated or damaged netCDF file of \d+ bytes"),
+    ("empty", "unreadable result, an empty file"),
+    ("garbage", "unreadable result, not a netCDF file"),
+    ("not a result", r"not a result of the contract \(pipebench.result\): lacks attributes \['solver'"),
+], ids=["truncated", "empty", "garbage", "not-a-result"])
+def test_corrupted_result_is_named_with_what_is_wrong(config, tmp_path, earlier_run, kind, what):
+    """A figure or table rule stops at a damaged result.nc with one error naming the file, what
+    is wrong and the fix (was: netCDF's "[Errno -101] NetCDF: HDF error" from deep in xarray):
+    a table drawn without the run would hide it, and Snakemake reruns no run whose file exists."""
+    from analysis.figures import figure_table
+
+    path = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20" / "L1" / "result.nc"
+    path.parent.mkdir(parents=True)
+    shutil.copy(earlier_run / "result.nc", path)
+    assert figure_table("fig06", config, [path], [])[0][0]["status"] == status.OK
+    corrupt(path, kind)
+    for read in (lambda: read_result(path), lambda: figure_table("fig06", config, [path], [])):
+        with pytest.raises(UnreadableResult, match=rf"^{re.escape(str(path))}: {what}.*; delete it and rerun its run$"):
+            read()
+
+
+def test_campaign_leaves_out_a_corrupted_result(config, tmp_path, earlier_run, capsys):
+    """archive leaves a damaged run out, lists it and keeps its earlier archived copy; restore
+    lists a damaged archived run as stale and restores over a damaged present one; the cost
+    harvest leaves it out and names it (each raised netCDF's HDF error and stopped whole)."""
+    from pipebench import campaign, cost_archive
+
+    runs, store = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20", tmp_path / "campaign"
+    for level in ("L0", "L1"):
+        shutil.copytree(earlier_run, runs / level)
+    corrupt(runs / "L0" / "result.nc", "truncated")
+    kept = store / "smoke" / "openfoam" / "newt_re20" / "L0" / "result.nc"  # an earlier sitting's
+    kept.parent.mkdir(parents=True)
+    kept.write_bytes(b"archived before")
+    unreadable = []
+    manifests = campaign.archive("smoke", tmp_path / "results", store, unreadable)
+    assert [m["path"] for m in manifests] == ["openfoam/newt_re20/L1"]
+    assert [rel for rel, _ in unreadable] == ["openfoam/newt_re20/L0"]
+    assert "a truncated or damaged netCDF file" in unreadable[0][1]
+    assert kept.read_bytes() == b"archived before"
+    assert [r["level"] for r in cost_archive.harvest([tmp_path / "results" / "runs"])] == ["L1"]
+    assert f"left out: {runs / 'L0' / 'result.nc'}: unreadable result" in capsys.readouterr().err
+
+    fresh = tmp_path / "fresh"
+    present = fresh / "runs" / "smoke" / "openfoam" / "newt_re20" / "L1" / "result.nc"
+    present.parent.mkdir(parents=True)
+    present.write_bytes(b"garbage")
+    restored, already, stale = campaign.restore("smoke", config, fresh, store)
+    assert restored == ["openfoam/newt_re20/L1"] and already == []
+    assert present.read_bytes() == (earlier_run / "result.nc").read_bytes()
+    assert [rel for rel, _ in stale] == ["openfoam/newt_re20/L0"]
+    assert f"{kept}: unreadable result, not a netCDF file" in stale[0][1]
 
 
 # ---------------------------------------------------------------- the workflow
