@@ -20,14 +20,13 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import shutil
 import sys
 from collections import deque
 from pathlib import Path
 
 from .config import builtin_config, load_yaml, merge, validate_config
 from .provenance import stale_reason
-from .tables import atomic_file, write_csv_atomic
+from .tables import copy_atomic, write_csv_atomic
 from .result import UnreadableResult, git_commit, read_result, write_text_atomic
 
 MONITOR_LINES = 20  # last monitor records: the run's final state and how it got there
@@ -42,11 +41,6 @@ STABILITY = "stability"  # the folder of the stability points' runs (workflows/s
 def tail(path, n):
     with open(path, errors="replace") as fh:
         return "".join(deque(fh, maxlen=n))
-
-
-def _copy_atomic(src, dest):
-    with atomic_file(dest) as tmp:
-        shutil.copyfile(src, tmp)
 
 
 def run_dirs(root):
@@ -92,7 +86,7 @@ def archive(preset, results="results", campaign="campaign", unreadable=None):
             if unreadable is not None:
                 unreadable.append((str(rel), str(exc)))
             continue
-        _copy_atomic(run / RESULT, dest / RESULT)
+        copy_atomic(run / RESULT, dest / RESULT)
         if (run / "monitor.jsonl").exists():
             write_text_atomic(tail(run / "monitor.jsonl", MONITOR_LINES),
                               dest / "monitor_tail.jsonl")
@@ -101,7 +95,7 @@ def archive(preset, results="results", campaign="campaign", unreadable=None):
         for log in logs:
             write_text_atomic(tail(log, LOG_LINES), dest / "logs" / f"{log.name}.tail")
         if rule_log(results, preset, rel).exists():
-            _copy_atomic(rule_log(results, preset, rel), dest / "run.log")
+            copy_atomic(rule_log(results, preset, rel), dest / "run.log")
         manifest = {
             "path": str(rel), "preset": preset, "solver": a["solver"], "scheme": a.get("scheme", ""),
             "run_key": a.get("run_key", a["solver"]), "case": a["case"], "level": a["level"],
@@ -162,12 +156,12 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
         for path in sorted(p for p in run.rglob("*") if p.is_file() and p.name != RESULT):
             name = "restored_from.json" if path.name == MANIFEST else path.relative_to(run)
             if path.name != "run.log":
-                _copy_atomic(path, dest / "archived" / name)
+                copy_atomic(path, dest / "archived" / name)
         if (run / "run.log").exists():
-            _copy_atomic(run / "run.log", rule_log(results, preset, rel))
+            copy_atomic(run / "run.log", rule_log(results, preset, rel))
         else:
             write_text_atomic(f"{rel}: restored from {run}\n", rule_log(results, preset, rel))
-        _copy_atomic(run / RESULT, dest / RESULT)  # last: its presence means the run is complete
+        copy_atomic(run / RESULT, dest / RESULT)  # last: its presence means the run is complete
         restored.append(str(rel))
     return restored, kept, stale
 

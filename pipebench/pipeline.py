@@ -8,7 +8,6 @@ exception: no result is written and run_case raises an error naming the run and 
 from __future__ import annotations
 
 import errno
-import shutil
 import sys
 import traceback
 from pathlib import Path
@@ -19,6 +18,7 @@ from .result import base_attrs, make_result, with_reference, write_atomic, write
 from .config import split_run_key
 from .runner import check_name
 from .scene import build_scene
+from .tables import copy_atomic
 
 
 def run_case(config, solver, case_name, level, output, log_path=None):
@@ -98,4 +98,4 @@ def keep_logs(case_dir, dest, names):
     for name in names:
         src = Path(case_dir) / name
         if src.exists():
-            shutil.copy2(src, Path(dest) / name)
+            copy_atomic(src, Path(dest) / name)

@@ -7,6 +7,7 @@ import csv
 import errno
 import math
 import os
+import shutil
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -31,6 +32,13 @@ def atomic_file(path):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def copy_atomic(src, dest):
+    """dest as a copy of src's contents through atomic_file: whole or not at all (its time is
+    the copy's, so that Snakemake sees a restored result as new)."""
+    with atomic_file(dest) as tmp:
+        shutil.copyfile(src, tmp)
 
 
 def lacks_space(folder, nbytes):

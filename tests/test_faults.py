@@ -199,16 +199,18 @@ def small_disk(tmp_path):
         subprocess.run(["umount", "--lazy", str(disk)], check=True)
 
 
-def fill(disk):
-    """Write a filler file until the file system says ENOSPC."""
+def fill(disk, leave=0):
+    """Write a filler file until the file system says ENOSPC, then free `leave` bytes of it."""
     fd = os.open(disk / "filler", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
     try:
         while True:
-            os.write(fd, bytes(1 << 16))
+            os.write(fd, bytes(1 << 12))
     except OSError as exc:
         assert exc.errno == errno.ENOSPC, exc
     finally:
         os.close(fd)
+    if leave:
+        os.truncate(disk / "filler", os.path.getsize(disk / "filler") - leave)
 
 
 def snapshot(folder):
@@ -270,25 +272,30 @@ def filling_before_the_write(disk, monkeypatch):
 
 
 @pytest.mark.openfoam
-@pytest.mark.parametrize("when", ["before the run", "as the result is written"])
+@pytest.mark.parametrize("when", ["before the run", "during the solver run", "as the result is written"])
 def test_run_on_a_full_disk_writes_no_result(config, small_disk, earlier_run, monkeypatch, when):
     """A full disk is no property of the run: run_case writes no result.nc (a rerun redoes the
     run), leaves no temporary or half-written file, raises an error naming the run and ENOSPC,
     and the runs already there stay whole. Before, a disk full before the run left an empty
-    error.log and an OSError naming no file; one full at the end said "Permission denied"."""
+    error.log and an OSError naming no file; one full at the end said "Permission denied"; one
+    that filled during the solver run left a half-copied log.blockMesh beside the result."""
     runs = small_disk / "runs" / "smoke" / "openfoam" / "newt_re20"
     shutil.copytree(earlier_run, runs / "L1")
     before = snapshot(small_disk)
     out = runs / "L0" / "result.nc"
     if when == "before the run":
         fill(small_disk)
+    elif when == "during the solver run":  # room for the mesh, not for simpleFoam's log
+        fill(small_disk, leave=300_000)
     else:
         filling_before_the_write(small_disk, monkeypatch)
     with pytest.raises(OSError, match=r"run openfoam newt_re20 L0: no space left on device in .*L0 .*"
                                       r"no result written, rerun it when there is room"):
         run_case(config, "openfoam", "newt_re20", "L0", out, small_disk / "logs" / "L0.log")
-    left = {p.name for p in out.parent.iterdir()}
-    assert not left & {"result.nc", "error.log"} and not [n for n in left if n.endswith(".part")], left
+    beside = [p for p in out.parent.iterdir() if p.name != "case"]
+    assert all(p.name.startswith("log.") for p in beside), beside  # no result, error.log or .part
+    for log in beside:  # each kept log whole, or absent
+        assert log.read_bytes() == (out.parent / "case" / log.name).read_bytes(), log.name
     assert not (small_disk / "logs" / "L0.log").exists()
     assert {k: v for k, v in snapshot(small_disk).items() if not k.startswith("runs/smoke/openfoam/newt_re20/L0/")} == before
 
