@@ -8,8 +8,6 @@ exist yet say so in the figure and in the table; nothing is drawn for them.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -20,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pipebench.result import read_result  # noqa: E402
+from pipebench.tables import atomic_file  # noqa: E402
 from pipebench.status import FAILED, OK, OVER_BUDGET, UNSTABLE  # noqa: E402
 
 from .summary import (PARTICLE_FAMILIES, binned_measured, is_turbulent, method_label,  # noqa: E402
@@ -41,13 +40,9 @@ def figure_table(figure, config, results, pending):
 
 
 def _save_atomic(fig, path):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    """fig as path (its format from the suffix) through pipebench's atomic writer."""
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format=Path(path).suffix[1:], dpi=110, bbox_inches="tight")
 
 
 def _profile_panel(ax, config, case, runs):

@@ -227,10 +227,18 @@ def no_space_for(path):
 def test_full_disk_keeps_the_earlier_files_whole(small_disk, earlier_run):
     """Each atomic writer on a full disk: an error naming the file and ENOSPC, the earlier file
     byte for byte, no temporary file. netCDF said "Permission denied" of the temporary file, the
-    CSV and JSON writers named no file."""
+    CSV and JSON writers named no file, a figure left its temporary file."""
+    import matplotlib.pyplot as plt
+
+    from analysis.figures import _save_atomic
+
     result, table, outcome = small_disk / "result.nc", small_disk / "table.csv", small_disk / "outcome.json"
+    figure = small_disk / "fig06.png"
     ds = read_result(earlier_run / "result.nc")
     write_atomic(ds, result)
+    fig, ax = plt.subplots()
+    ax.plot(ds.r_signed, ds.u_liquid)
+    _save_atomic(fig, figure)
     write_csv_atomic([{"case": "newt_re20", "rms_error": 0.01}], table, ["case", "rms_error"])
     with atomic_file(outcome) as tmp:
         open(tmp, "w").write(json.dumps({"status": "ok"}))
@@ -242,6 +250,10 @@ def test_full_disk_keeps_the_earlier_files_whole(small_disk, earlier_run):
         write_csv_atomic([{"case": "newt_re20", "rms_error": 0.02}] * 20000, table, ["case", "rms_error"])
     with no_space_for(outcome), atomic_file(outcome) as tmp, open(tmp, "w") as fh:
         fh.write(json.dumps({"status": "ok", "samples": list(range(10**5))}))
+    ax.set_title("redrawn")
+    with no_space_for(figure):
+        _save_atomic(fig, figure)
+    plt.close(fig)
     assert snapshot(small_disk) == before
     assert read_result(result).attrs["status"] == "ok"
 
