@@ -5,6 +5,7 @@ no solver running, and a bad configfile loses no result; SIGTERM or SIGINT to th
 its jobs and solvers at once; a full disk (a small tmpfs) leaves no result and no partial file
 and the earlier files whole; a damaged result.nc is named with what is wrong by every reader."""
 
+import contextlib
 import errno
 import json
 import os
@@ -184,19 +185,24 @@ def test_sph_over_budget_keeps_its_log(config, tmp_path):
 # ---------------------------------------------------------------- a full disk
 
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 4 MiB tmpfs at tmp_path/disk (root only), unmounted afterwards."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(disk)],
+@contextlib.contextmanager
+def tmpfs(folder):
+    """A 4 MiB tmpfs mounted on folder (root only; skips otherwise), unmounted afterwards."""
+    folder.mkdir(parents=True, exist_ok=True)
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(folder)],
                              capture_output=True, text=True)
     if mounted.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs to fill (needs root): {mounted.stderr.strip()}")
     try:
-        yield disk
+        yield folder
     finally:
-        subprocess.run(["umount", "--lazy", str(disk)], check=True)
+        subprocess.run(["umount", "--lazy", str(folder)], check=True)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    with tmpfs(tmp_path / "disk") as disk:
+        yield disk
 
 
 def fill(disk, leave=0):
@@ -310,6 +316,28 @@ def test_run_on_a_full_disk_writes_no_result(config, small_disk, earlier_run, mo
         assert log.read_bytes() == (out.parent / "case" / log.name).read_bytes(), log.name
     assert not (small_disk / "logs" / "L0.log").exists()
     assert {k: v for k, v in snapshot(small_disk).items() if not k.startswith("runs/smoke/openfoam/newt_re20/L0/")} == before
+
+
+@pytest.mark.slow  # 23 s: two workflow starts and one OpenFOAM run
+@pytest.mark.openfoam
+def test_workflow_on_a_full_disk_fails_the_job_and_its_rerun_redoes_it(tmp_path, earlier_run):
+    runs = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20"
+    target = "results/runs/smoke/openfoam/newt_re20/L0/result.nc"
+    with tmpfs(tmp_path / "results") as results:
+        shutil.copytree(earlier_run, runs / "L1")
+        before = snapshot(results)
+        fill(results)
+        full = snakemake(tmp_path, [target])
+        log = full.communicate(timeout=120)[0]
+        assert full.returncode != 0, log[-3000:]
+        assert "run openfoam newt_re20 L0: no space left on device" in log, log[-3000:]
+        assert not (tmp_path / target).exists()
+        assert {k: v for k, v in snapshot(results).items() if "/L0" not in k and "logs/" not in k} == before
+        (results / "filler").unlink()
+        rerun = snakemake(tmp_path, [target])
+        log = rerun.communicate(timeout=120)[0]
+        assert rerun.returncode == 0, log[-3000:]
+        assert read_result(tmp_path / target).attrs["status"] == status.OK
 
 
 # ---------------------------------------------------------------- a corrupted result
