@@ -69,7 +69,7 @@ def kill_children_on(signums=(signal.SIGTERM, signal.SIGINT)):
     """On each of signums, SIGKILL this process's children, then run the handler that was there:
     Snakemake's own stop (no new jobs; SIGTERM otherwise waits for the running ones, SIGINT
     raises KeyboardInterrupt) then finds its jobs ended instead of waiting up to their budget."""
-    import psutil
+    import psutil  # Snakemake's own dependency: this runs only inside a workflow
 
     def install(signum, previous):
         def handler(num, frame):
