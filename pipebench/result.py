@@ -10,6 +10,8 @@ that changed (pipebench.provenance).
 
 from __future__ import annotations
 
+import errno
+import os
 import subprocess
 from pathlib import Path
 
@@ -19,8 +21,8 @@ import xarray as xr
 from references.profiles import extra_profiles, reference_profile
 
 from .binning import N_SECTIONS, bin_profile, r_signed
-from .status import RUN_STATUSES
-from .tables import atomic_file
+from .status import LEGACY, RUN_STATUSES
+from .tables import atomic_file, lacks_space
 
 REQUIRED_ATTRS = (
     "solver", "solver_version", "case", "family", "level", "status", "reason", "wall_s", "cores",
@@ -126,10 +128,19 @@ def _netcdf_safe(value):
     return value
 
 
+HDF5_OVERHEAD = 1 << 16  # bytes of HDF5 metadata beside a result's data, an upper bound
+
+
 def write_atomic(ds, path):
     """Write to a temporary file in the same folder, then rename: never a half-written result."""
     with atomic_file(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4")
+        except Exception as exc:
+            # netCDF reports a full disk as "Permission denied" or an HDF error: ask the disk
+            if lacks_space(Path(tmp).parent, ds.nbytes + HDF5_OVERHEAD):
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), tmp) from exc
+            raise
 
 
 def write_text_atomic(text, path):
@@ -138,9 +149,37 @@ def write_text_atomic(text, path):
         Path(tmp).write_text(text)
 
 
+NETCDF_SIGNATURES = (b"\x89HDF\r\n\x1a\n", b"CDF\x01", b"CDF\x02", b"CDF\x05")  # netCDF-4 (HDF5), classic
+
+
+class UnreadableResult(ValueError):
+    """A result.nc that holds no result: empty, truncated, overwritten, or not of the contract."""
+
+
 def read_result(path):
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        return ds.load()
+    """The Dataset of a result file; UnreadableResult, naming the file and what is wrong with
+    it, for a file that is no readable result (a missing one is FileNotFoundError)."""
+    path = Path(path)
+    size = path.stat().st_size
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+    except (OSError, ValueError, RuntimeError) as exc:
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+        what = ("an empty file" if size == 0 else f"a truncated or damaged netCDF file of {size} bytes"
+                if head.startswith(NETCDF_SIGNATURES) else f"not a netCDF file (it begins {head!r})")
+        raise UnreadableResult(f"{path}: unreadable result, {what} ({exc.__class__.__name__}: "
+                               f"{exc}); delete it and rerun its run") from exc
+    missing = [a for a in REQUIRED_ATTRS if a not in ds.attrs]
+    shape = ds["u_liquid"].shape if "u_liquid" in ds else None
+    status = ds.attrs.get("status")
+    if missing or shape != (N_SECTIONS,) or (status not in RUN_STATUSES and status not in LEGACY):
+        why = (f"lacks attributes {missing}" if missing else f"u_liquid has shape {shape}, expected "
+               f"({N_SECTIONS},)" if shape != (N_SECTIONS,) else f"status {status!r} is no status word")
+        raise UnreadableResult(f"{path}: not a result of the contract (pipebench.result): {why}; "
+                               "delete it and rerun its run")
+    return ds
 
 
 def key_numbers(profile, name):

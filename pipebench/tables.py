@@ -4,8 +4,10 @@ sees a half-written one; CSV tables through it."""
 from __future__ import annotations
 
 import csv
+import errno
 import math
 import os
+import shutil
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,9 +24,40 @@ def atomic_file(path):
         yield tmp
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
+    except OSError as exc:
+        # a failed write names no file (or the temporary one): name the file it was for
+        if exc.filename in (None, tmp):
+            raise OSError(exc.errno, exc.strerror, str(path)) from exc
+        raise
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def copy_atomic(src, dest):
+    """dest as a copy of src's contents through atomic_file: whole or not at all (its time is
+    the copy's, so that Snakemake sees a restored result as new)."""
+    with atomic_file(dest) as tmp:
+        shutil.copyfile(src, tmp)
+
+
+def lacks_space(folder, nbytes):
+    """Whether writing nbytes into folder fails for want of space (ENOSPC or EDQUOT), asked of
+    the file system by writing them: for libraries that report a full disk as something else."""
+    fd, probe = tempfile.mkstemp(dir=folder, prefix=".space.", suffix=".part")
+    try:
+        block = bytes(min(nbytes, 1 << 20))
+        written = 0
+        while written < nbytes:
+            written += os.write(fd, block[:nbytes - written])
+        return False
+    except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            return True
+        raise
+    finally:
+        os.close(fd)
+        os.unlink(probe)
 
 
 def write_csv_atomic(rows, path, columns):

@@ -1,24 +1,33 @@
 """Faults with the real solvers at tiny size: a solver killed mid-run, a diverging run and a run
 past its budget each end as a result.nc with its status word and reason, the solver log kept and
 no temporary file left; a killed workflow resumes without recomputing its finished runs, leaves
-no solver running, and a bad configfile loses no result."""
+no solver running, and a bad configfile loses no result; SIGTERM or SIGINT to the workflow ends
+its jobs and solvers at once; a full disk (a small tmpfs) leaves no result and no partial file
+and the earlier files whole; a damaged result.nc is named with what is wrong by every reader."""
 
+import contextlib
+import errno
+import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
 import threading
 import time
 
+import numpy as np
 import psutil
 import pytest
+import xarray as xr
 import yaml
 
 from conftest import ROOT
 from pipebench import status
 from pipebench.pipeline import run_case
-from pipebench.result import read_result
+from pipebench.result import UnreadableResult, read_result, write_atomic
+from pipebench.tables import atomic_file, write_csv_atomic
 from solver_adapters import openfoam
 
 pytestmark = pytest.mark.solver
@@ -173,6 +182,231 @@ def test_sph_over_budget_keeps_its_log(config, tmp_path):
     recorded(out, status.OVER_BUDGET, "budget of 5 s ended", SPH_LOGS)
 
 
+# ---------------------------------------------------------------- a full disk
+
+
+@contextlib.contextmanager
+def tmpfs(folder):
+    """A 4 MiB tmpfs mounted on folder (root only; skips otherwise), unmounted afterwards."""
+    folder.mkdir(parents=True, exist_ok=True)
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(folder)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs to fill (needs root): {mounted.stderr.strip()}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "--lazy", str(folder)], check=True)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    with tmpfs(tmp_path / "disk") as disk:
+        yield disk
+
+
+def fill(disk, leave=0):
+    """Write a filler file until the file system says ENOSPC, then free `leave` bytes of it."""
+    fd = os.open(disk / "filler", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+    try:
+        while True:
+            os.write(fd, bytes(1 << 12))
+    except OSError as exc:
+        assert exc.errno == errno.ENOSPC, exc
+    finally:
+        os.close(fd)
+    if leave:
+        os.truncate(disk / "filler", os.path.getsize(disk / "filler") - leave)
+
+
+def snapshot(folder):
+    """{relative path: bytes} of every file under folder but the filler."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.name != "filler"}
+
+
+def no_space_for(path):
+    """pytest.raises for an OSError ENOSPC whose message names path."""
+    return pytest.raises(OSError, match=rf"\[Errno {errno.ENOSPC}\] No space left on device: '{re.escape(str(path))}'")
+
+
+def test_full_disk_keeps_the_earlier_files_whole(small_disk, earlier_run):
+    """Each atomic writer on a full disk: an error naming the file and ENOSPC, the earlier file
+    byte for byte, no temporary file. netCDF said "Permission denied" of the temporary file, the
+    CSV and JSON writers named no file, a figure left its temporary file."""
+    import matplotlib.pyplot as plt
+
+    from analysis.figures import _save_atomic
+
+    result, table, outcome = small_disk / "result.nc", small_disk / "table.csv", small_disk / "outcome.json"
+    figure = small_disk / "fig06.png"
+    ds = read_result(earlier_run / "result.nc")
+    write_atomic(ds, result)
+    fig, ax = plt.subplots()
+    ax.plot(ds.r_signed, ds.u_liquid)
+    _save_atomic(fig, figure)
+    write_csv_atomic([{"case": "newt_re20", "rms_error": 0.01}], table, ["case", "rms_error"])
+    with atomic_file(outcome) as tmp:
+        open(tmp, "w").write(json.dumps({"status": "ok"}))
+    before = snapshot(small_disk)
+    fill(small_disk)
+    with no_space_for(result):
+        write_atomic(ds.assign(u_liquid_std=ds.u_liquid * 2), result)
+    with no_space_for(table):
+        write_csv_atomic([{"case": "newt_re20", "rms_error": 0.02}] * 20000, table, ["case", "rms_error"])
+    with no_space_for(outcome), atomic_file(outcome) as tmp, open(tmp, "w") as fh:
+        fh.write(json.dumps({"status": "ok", "samples": list(range(10**5))}))
+    ax.set_title("redrawn")
+    with no_space_for(figure):
+        _save_atomic(fig, figure)
+    plt.close(fig)
+    assert snapshot(small_disk) == before
+    assert read_result(result).attrs["status"] == "ok"
+
+
+@pytest.fixture(scope="module")
+def earlier_run(tmp_path_factory):
+    """A finished smoke OpenFOAM run's folder without its case: result.nc and logs (1.5 s)."""
+    from pipebench.config import builtin_config, validate_config
+
+    config = dict(validate_config(builtin_config()), preset="smoke")
+    folder = tmp_path_factory.mktemp("earlier")
+    assert run_case(config, "openfoam", "newt_re20", "L1", folder / "result.nc").attrs["status"] == status.OK
+    shutil.rmtree(folder / "case")
+    return folder
+
+
+def filling_before_the_write(disk, monkeypatch):
+    """The run as it is, then the disk fills (another writer) just before result.nc is written."""
+    import pipebench.pipeline as pipeline
+
+    real = pipeline.with_reference
+
+    def with_reference(ds, scene):
+        fill(disk)
+        return real(ds, scene)
+
+    monkeypatch.setattr(pipeline, "with_reference", with_reference)
+
+
+@pytest.mark.openfoam
+@pytest.mark.parametrize("when", ["before the run", "during the solver run", "as the result is written"])
+def test_run_on_a_full_disk_writes_no_result(config, small_disk, earlier_run, monkeypatch, when):
+    """A full disk is no property of the run: run_case writes no result.nc (a rerun redoes the
+    run), leaves no temporary or half-written file, raises an error naming the run and ENOSPC,
+    and the runs already there stay whole. Before, a disk full before the run left an empty
+    error.log and an OSError naming no file; one full at the end said "Permission denied"; one
+    that filled during the solver run left a half-copied log.blockMesh beside the result."""
+    runs = small_disk / "runs" / "smoke" / "openfoam" / "newt_re20"
+    shutil.copytree(earlier_run, runs / "L1")
+    before = snapshot(small_disk)
+    out = runs / "L0" / "result.nc"
+    if when == "before the run":
+        fill(small_disk)
+    elif when == "during the solver run":  # room for the mesh, not for simpleFoam's log
+        fill(small_disk, leave=300_000)
+    else:
+        filling_before_the_write(small_disk, monkeypatch)
+    with pytest.raises(OSError, match=r"run openfoam newt_re20 L0: no space left on device in .*L0 .*"
+                                      r"no result written, rerun it when there is room"):
+        run_case(config, "openfoam", "newt_re20", "L0", out, small_disk / "logs" / "L0.log")
+    beside = [p for p in out.parent.iterdir() if p.name != "case"]
+    assert all(p.name.startswith("log.") for p in beside), beside  # no result, error.log or .part
+    for log in beside:  # each kept log whole, or absent
+        assert log.read_bytes() == (out.parent / "case" / log.name).read_bytes(), log.name
+    assert not (small_disk / "logs" / "L0.log").exists()
+    assert {k: v for k, v in snapshot(small_disk).items() if not k.startswith("runs/smoke/openfoam/newt_re20/L0/")} == before
+
+
+@pytest.mark.slow  # 23 s: two workflow starts and one OpenFOAM run
+@pytest.mark.openfoam
+def test_workflow_on_a_full_disk_fails_the_job_and_its_rerun_redoes_it(tmp_path, earlier_run):
+    runs = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20"
+    target = "results/runs/smoke/openfoam/newt_re20/L0/result.nc"
+    with tmpfs(tmp_path / "results") as results:
+        shutil.copytree(earlier_run, runs / "L1")
+        before = snapshot(results)
+        fill(results)
+        full = snakemake(tmp_path, [target])
+        log = full.communicate(timeout=120)[0]
+        assert full.returncode != 0, log[-3000:]
+        assert "run openfoam newt_re20 L0: no space left on device" in log, log[-3000:]
+        assert not (tmp_path / target).exists()
+        assert {k: v for k, v in snapshot(results).items() if "/L0" not in k and "logs/" not in k} == before
+        (results / "filler").unlink()
+        rerun = snakemake(tmp_path, [target])
+        log = rerun.communicate(timeout=120)[0]
+        assert rerun.returncode == 0, log[-3000:]
+        assert read_result(tmp_path / target).attrs["status"] == status.OK
+
+
+# ---------------------------------------------------------------- a corrupted result
+
+
+def corrupt(path, kind):
+    """Damage the result file at path as a lost write, a stray copy or a wrong file would."""
+    data = path.read_bytes()
+    path.write_bytes({"truncated": data[:len(data) // 2], "empty": b"", "garbage": b"not netCDF " * 200,
+                      "not a result": b""}[kind])
+    if kind == "not a result":  # a netCDF file, but of something else
+        xr.Dataset({"u_liquid": ("x", np.zeros(3))}, attrs={"status": "ok"}).to_netcdf(path)
+
+
+@pytest.mark.parametrize("kind, what", [
+    ("truncated", r"unreadable result, a truncated or damaged netCDF file of \d+ bytes"),
+    ("empty", "unreadable result, an empty file"),
+    ("garbage", "unreadable result, not a netCDF file"),
+    ("not a result", r"not a result of the contract \(pipebench.result\): lacks attributes \['solver'"),
+], ids=["truncated", "empty", "garbage", "not-a-result"])
+def test_corrupted_result_is_named_with_what_is_wrong(config, tmp_path, earlier_run, kind, what):
+    """A figure or table rule stops at a damaged result.nc with one error naming the file, what
+    is wrong and the fix (was: netCDF's "[Errno -101] NetCDF: HDF error" from deep in xarray):
+    a table drawn without the run would hide it, and Snakemake reruns no run whose file exists."""
+    from analysis.figures import figure_table
+
+    path = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20" / "L1" / "result.nc"
+    path.parent.mkdir(parents=True)
+    shutil.copy(earlier_run / "result.nc", path)
+    assert figure_table("fig06", config, [path], [])[0][0]["status"] == status.OK
+    corrupt(path, kind)
+    for read in (lambda: read_result(path), lambda: figure_table("fig06", config, [path], [])):
+        with pytest.raises(UnreadableResult, match=rf"^{re.escape(str(path))}: {what}.*; delete it and rerun its run$"):
+            read()
+
+
+def test_campaign_leaves_out_a_corrupted_result(config, tmp_path, earlier_run, capsys):
+    """archive leaves a damaged run out, lists it and keeps its earlier archived copy; restore
+    lists a damaged archived run as stale and restores over a damaged present one; the cost
+    harvest leaves it out and names it (each raised netCDF's HDF error and stopped whole)."""
+    from pipebench import campaign, cost_archive
+
+    runs, store = tmp_path / "results" / "runs" / "smoke" / "openfoam" / "newt_re20", tmp_path / "campaign"
+    for level in ("L0", "L1"):
+        shutil.copytree(earlier_run, runs / level)
+    corrupt(runs / "L0" / "result.nc", "truncated")
+    kept = store / "smoke" / "openfoam" / "newt_re20" / "L0" / "result.nc"  # an earlier sitting's
+    kept.parent.mkdir(parents=True)
+    kept.write_bytes(b"archived before")
+    unreadable = []
+    manifests = campaign.archive("smoke", tmp_path / "results", store, unreadable)
+    assert [m["path"] for m in manifests] == ["openfoam/newt_re20/L1"]
+    assert [rel for rel, _ in unreadable] == ["openfoam/newt_re20/L0"]
+    assert "a truncated or damaged netCDF file" in unreadable[0][1]
+    assert kept.read_bytes() == b"archived before"
+    assert [r["level"] for r in cost_archive.harvest([tmp_path / "results" / "runs"])] == ["L1"]
+    assert f"left out: {runs / 'L0' / 'result.nc'}: unreadable result" in capsys.readouterr().err
+
+    fresh = tmp_path / "fresh"
+    present = fresh / "runs" / "smoke" / "openfoam" / "newt_re20" / "L1" / "result.nc"
+    present.parent.mkdir(parents=True)
+    present.write_bytes(b"garbage")
+    restored, already, stale = campaign.restore("smoke", config, fresh, store)
+    assert restored == ["openfoam/newt_re20/L1"] and already == []
+    assert present.read_bytes() == (earlier_run / "result.nc").read_bytes()
+    assert [rel for rel, _ in stale] == ["openfoam/newt_re20/L0"]
+    assert f"{kept}: unreadable result, not a netCDF file" in stale[0][1]
+
+
 # ---------------------------------------------------------------- the workflow
 
 FAST, KILLED = "newt_re20/L0", "bingham_ty7/L2"
@@ -237,6 +471,44 @@ def test_killed_workflow_resumes_without_recomputing(tmp_path):
     assert (finished.stat().st_mtime_ns, finished.read_bytes()) == before
     assert "case=bingham_ty7" in log and "case=newt_re20" not in log, log[-3000:]
     assert read_result(runs / KILLED / "result.nc").attrs["status"] in status.RUN_STATUSES
+
+
+def naming(folder):
+    """Live processes whose command line names folder (the workflow's job processes and solvers)."""
+    found = []
+    for proc in psutil.process_iter(["cmdline"]):
+        try:
+            if str(folder) in " ".join(proc.info["cmdline"] or []) and proc.status() != psutil.STATUS_ZOMBIE:
+                found.append(proc)
+        except psutil.Error:
+            pass
+    return found
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("signum, to_group", [
+    (signal.SIGTERM, False),  # kill PID: Snakemake alone waited for the running job to finish
+    (signal.SIGINT, True),  # Ctrl-C: the same wait, in Snakemake and in the job process
+    pytest.param(signal.SIGTERM, True, marks=pytest.mark.slow),  # left the job and its driver
+    pytest.param(signal.SIGINT, False, marks=pytest.mark.slow),
+], ids=["SIGTERM-snakemake", "SIGINT-group", "SIGTERM-group", "SIGINT-snakemake"])
+def test_stopped_workflow_leaves_no_job_or_solver(tmp_path, signum, to_group):
+    target = "results/runs/smoke/sph/newt_re20/L0/result.nc"
+    flow = snakemake(tmp_path, [target], start_new_session=True)
+    case = (tmp_path / target).parent / "case"
+    try:
+        wait_for(lambda: case_processes(case, is_driver), 60, "the SPH driver start")
+        os.killpg(flow.pid, signum) if to_group else flow.send_signal(signum)
+        stopped = time.monotonic()
+        log = flow.communicate(timeout=10)[0]
+        wait_for(lambda: not naming(tmp_path), 5, "the end of every job process and solver")
+    finally:
+        for proc in naming(tmp_path):
+            proc.kill()
+    assert time.monotonic() - stopped < 5
+    assert flow.returncode != 0, log[-3000:]
+    assert not (tmp_path / target).exists()
+    assert not list((tmp_path / target).parent.glob("*.part"))
 
 
 # ---------------------------------------------------------------- CFD-DEM (DPMFoam)
