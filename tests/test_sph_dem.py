@@ -9,13 +9,12 @@ import re
 
 import numpy as np
 import pytest
-from scipy import integrate
 
 from solver_adapters.lammps import plugin
-from solver_adapters.lammps.sph_dem_cases import (Coupled, box, garside_n, hasimoto, kernel_second_moment,
-                                                  oseen_factor, pair_mobility, periodic_oseen_settling, porosity,
-                                                  random_spheres, richardson_zaki_n, run_box,
-                                                  self_interaction, terminal_velocity, timestep, viscosity_for)
+from solver_adapters.lammps.sph_dem_cases import (Coupled, box, difelice_drag, garside_n, hasimoto,
+                                                  oseen_factor, periodic_oseen_settling, porosity, random_spheres,
+                                                  richardson_zaki_n, run_box, self_interaction, suspension_factor,
+                                                  terminal_velocity, timestep, viscosity_for)
 
 pytestmark = [pytest.mark.solver, pytest.mark.lammps]
 
@@ -57,32 +56,28 @@ def test_oseen_table_matches_independent_quadrature(tmp_path):
     assert 1 > phis[0] > phis[1] > phis[2] > phis[3] > 0
 
 
-def test_pair_mobility_self_term_and_far_field(tmp_path):
-    """The plugin's pair mobility 6 pi mu hc (A, B) of M(r) = A I + B r_hat r_hat: at r = 0 the
-    self term kappa I; beyond 4 hc (the support of W * W) the Stokeslet (I + r_hat r_hat) /
-    (8 pi mu r) plus its exact degenerate quadrupole (m2 / 6) lap G, m2 = 2 <r^2>_W, to 1e-6; at
-    r = hc and 2 hc this module's scipy quadrature to 1e-6; its ball mean likewise."""
-    c, _ = scene(0.1, self_correction="pairs")
+def test_suspension_table_matches_independent_quadrature(tmp_path):
+    """The plugin's `suspension` factor u_S / u0 (Percus-Yevick S(k) in its closed form inside the
+    Oseen integral) equals this module's quadrature of the PY direct correlation at solid 0.1 and
+    0.3, Re_h 1e-3 and 1, to 1e-5; it falls with the solid fraction and with Re_h, and its Stokes
+    value is near S(0) = (1 - phi)^4 / (1 + 2 phi)^2 (the neighbours' disturbance is long-wave)."""
+    c, _ = scene(0.1, self_correction="suspension")
     L = 8 * D
-    words = log_line(run_box(box(c, L, [[L / 2] * 3], 0, workdir=tmp_path), tmp_path)["log"]).split()
-    at = words.index("8") + 1    # after "r/hc 0 1 2 4 6 8"
-    values = [float(v) for v in words[at:at + 12]]
-    table = dict(zip((0, 1, 2, 4, 6, 8), zip(values[0::2], values[1::2])))
-    kappa = float(words[words.index("kappa") + 1])
-    assert abs(table[0][0] / kappa - 1) < 1e-8 and abs(table[0][1]) < 1e-12
-    m2 = 2 * kernel_second_moment()
-    for rho in (4, 6, 8):
-        a, b = table[rho]
-        assert abs(a / (0.75 / rho + m2 / (4 * rho**3)) - 1) < 1e-6, (rho, a)
-        assert abs(b / (0.75 / rho - 3 * m2 / (4 * rho**3)) - 1) < 1e-6, (rho, b)
-    assert abs(table[8][0] / (0.75 / 8) - 1) < 0.02 and abs(table[8][1] / (0.75 / 8) - 1) < 0.04
-    for rho in (1, 2):
-        ref = pair_mobility(rho)
-        assert abs(table[rho][0] / ref[0] - 1) < 1e-6 and abs(table[rho][1] / ref[1] - 1) < 1e-6, (rho, table[rho], ref)
-    rho = np.linspace(0.0, c.pair_cut, 101)
-    ab = np.array([pair_mobility(r) for r in rho])
-    mean = 3 / c.pair_cut**3 * integrate.simpson((ab[:, 0] + ab[:, 1] / 3) * rho**2, x=rho)
-    assert abs(float(words[words.index("mean") + 1]) / mean - 1) < 1e-4
+    spheres = random_spheres(20, D, L, seed=3)
+    log = run_box(box(c, L, spheres, 0, workdir=tmp_path), tmp_path)["log"]
+    line = next(x for x in log.splitlines() if x.startswith("sph/dem/couple: suspension"))
+    words = line.split()
+    d_hc = float(words[words.index("d/hc") + 1])
+    assert abs(d_hc - D / c.hc) < 1e-9
+    at = [i for i, w in enumerate(words) if w == "0.3"][0] + 1
+    stokes = [float(words[at]), float(words[at + 1])]
+    re1 = [float(words[-2]), float(words[-1])]
+    for solid, s0, s1 in zip((0.1, 0.3), stokes, re1):
+        ref0, ref1 = suspension_factor(solid, d_hc, 1e-3), suspension_factor(solid, d_hc, 1.0)
+        assert abs(s0 / ref0 - 1) < 1e-5 and abs(s1 / ref1 - 1) < 1e-5, (solid, s0, ref0, s1, ref1)
+        assert s1 < s0 < 1
+        assert abs(s0 / ((1 - solid) ** 4 / (1 + 2 * solid) ** 2) - 1) < 0.1
+    assert stokes[1] < stokes[0]
 
 
 # --------------------------------------------------------------------------- (1) single sphere
@@ -145,34 +140,34 @@ def hindered_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("hindered")
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with the pair correction eps|u_f - u_s| is 0.87 of Richardson-Zaki at "
-                   "C_s 10 %; at C_s 30 % (M beta of the own correction 0.89) the lagged pair term grows until "
-                   "the run fails (README)")
 @pytest.mark.parametrize("cs", [0.1, 0.3])
 def test_hindered_settling_richardson_zaki(cs, hindered_dir):
-    """With `self_correction pairs` the mean settling speed in the zero-volume-flux frame is
-    Richardson & Zaki's U_t eps^n (n 4.65 at Re_p 0.1) within 10 %, and steady (no pair term
-    dropped over the second half)."""
-    ratio, garside, s = hindered(cs, "pairs", hindered_dir / f"pairs{cs}")
-    half = slice(len(s["t"]) // 2, None)
-    assert np.all(s["dropped"][half] == 0), f"C_s {cs}: pair terms dropped {s['dropped'][half]}"
+    """With `self_correction suspension` the mean settling speed in the zero-volume-flux frame is
+    Richardson & Zaki's U_t eps^n (n 4.65 at Re_p 0.1) within 10 %, and steady: its last two
+    samples differ by less than 1 %."""
+    ratio, garside, s = hindered(cs, "suspension", hindered_dir / f"suspension{cs}")
     assert abs(ratio - 1) < 0.10, f"C_s {cs}: eps|u_f - u_s| / Richardson-Zaki {ratio:.4f} (Garside {garside:.4f})"
+    last = -(s["vsz"][-2:] - s["ufz"][-2:])
+    assert abs(last[1] / last[0] - 1) < 0.01, f"C_s {cs}: not steady, {last}"
+    assert np.all(s["uncorrected"] == 0)
 
 
 @pytest.mark.slow
-def test_pair_correction_takes_out_most_of_the_double_hindrance(hindered_dir):
-    """C_s 10 %: the own-disturbance correction settles 25-35 % below Richardson-Zaki (the fluid's
-    resolved hindrance counted again by Di Felice's voidage term); the pair correction takes at
-    least half of that error out, every sphere keeps its pair term (none dropped) and the
-    largest slip stays that of the own run within 20 % (no growing oscillation)."""
-    own, _, s_own = hindered(0.1, "own", hindered_dir / "own0.1")
-    pairs, _, s_pairs = hindered(0.1, "pairs", hindered_dir / "pairs0.1")
-    assert 0.65 < own < 0.75, f"own-corrected ratio {own:.4f}"
-    assert abs(pairs - 1) < 0.5 * abs(own - 1), f"pairs {pairs:.4f} vs own {own:.4f}"
-    half = slice(len(s_pairs["t"]) // 2, None)
-    assert np.all(s_pairs["dropped"][half] == 0) and np.all(s_pairs["pairs"][half] > 0)
-    assert np.max(s_pairs["slip_max"][half]) < 1.2 * np.max(s_own["slip_max"][half])
+@pytest.mark.parametrize("cs", [0.1, 0.3])
+def test_own_correction_counts_the_neighbours_hindrance_twice(cs, hindered_dir):
+    """The reason for `suspension`: with `own` alone the spheres settle well below Richardson-Zaki,
+    as the linear theory says, 1 - (1 - u_S/u0) M(0) beta (M(0) beta the own correction's gain
+    from Di Felice's Stokes drag at the box's voidage): the fluid resolves the neighbours'
+    drag, which the voidage term of the drag counts again (README: measured 0.71 and 0.22, theory
+    0.76 and 0.20)."""
+    own, _, _ = hindered(cs, "own", hindered_dir / f"own{cs}")
+    c, u_t = scene(0.1)
+    eps = 1 - cs
+    slip = u_t * eps ** (richardson_zaki_n(0.1) - 1)    # Richardson-Zaki's slip, eps w = U_t eps^n
+    beta = difelice_drag(slip, eps, D, RHO_F, c.mu) / slip
+    m_beta = self_interaction() / (6 * np.pi * c.mu * c.hc) * beta
+    theory = 1 - (1 - suspension_factor(cs, D / c.hc)) * m_beta
+    assert own < 0.8 and abs(own - theory) < 0.07, f"C_s {cs}: own {own:.4f}, theory {theory:.4f}"
 
 
 # --------------------------------------------------------------------------- (3) momentum
@@ -232,9 +227,12 @@ def bad_input(tmp_path, change):
 BAD = {
     "missing group": ((r"solid solid hc", "solid grains hc"), "sph/dem/couple solid: no group grains"),
     "hc zero": ((r" hc \S+", " hc 0"), "sph/dem/couple needs hc > 0"),
-    "unknown correction": ((r"self_correction own", "self_correction both"),
-                           "sph/dem/couple self_correction must be pairs, own, yes (= own) or no, got both"),
-    "pair_cut zero": ((r"pair_cut \S+", "pair_cut 0"), "sph/dem/couple needs 0 < pair_cut <= 16"),
+    "unknown correction": ((r"self_correction suspension", "self_correction pairs"),
+                           "sph/dem/couple self_correction must be suspension, own, yes (= own) or no, got pairs"),
+    # a sphere of 5 mm beside the box's d = 4 mm one (the new atom's ID is the atom count)
+    "two diameters": ((r"\nrun ", "\ncreate_atoms 2 single 0.001 0.001 0.001 units box\nvariable nid equal count(all)\n"
+                       "set atom ${nid} diameter 0.005 density 1500\ngroup solid type 2\nrun "),
+                      "self_correction suspension needs spheres of one diameter"),
     "after a force fix": ((r"fix couple all sph/dem/couple",
                            "fix early all setforce NULL NULL NULL\nfix couple all sph/dem/couple"),
                           "sph/dem/couple must be defined before fix early"),
@@ -254,11 +252,10 @@ def test_bad_input_is_a_lammps_error_naming_the_keyword(name, tmp_path):
 
 
 def test_two_mpi_ranks_reproduce_serial(tmp_path):
-    """Four settling spheres in a box of 8 d split across 2 ranks, with the pair correction:
+    """Four settling spheres in a box of 8 d split across 2 ranks, with the suspension correction:
     positions and velocities of fluid and spheres agree with the serial run to 1e-8 relative after
-    200 steps, so the ghost exchange of porosity, fluid fields, lagged sphere forces and reaction
-    is complete."""
-    c, u_t = scene(1.0, self_correction="pairs")
+    200 steps, so the ghost exchange of porosity, fluid fields and reaction is complete."""
+    c, u_t = scene(1.0, self_correction="suspension")
     L = 8 * D
     spheres = [[0.3 * L, 0.5 * L, 0.5 * L], [0.52 * L, 0.45 * L, 0.5 * L], [0.5 * L, 0.2 * L, 0.8 * L],
                [0.9 * L, 0.9 * L, 0.1 * L]]    # across the split, at it, and across the periodic seam
@@ -271,4 +268,3 @@ def test_two_mpi_ranks_reproduce_serial(tmp_path):
         diff = np.abs(serial[key] - parallel[key]).max()
         assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
     assert np.abs(serial["vz"][serial["type"] == 2]).min() > 0.1 * u_t    # the spheres did move
-    assert serial["series"]["pairs"][-1] > 0    # and the pair correction acted across the split

@@ -43,11 +43,12 @@ from .pipe import (CFL, STIFF_MARGIN, STIFF_MAX, jitter_fluid, lattice, pipe_num
 from .render import (CONTROL_NAME, DATA_NAME, INPUT_NAME, box_half_width, control, fluid_motion_lines,
                      neighbor_lines, pair_style, run_lines, setup_lines, start_jitter)
 from .sph_cases import num
-from .sph_dem_cases import Coupled, porosity
+from .sph_dem_cases import Coupled, correction, porosity
 from .sph_dem_cases import timestep as coupled_bounds
 
 PACKING_BUDGET_S = 300
 HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM pipe adapter": the averaging length)
+SELF_CORRECTION = "suspension"  # the fix's correction of the averaged fluid velocity (README, hindered settling)
 CONTACT_STEPS = 12
 # the paper's Table 2 contact (references/paper_tables.yaml), the one `cfd_dem` uses
 CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}
@@ -60,6 +61,7 @@ def coupled_of(scene, p):
     mu = p.mu_max if p.hbp else p.mu
     return Coupled(rho_f=p.rho0, mu=mu, dp=p.dp, c0=p.c0, d=q.d_p, rho_s=q.rho_s,
                    hc=float(s.get("coupling_hc_dp", HC_DP)) * q.d_p, g=math.hypot(*scene.gravity),
+                   self_correction=str(s.get("self_correction", SELF_CORRECTION)),
                    E=CONTACT["E"], nu_p=CONTACT["nu"], e=CONTACT["e"], mu_fric=CONTACT["mu"])
 
 
@@ -172,7 +174,7 @@ def input_text(scene, p, c, n_wall_types, solid_type):
               f"comm_modify vel yes cutoff {num(2 * c.hc + 0.2 * p.dp)}"]
     lines += neighbor_lines(p, style="bin")
     lines += [f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
-              f"eps_min {num(c.eps_min)} self_correction yes"]
+              f"eps_min {num(c.eps_min)} self_correction {correction(c)}"]
     lines += fluid_motion_lines(p)
     lines += ["fix move solid nve/sphere",
               f"region pipe cylinder x 0 0 {num(p.R)} INF INF side in units box",

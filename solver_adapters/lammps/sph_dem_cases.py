@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import integrate, optimize, special
+from scipy import integrate, optimize
 
 from solver_adapters.lammps.granular import contact_law
 from solver_adapters.lammps.plugin import plugin_path
@@ -46,11 +46,8 @@ class Coupled:
     nu_p: float = 0.5
     e: float = 0.75
     mu_fric: float = 0.4
-    self_correction: str = "own"     # the fix's own | pairs | no
+    self_correction: str = "suspension"     # the fix's suspension | own | no
     eps_min: float = 0.2
-    pair_cut: float = 2.5            # `pairs`: the neighbours within pair_cut hc,
-    pair_relax: float = 0.05         # the pair term's relaxation a step,
-    pair_limit: float = 2.0          # dropped above this times the own-corrected slip
 
     @property
     def h(self) -> float:
@@ -133,17 +130,16 @@ def coupling_lines(c: Coupled, fluid_pair: str, solid_type: int, n_types: int) -
     return [f"pair_style hybrid {fluid_pair} granular",
             "pair_coeff * * sph/wendland", f"pair_coeff {solid_type} {solid_type} granular {law}",
             f"pair_coeff {others} {solid_type} none",
-            # ghosts within 2 hc (pair_cut hc) + skin of every sphere and fluid particle
-            f"comm_modify vel yes cutoff {num(max(2.0, c.pair_cut) * c.hc + 0.3 * c.dp)}",
+            # ghosts within 2 hc + skin of every sphere and fluid particle
+            f"comm_modify vel yes cutoff {num(2.0 * c.hc + 0.3 * c.dp)}",
             f"neighbor {num(0.3 * c.dp)} bin", "neigh_modify every 1 delay 0 check yes one 10000 page 200000",
             f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
-            f"eps_min {num(c.eps_min)} self_correction {correction(c)} pair_cut {num(c.pair_cut)} "
-            f"pair_relax {num(c.pair_relax)} pair_limit {num(c.pair_limit)}"]
+            f"eps_min {num(c.eps_min)} self_correction {correction(c)}"]
 
 
 def correction(c: Coupled) -> str:
-    if c.self_correction not in ("pairs", "own", "no"):
-        raise ValueError(f"Coupled.self_correction must be pairs, own or no, got {c.self_correction!r}")
+    if c.self_correction not in ("suspension", "own", "no"):
+        raise ValueError(f"Coupled.self_correction must be suspension, own or no, got {c.self_correction!r}")
     return c.self_correction
 
 
@@ -153,7 +149,7 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     """A periodic box input (the data file is written into workdir); series.txt gets, every
     `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
     (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped, the largest slip, the
-    spheres the self-correction left uncorrected, the pairs within pair_cut hc, the pair terms dropped.
+    spheres the self-correction left uncorrected.
 
     `mixture_buoyancy` puts the mean mixture pressure gradient of a settling suspension, (1 - eps)
     (rho_s - rho_f) g, which a periodic box cannot hold, on the spheres as V_p times it (their
@@ -197,12 +193,12 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
         *(f"variable vs{k} equal c_vs[{i}]" for i, k in enumerate("xyz", start=1)),
         *(f"variable uf{k} equal c_pf[{i}]/c_mf" for i, k in enumerate("xyz", start=1)),
         *(f"variable p{i} equal c_ptot[{i}]" for i in range(1, 5)),
-        *(f"variable f{i} equal f_couple[{i}]" for i in (1, 2, 3, 7, 8, 9, 10)),
+        *(f"variable f{i} equal f_couple[{i}]" for i in (1, 2, 3, 7, 8)),
         f"timestep {num(dt)}",
         "thermo_style custom step time c_vs[3] f_couple[1] f_couple[7]", "thermo_modify flush yes",
         f"thermo {max(1, int(steps) // 10)}",
         f"fix series all print {int(every)} \"$(step) ${{t}} ${{vsx}} ${{vsy}} ${{vsz}} ${{ufx}} ${{ufy}} "
-        f"${{ufz}} ${{p1}} ${{p2}} ${{p3}} ${{p4}} ${{f1}} ${{f2}} ${{f3}} ${{f7}} ${{f8}} ${{f9}} ${{f10}}\" file {SERIES_NAME} screen no",
+        f"${{ufz}} ${{p1}} ${{p2}} ${{p3}} ${{p4}} ${{f1}} ${{f2}} ${{f3}} ${{f7}} ${{f8}}\" file {SERIES_NAME} screen no",
         "compute epsa all property/atom d_sph_eps",
         f"run {int(steps)}",
         "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass modify sort id format float %.17g",
@@ -212,7 +208,7 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
 
 def read_series(path) -> dict:
     names = ("step", "t", "vsx", "vsy", "vsz", "ufx", "ufy", "ufz", "px", "py", "pz", "pabs",
-             "eps_min", "eps_max", "clamped", "slip_max", "uncorrected", "pairs", "dropped")
+             "eps_min", "eps_max", "clamped", "slip_max", "uncorrected")
     data = np.loadtxt(path, ndmin=2, comments="#")
     return {k: data[:, i] for i, k in enumerate(names)}
 
@@ -302,16 +298,28 @@ def oseen_factor(re_h: float) -> float:
     return float(integrate.simpson(w2 * oseen_angular(k, re_h), x=t) / integrate.simpson(w2 * 4 / (3 * k**2), x=t))
 
 
-def pair_mobility(rho: float) -> tuple[float, float]:
-    """6 pi mu hc (A, B) of the pair mobility M(r) = A I + B r_hat r_hat at rho = r / hc, by scipy
-    quadrature of (3/pi) int What(s)^2 [j0 - j1/x, j2](s rho) ds, independent of the plugin's."""
-    s, what = _transform_table()
-    w2 = what**2
-    x = s * rho
-    j0, j2 = special.spherical_jn(0, x), special.spherical_jn(2, x)
-    j1_x = np.where(x > 1e-8, special.spherical_jn(1, x) / np.where(x > 1e-8, x, 1.0), 1.0 / 3.0)
-    return (float(3 / math.pi * integrate.simpson(w2 * (j0 - j1_x), x=s)),
-            float(3 / math.pi * integrate.simpson(w2 * j2, x=s)))
+def py_structure(q, eta: float):
+    """Percus-Yevick hard-sphere structure factor at q = k d and volume fraction eta, from the
+    direct correlation c(x) = -l1 - 6 eta l2 x - (eta/2) l1 x^3 (x = r/d < 1) by quadrature
+    (the plugin uses the closed form of the same integral)."""
+    l1 = (1 + 2 * eta) ** 2 / (1 - eta) ** 4
+    l2 = -((1 + eta / 2) ** 2) / (1 - eta) ** 4
+    x = np.linspace(0.0, 1.0, 801)
+    c = -l1 - 6 * eta * l2 * x - 0.5 * eta * l1 * x**3
+    q = np.atleast_1d(np.asarray(q, dtype=float))
+    nc = 24 * eta * integrate.simpson(c * x**2 * np.sinc(np.outer(q, x) / np.pi), x=x, axis=-1)
+    return 1.0 / (1.0 - nc)
+
+
+def suspension_factor(solid: float, d_over_hc: float, re_h: float = 0.0) -> float:
+    """u_S / u0: the mean disturbance of a sphere and its Percus-Yevick neighbours at solid
+    fraction `solid` over the lone sphere's Stokes one (the fix's `suspension`), by quadrature
+    independent of the plugin's."""
+    k, w2 = _log_k_grid()
+    t = np.log(k)
+    g = oseen_angular(k, re_h) if re_h > 0 else 4 / (3 * k**2)
+    return float(integrate.simpson(w2 * py_structure(k * d_over_hc, solid) * g, x=t)
+                 / integrate.simpson(w2 * 4 / (3 * k**2), x=t))
 
 
 def kernel_second_moment() -> float:

@@ -174,6 +174,7 @@ $defs:
       papanastasiou_m: {description: "SPH yield-stress fluids: m of the paper's eq. 16, s (default the paper's 10)", type: number, exclusiveMinimum: 0, maximum: 1.0e+6}
       packing_seed: {description: "CFD-DEM and SPH-DEM: seed of the YADE packing used as initial positions", type: integer, minimum: 0, maximum: 1000000}
       coupling_hc_dp: {description: "SPH-DEM: smoothing length of the porosity and coupling kernel over d_p (support 2 hc)", type: number, minimum: 0.5, maximum: 4}
+      self_correction: {description: "SPH-DEM: what the drag takes out of the kernel-averaged fluid velocity: suspension (default) the mean disturbance of the sphere and of its neighbours at the local solid fraction, own the sphere's own disturbance only (lammps README, SPH-DEM)", enum: [suspension, own]}
       contact_steps: {description: "SPH-DEM: time steps per Hertz contact time (DPMFoam's collision resolution is 12)", type: number, minimum: 5, maximum: 200}
       max_steps: {description: "sph, sph_dem: most time steps of a run; one that reaches them ends over_budget with its last window, like one at the wall budget (the time steps do not depend on the machine, so two runs of the same steps can be compared)", type: integer, minimum: 1, maximum: 1000000000}
       ranks: {description: "sph, sph_dem: MPI ranks of each run (mpiexec of the venv's MPICH, one thread per rank; the rule books them on one node); 1 runs serial. OpenFOAM takes the case field openfoam_ranks, CFD-DEM runs serial", type: integer, minimum: 1, maximum: 256}

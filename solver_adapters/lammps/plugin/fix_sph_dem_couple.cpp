@@ -23,8 +23,6 @@ using namespace FixConst;
 
 namespace {
 constexpr double W3D = 21.0 / (16.0 * M_PI);    // Wendland C2, 3D, support 2h
-constexpr int PROBES = 6;
-constexpr double probe_rho[PROBES] = {0.0, 1.0, 2.0, 4.0, 6.0, 8.0};
 
 double wendland1(double q)
 {
@@ -89,62 +87,48 @@ double kernel_transform(double k)
   return what;
 }
 
-// The angular factors of the pair mobility at x = k r: j0(x) - j1(x) / x (along I) and j2(x)
-// (along r_hat r_hat), by their power series below x = 0.5, where the closed forms cancel.
-void pair_angular(double x, double &iso, double &aniso)
+// The log-k grid of the Oseen integrals (k in units of 1 / hc, 1e-8 to 100) and its weights
+// What(k)^2 k^3 / (4 pi^2) x Simpson's in log k (d k = k d t).
+constexpr int NK = 2000;
+void log_k_grid(std::vector<double> &k, std::vector<double> &w2k3)
 {
-  if (x < 0.5) {
-    // j_n(x) / x^n = sum_k (-x^2/2)^k / (k! (2n + 2k + 1)!!)
-    const double y = -0.5 * x * x;
-    double t0 = 1.0, t1 = 1.0 / 3.0, t2 = 1.0 / 15.0, s0 = 0.0, s1 = 0.0, s2 = 0.0;
-    for (int k = 0; k < 8; k++) {
-      s0 += t0;
-      s1 += t1;
-      s2 += t2;
-      t0 *= y / ((k + 1) * (2 * k + 3));
-      t1 *= y / ((k + 1) * (2 * k + 5));
-      t2 *= y / ((k + 1) * (2 * k + 7));
-    }
-    iso = s0 - s1;
-    aniso = s2 * x * x;
-    return;
+  const double t0 = std::log(1e-8), t1 = std::log(100.0), dt = (t1 - t0) / NK;
+  k.resize(NK + 1);
+  w2k3.resize(NK + 1);
+  for (int i = 0; i <= NK; i++) {
+    k[i] = std::exp(t0 + i * dt);
+    const double what = kernel_transform(k[i]);
+    w2k3[i] = simpson_weight(i, NK, dt) * what * what * k[i] * k[i] * k[i] / (4.0 * M_PI * M_PI);
   }
-  const double sn = std::sin(x), cs = std::cos(x);
-  const double j0 = sn / x, j1 = sn / (x * x) - cs / x;
-  iso = j0 - j1 / x;
-  aniso = (3.0 / (x * x) - 1.0) * sn / x - 3.0 * cs / (x * x);
 }
 
-// The pair mobility of the coupling kernel: a force F spread as F W(y - x_q, hc) drives the
-// Stokes velocity whose W-weighted mean around x_p = x_q + r is M(r) F, M = A I + B r_hat r_hat,
-// 6 pi mu hc A = (3 / pi) int What(s)^2 (j0 - j1 / x) ds, 6 pi mu hc B = (3 / pi) int What(s)^2
-// j2 ds at x = s r / hc (the Oseen tensor (I - k_hat k_hat) / (mu k^2) averaged over the
-// directions of k). A(0) is the self term kappa / (6 pi mu hc); beyond 4 hc (the support of
-// W * W) M is the Stokeslet (I + r_hat r_hat) / (8 pi mu r) plus its exact degenerate quadrupole.
-struct PairQuadrature {
-  static constexpr int NS = 6000;
-  static constexpr double SMAX = 60.0;
-  std::vector<double> weight;    // Simpson weight x What^2 x 3 / pi
-  PairQuadrature() : weight(NS + 1)
-  {
-    const double ds = SMAX / NS;
-    for (int i = 0; i <= NS; i++) {
-      const double what = kernel_transform(i * ds);
-      weight[i] = simpson_weight(i, NS, ds) * what * what * 3.0 / M_PI;
+// The Percus-Yevick structure factor of hard spheres at volume fraction eta and q = k d:
+// S = 1 / (1 - n c(q)), n c(q) = 24 eta int_0^1 c(x) x^2 sin(qx) / (qx) dx with the direct
+// correlation c(x) = -l1 - 6 eta l2 x - (eta / 2) l1 x^3 inside the sphere (Wertheim 1963).
+// The moments J_n = int_0^1 x^n sin(qx) / (qx) dx by their series below q = 2 (the closed
+// forms cancel there), else in closed form.
+double py_structure(double q, double eta)
+{
+  const double l1 = (1.0 + 2.0 * eta) * (1.0 + 2.0 * eta) / std::pow(1.0 - eta, 4);
+  const double l2 = -(1.0 + 0.5 * eta) * (1.0 + 0.5 * eta) / std::pow(1.0 - eta, 4);
+  double j2 = 0.0, j3 = 0.0, j5 = 0.0;
+  if (q < 2.0) {
+    double t = 1.0;    // (-1)^m q^2m / (2m + 1)!
+    for (int m = 0; m < 24; m++) {
+      j2 += t / (2 * m + 3);
+      j3 += t / (2 * m + 4);
+      j5 += t / (2 * m + 6);
+      t *= -q * q / ((2 * m + 2) * (2 * m + 3));
     }
+  } else {
+    const double sn = std::sin(q), cs = std::cos(q), q2 = q * q;
+    j2 = (sn - q * cs) / (q2 * q);
+    j3 = (2.0 * q * sn - (q2 - 2.0) * cs - 2.0) / (q2 * q2);
+    j5 = ((4.0 * q2 * q - 24.0 * q) * sn - (q2 * q2 - 12.0 * q2 + 24.0) * cs + 24.0) / (q2 * q2 * q2);
   }
-  void operator()(double rho, double &a, double &b) const
-  {
-    a = b = 0.0;
-    const double ds = SMAX / NS;
-    for (int i = 0; i <= NS; i++) {
-      double iso, aniso;
-      pair_angular(i * ds * rho, iso, aniso);
-      a += weight[i] * iso;
-      b += weight[i] * aniso;
-    }
-  }
-};
+  const double nc = 24.0 * eta * (-l1 * j2 - 6.0 * eta * l2 * j3 - 0.5 * eta * l1 * j5);
+  return 1.0 / (1.0 - nc);
+}
 }    // namespace
 
 // The Oseen-regularised mobility: a force F spread as F W(y, hc) in a stream of slip U drives
@@ -154,18 +138,11 @@ struct PairQuadrature {
 // log Re_h. Returns 6 pi u(0), the Fourier-space kappa, to check against self_interaction().
 double FixSPHDEMCouple::oseen_table()
 {
-  const int nk = 2000;
-  const double t0 = std::log(1e-8), t1 = std::log(100.0), dt = (t1 - t0) / nk;
-  std::vector<double> k(nk + 1), w2k3(nk + 1);
-  for (int i = 0; i <= nk; i++) {
-    k[i] = std::exp(t0 + i * dt);
-    const double what = kernel_transform(k[i]);
-    // d k = k d t: the integrand in log k carries k^3
-    w2k3[i] = simpson_weight(i, nk, dt) * what * what * k[i] * k[i] * k[i] / (4.0 * M_PI * M_PI);
-  }
+  std::vector<double> k, w2k3;
+  log_k_grid(k, w2k3);
   auto u = [&](double re) {
     double s = 0.0;
-    for (int i = 0; i <= nk; i++) s += w2k3[i] * (re > 0.0 ? oseen_angular(k[i], re) : 4.0 / (3.0 * k[i] * k[i]));
+    for (int i = 0; i <= NK; i++) s += w2k3[i] * (re > 0.0 ? oseen_angular(k[i], re) : 4.0 / (3.0 * k[i] * k[i]));
     return s;
   };
   const double u0 = u(0.0);
@@ -187,21 +164,51 @@ double FixSPHDEMCouple::oseen_factor(double re) const
   return phi[i] + (phi[i + 1] - phi[i]) * (s - i);
 }
 
-// 6 pi mu hc A(r) and 6 pi mu hc B(r), interpolated linearly in the table (r < pair_cut hc).
-void FixSPHDEMCouple::pair_mobility(double r, double &a, double &b) const
+// The suspension's mean disturbance over the lone sphere's Stokes one, u_S(phi, Re_h) / u0 with
+// u_S = (1 / 4 pi^2) int k^2 What(k)^2 S(k d / hc, phi) g(k, Re_h) dk, on the solid fractions
+// 0, 0.01 .. 0.55 and the Re_h points of the Oseen table (phi = 0 is that table).
+void FixSPHDEMCouple::suspension_table(double d)
 {
-  const double s = r / hc * PAIR_PER_HC;
-  const int i = std::min(static_cast<int>(pair_a.size()) - 2, static_cast<int>(s));
-  const double t = s - i;
-  a = pair_a[i] + (pair_a[i + 1] - pair_a[i]) * t;
-  b = pair_b[i] + (pair_b[i + 1] - pair_b[i]) * t;
+  std::vector<double> k, w2k3, s(NK + 1);
+  log_k_grid(k, w2k3);
+  psi.assign(static_cast<size_t>(PSI_N + 1) * (PHI_N + 1), 0.0);
+  for (int a = 0; a <= PSI_N; a++) {
+    const double solid = 0.01 * a;
+    for (int i = 0; i <= NK; i++) s[i] = w2k3[i] * py_structure(k[i] * d / hc, solid);
+    for (int j = 0; j <= PHI_N; j++) {
+      const double re = std::exp(phi_lo + j * (phi_hi - phi_lo) / PHI_N);
+      double u = 0.0;
+      for (int i = 0; i <= NK; i++) u += s[i] * oseen_angular(k[i], re);
+      psi[static_cast<size_t>(a) * (PHI_N + 1) + j] = u / u0_table;
+    }
+  }
+  psi_d = d;
 }
 
+// u_S / u0 at solid fraction `solid` (clamped to the table) and Re_h, bilinear in solid fraction
+// and log Re_h; below and above the Re_h table it scales as the Oseen factor does.
+double FixSPHDEMCouple::suspension_factor(double solid, double re) const
+{
+  const double sa = std::min(static_cast<double>(PSI_N), std::max(0.0, solid / 0.01));
+  const int a = std::min(PSI_N - 1, static_cast<int>(sa));
+  const double ta = sa - a;
+  const double lo = std::exp(phi_lo), hi = std::exp(phi_hi);
+  const double rc = std::min(hi, std::max(lo, re));
+  const double s = (std::log(rc) - phi_lo) / (phi_hi - phi_lo) * PHI_N;
+  const int i = std::min(PHI_N - 1, static_cast<int>(s));
+  const double t = s - i;
+  auto at = [&](int aa) {
+    const double *row = &psi[static_cast<size_t>(aa) * (PHI_N + 1)];
+    return row[i] + (row[i + 1] - row[i]) * t;
+  };
+  const double tab = at(a) + (at(a + 1) - at(a)) * ta;
+  return tab * oseen_factor(re) / oseen_factor(rc);
+}
 
 FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(OWN), hc(0.0), rho_f(0.0),
-    eps_min(0.2), pair_cut(2.5), pair_limit(2.0), pair_relax(0.05), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
-    phi_hi(std::log(1e4)), fprev(nullptr), ieps(-1), stage(FWD_EPS), nmax(0),
+    Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(SUSPENSION), hc(0.0), rho_f(0.0),
+    eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
+    phi_hi(std::log(1e4)), psi_d(0.0), ieps(-1), stage(FWD_EPS), nmax(0),
     pair(nullptr), fdens(nullptr), fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
@@ -217,15 +224,12 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     } else if (kw == "hc") hc = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
     else if (kw == "rho_f") rho_f = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
     else if (kw == "eps_min") eps_min = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-    else if (kw == "pair_cut") pair_cut = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-    else if (kw == "pair_limit") pair_limit = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-    else if (kw == "pair_relax") pair_relax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
     else if (kw == "self_correction") {
       const std::string v = arg[iarg + 1];
-      if (v == "pairs") self_correction = PAIRS;
-      else if (v == "own" || v == "yes") self_correction = OWN;
+      if (v == "own" || v == "yes") self_correction = OWN;
+      else if (v == "suspension") self_correction = SUSPENSION;
       else if (v == "no") self_correction = NONE;
-      else error->all(FLERR, "fix sph/dem/couple self_correction must be pairs, own, yes (= own) or no, got {}", v);
+      else error->all(FLERR, "fix sph/dem/couple self_correction must be suspension, own, yes (= own) or no, got {}", v);
     }
     else error->all(FLERR, "Illegal fix sph/dem/couple keyword {}", kw);
   }
@@ -234,11 +238,6 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   if (hc <= 0.0) error->all(FLERR, "fix sph/dem/couple needs hc > 0, got {}", hc);
   if (rho_f <= 0.0) error->all(FLERR, "fix sph/dem/couple needs rho_f > 0, got {}", rho_f);
   if (eps_min <= 0.0 || eps_min >= 1.0) error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
-  if (pair_cut <= 0.0 || pair_cut > 16.0)
-    error->all(FLERR, "fix sph/dem/couple needs 0 < pair_cut <= 16 (units of hc), got {}", pair_cut);
-  if (pair_relax <= 0.0 || pair_relax > 1.0)
-    error->all(FLERR, "fix sph/dem/couple needs 0 < pair_relax <= 1, got {}", pair_relax);
-  if (pair_limit <= 0.0) error->all(FLERR, "fix sph/dem/couple needs pair_limit > 0, got {}", pair_limit);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
     error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
   cut = 2.0 * hc;
@@ -249,39 +248,16 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   if (std::fabs(kappa_fourier - kappa) > 1e-6 * kappa)
     error->all(FLERR, "fix sph/dem/couple: Oseen table kappa {} differs from the radial kappa {}",
                kappa_fourier, kappa);
-  const PairQuadrature quadrature;
-  const int npair = static_cast<int>(std::ceil(pair_cut * PAIR_PER_HC)) + 2;
-  pair_a.resize(npair);
-  pair_b.resize(npair);
-  for (int i = 0; i < npair; i++) quadrature(static_cast<double>(i) / PAIR_PER_HC, pair_a[i], pair_b[i]);
-  for (int i = 0; i < PROBES; i++) quadrature(probe_rho[i], probe_a[i], probe_b[i]);
-  // (3 / rho_c^3) int_0^rho_c (A + B / 3) rho^2 d rho, trapezoid on the table
-  pair_mean = 0.0;
-  {
-    const int nc = static_cast<int>(std::floor(pair_cut * PAIR_PER_HC));
-    auto g = [&](int i) { const double r = static_cast<double>(i) / PAIR_PER_HC; return (pair_a[i] + pair_b[i] / 3.0) * r * r; };
-    for (int i = 1; i <= nc; i++) pair_mean += 0.5 * (g(i - 1) + g(i)) / PAIR_PER_HC;
-    const double tail = pair_cut - static_cast<double>(nc) / PAIR_PER_HC;
-    pair_mean += tail * g(nc);
-    pair_mean *= 3.0 / (pair_cut * pair_cut * pair_cut);
-  }
-  FixSPHDEMCouple::grow_arrays(atom->nmax);
-  atom->add_callback(Atom::GROW);
-  for (int i = 0; i < atom->nmax; i++)
-    for (int k = 0; k < 6; k++) fprev[i][k] = 0.0;
-  maxexchange = 6;
   comm_forward = 5;
   comm_reverse = 3;
   vector_flag = 1;
-  size_vector = 10;
+  size_vector = 8;
   extvector = 0;
   global_freq = 1;
 }
 
 FixSPHDEMCouple::~FixSPHDEMCouple()
 {
-  atom->delete_callback(id, Atom::GROW);
-  memory->destroy(fprev);
   memory->destroy(fdens);
   memory->destroy(fmu);
   memory->destroy(fvol);
@@ -307,20 +283,42 @@ void FixSPHDEMCouple::init()
     if (modify->fmask[k] & POST_FORCE)
       error->all(FLERR, "fix sph/dem/couple must be defined before fix {} ({}), which adds a force",
                  modify->fix[k]->id, modify->fix[k]->style);
-  const double reach = std::max(cut, self_correction == PAIRS ? pair_cut * hc : 0.0);
-  const double need = reach + neighbor->skin;
+  const double need = cut + neighbor->skin;
   if (comm->get_comm_cutoff() < need)
-    error->all(FLERR, "fix sph/dem/couple needs ghost atoms within max(2, pair_cut) hc + skin = {}: "
-               "comm_modify cutoff {}", need, need);
+    error->all(FLERR, "fix sph/dem/couple needs ghost atoms within 2 hc + skin = {}: comm_modify cutoff {}",
+               need, need);
+  if (self_correction == SUSPENSION) {
+    // the structure factor is that of spheres of one diameter
+    double dlo = std::numeric_limits<double>::max(), dhi = 0.0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & solid_bit) {
+        dlo = std::min(dlo, 2.0 * atom->radius[i]);
+        dhi = std::max(dhi, 2.0 * atom->radius[i]);
+      }
+    double loc[2] = {-dlo, dhi}, glob[2];
+    MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
+    dlo = -glob[0];
+    dhi = glob[1];
+    if (dhi <= 0.0) error->all(FLERR, "fix sph/dem/couple self_correction suspension: the solid group has no sphere");
+    if (dhi - dlo > 1e-9 * dhi)
+      error->all(FLERR, "fix sph/dem/couple self_correction suspension needs spheres of one diameter, got {} to {}", dlo, dhi);
+    if (psi_d != dhi) suspension_table(dhi);
+    // the series of py_structure at q = 0 must give the closed-form PY compressibility
+    for (double eta : {0.1, 0.3}) {
+      const double s0 = py_structure(0.0, eta), exact = std::pow(1.0 - eta, 4) / std::pow(1.0 + 2.0 * eta, 2);
+      if (std::fabs(s0 - exact) > 1e-12) error->all(FLERR, "fix sph/dem/couple: PY S(0) {} at {} differs from {}", s0, eta, exact);
+    }
+  }
   if (comm->me == 0) {
-    static const char *names[] = {"no", "own", "pairs"};
-    std::string probes;
-    for (int i = 0; i < PROBES; i++) probes += fmt::format(" {:.12g} {:.12g}", probe_a[i], probe_b[i]);
-    utils::logmesg(lmp, "sph/dem/couple: hc {:.8g} support {:.8g} pair_cut {:.8g} pair_relax {:.8g} pair_limit {:.8g} self_correction {} "
-                   "pair mobility 6 pi mu hc (A B) at r/hc 0 1 2 4 6 8{} ball mean {:.12g} kappa {:.12g} kappa_fourier {:.12g} "
+    static const char *names[] = {"no", "own", "suspension"};
+    utils::logmesg(lmp, "sph/dem/couple: hc {:.8g} support {:.8g} self_correction {} kappa {:.12g} kappa_fourier {:.12g} "
                    "oseen phi(Re_h 0.1 1 10 100) {:.10g} {:.10g} {:.10g} {:.10g}\n",
-                   hc, cut, pair_cut, pair_relax, pair_limit, names[self_correction], probes, pair_mean, kappa, 6.0 * M_PI * u0_table,
+                   hc, cut, names[self_correction], kappa, 6.0 * M_PI * u0_table,
                    oseen_factor(0.1), oseen_factor(1.0), oseen_factor(10.0), oseen_factor(100.0));
+    if (self_correction == SUSPENSION)
+      utils::logmesg(lmp, "sph/dem/couple: suspension d/hc {:.10g} u_S/u0 at Re_h 0.001 for solid 0.1 0.3 "
+                     "{:.10g} {:.10g} at Re_h 1 {:.10g} {:.10g}\n", psi_d / hc, suspension_factor(0.1, 1e-3),
+                     suspension_factor(0.3, 1e-3), suspension_factor(0.1, 1.0), suspension_factor(0.3, 1.0));
   }
 }
 
@@ -500,18 +498,12 @@ void FixSPHDEMCouple::post_force(int)
   double lo[3], hi[3];
   bounds(lo, hi);
   fluid_cells.build(x, nall, mask, fluid_bit, cut, lo, hi);
-  const bool pairs = self_correction == PAIRS;
-  const double pcut = pair_cut * hc, pcutsq = pcut * pcut;
-  if (pairs) {
-    stage = FWD_FORCE;
-    comm->forward_comm(this, 3);
-    pair_cells.build(x, nall, mask, solid_bit, pcut, lo, hi);
-  }
+  const bool suspension = self_correction == SUSPENSION;
   for (int i = 0; i < nall; i++) react[i][0] = react[i][1] = react[i][2] = 0.0;
   const double cutsq = cut * cut;
-  double total[3] = {0.0, 0.0, 0.0}, slip_max = 0.0, uncorrected = 0.0, npairs = 0.0, dropped = 0.0;
+  double total[3] = {0.0, 0.0, 0.0}, slip_max = 0.0, uncorrected = 0.0;
   std::vector<int> nb;
-  std::vector<double> wt, fnew(6 * static_cast<size_t>(nlocal), 0.0);
+  std::vector<double> wt;
   for (int p = 0; p < nlocal; p++) {
     if (!(mask[p] & solid_bit)) continue;
     nb.clear();
@@ -550,44 +542,20 @@ void FixSPHDEMCouple::post_force(int)
       wv[k] = uf[k] - v[p][k];
     }
     difelice(wv, e, d, rho_f, mu, drag);
-    // the other spheres' disturbance of u_f from their last forces: sum_q (M(x_p - x_q) - Mbar) f_q,
-    // Mbar the mean of M over the ball: a uniform distribution of neighbours drives no flow
-    // (the suspension's back-flow balances it), only their departures from it do
-    double pv[3] = {0.0, 0.0, 0.0};
-    if (pairs) {
-      const double scale = 1.0 / (6.0 * M_PI * mu * hc);
-      near(this, x[p], pair_cells.n, pair_cells.lo, pair_cells.size, pair_cells.head, pair_cells.next,
-           [&](int q) {
-             if (q == p) return;
-             double dx[3], rsq = 0.0;
-             for (int k = 0; k < 3; k++) {
-               dx[k] = x[p][k] - x[q][k];
-               rsq += dx[k] * dx[k];
-             }
-             if (rsq >= pcutsq || rsq == 0.0) return;
-             const double r = std::sqrt(rsq);
-             double a, b;
-             pair_mobility(r, a, b);
-             const double along = (dx[0] * fprev[q][0] + dx[1] * fprev[q][1] + dx[2] * fprev[q][2]) / rsq;
-             for (int k = 0; k < 3; k++) pv[k] += scale * ((a - pair_mean) * fprev[q][k] + b * along * dx[k]);
-             npairs += 1.0;
-           });
-      // relaxed in time towards the sum of the neighbours' lagged forces
-      for (int k = 0; k < 3; k++) pv[k] = fprev[p][3 + k] + pair_relax * (pv[k] - fprev[p][3 + k]);
-    }
-    // undisturbed slip w = w0 + add + M(|w|) (f_b + beta(|w|) w), w0 = u_f - v_p, M = kappa
-    // phi(Re_h) / (6 pi mu hc), Re_h = rho_f |w| hc / mu: w is parallel to b = w0 + add + M f_b
-    // and |w| (1 - M beta) = |b|, solved for |w| by bracketing and bisection. Where M beta reaches
-    // 1 (a dense suspension with hc near d_p: the sphere's own disturbance would match its slip)
-    // there is no such w (returns false).
+    // undisturbed slip w = w0 + M(|w|) (f_b + beta(|w|) w), w0 = u_f - v_p, M = kappa phi(Re_h)
+    // / (6 pi mu hc) (`suspension`: phi is u_S / u0 at the solid fraction 1 - e), Re_h = rho_f |w|
+    // hc / mu: w is parallel to b = w0 + M f_b and |w| (1 - M beta) = |b|, solved for |w| by
+    // bracketing and bisection. Where M beta reaches 1 (the sphere's disturbance would match its
+    // slip) there is no such w (returns false).
     const double m0 = kappa / (6.0 * M_PI * mu * hc);
-    auto solve = [&](const double add[3], double ws[3]) {
+    auto solve = [&](double ws[3]) {
       double dir[3];
       auto excess = [&](double sl) {
-        const double m = m0 * oseen_factor(rho_f * sl * hc / mu);
+        const double re_h = rho_f * sl * hc / mu;
+        const double m = m0 * (suspension ? suspension_factor(1.0 - e, re_h) : oseen_factor(re_h));
         double bn = 0.0;
         for (int k = 0; k < 3; k++) {
-          dir[k] = wv[k] + add[k] + m * fb[k];
+          dir[k] = wv[k] + m * fb[k];
           bn += dir[k] * dir[k];
         }
         bn = std::sqrt(bn);
@@ -598,9 +566,13 @@ void FixSPHDEMCouple::post_force(int)
         const double beta = sl > 0.0 ? std::sqrt(fk[0] * fk[0] + fk[1] * fk[1] + fk[2] * fk[2]) / sl : 0.0;
         return sl * (1.0 - m * beta) - bn;
       };
-      double start = 0.0;
-      for (int k = 0; k < 3; k++) start += (wv[k] + add[k]) * (wv[k] + add[k]);
-      double lo = 0.0, hi = std::max(std::sqrt(start), 1e-300);
+      // |b| <= |w0| + m0 |f_b| (phi <= 1): the bracket starts there
+      double w0 = 0.0, fbn = 0.0;
+      for (int k = 0; k < 3; k++) {
+        w0 += wv[k] * wv[k];
+        fbn += fb[k] * fb[k];
+      }
+      double lo = 0.0, hi = std::max(std::sqrt(w0) + m0 * std::sqrt(fbn), 1e-300);
       bool found = excess(hi) > 0.0;
       for (int it = 0; it < 80 && !found; it++) {
         lo = hi;
@@ -618,20 +590,9 @@ void FixSPHDEMCouple::post_force(int)
       return true;
     };
     if (self_correction != NONE) {
-      const double none[3] = {0.0, 0.0, 0.0};
-      double own[3], both[3];
-      if (solve(none, own)) {
-        // the lagged pair term corrects the slip, it is not its source: where it exceeds
-        // pair_limit times the own-corrected slip, or the solve with it has no root (a cluster in
-        // which the neighbours' mobilities times their drag reach 1), it is dropped and counted
-        double pn = 0.0, on = 0.0;
-        for (int k = 0; k < 3; k++) {
-          pn += pv[k] * pv[k];
-          on += own[k] * own[k];
-        }
-        const bool use = pairs && pn <= pair_limit * pair_limit * on && solve(pv, both);
-        if (pairs && !use) dropped += 1.0;
-        for (int k = 0; k < 3; k++) wv[k] = use ? both[k] : own[k];
+      double ws[3];
+      if (solve(ws)) {
+        for (int k = 0; k < 3; k++) wv[k] = ws[k];
         difelice(wv, e, d, rho_f, mu, drag);
       } else
         uncorrected += 1.0;
@@ -639,8 +600,6 @@ void FixSPHDEMCouple::post_force(int)
     double s2 = 0.0;
     for (int k = 0; k < 3; k++) {
       fc[k] = fb[k] + drag[k];
-      fnew[6 * p + k] = fc[k];
-      fnew[6 * p + 3 + k] = pv[k];
       f[p][k] += fc[k];
       total[k] += fc[k];
       s2 += wv[k] * wv[k];
@@ -650,10 +609,6 @@ void FixSPHDEMCouple::post_force(int)
     for (size_t n = 0; n < nb.size(); n++)
       for (int k = 0; k < 3; k++) react[nb[n]][k] -= fc[k] * wt[n] * inv;
   }
-  // every sphere read the others' last forces above; now they become this step's
-  for (int p = 0; p < nlocal; p++)
-    if (mask[p] & solid_bit)
-      for (int k = 0; k < 6; k++) fprev[p][k] = fnew[6 * p + k];
   stage = REV_REACTION;
   comm->reverse_comm(this);
   for (int i = 0; i < nlocal; i++)
@@ -662,37 +617,11 @@ void FixSPHDEMCouple::post_force(int)
   MPI_Allreduce(total, out + 3, 3, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&slip_max, out + 6, 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(&uncorrected, out + 7, 1, MPI_DOUBLE, MPI_SUM, world);
-  double counts[2] = {npairs, dropped};
-  MPI_Allreduce(counts, out + 8, 2, MPI_DOUBLE, MPI_SUM, world);
 }
 
 double FixSPHDEMCouple::compute_vector(int n)
 {
-  return (n >= 0 && n < 10) ? out[n] : 0.0;
-}
-
-/* ---------------------------------------------------------------------- */
-
-void FixSPHDEMCouple::grow_arrays(int n)
-{
-  memory->grow(fprev, n, 6, "sph/dem/couple:fprev");
-}
-
-void FixSPHDEMCouple::copy_arrays(int i, int j, int)
-{
-  for (int k = 0; k < 6; k++) fprev[j][k] = fprev[i][k];
-}
-
-int FixSPHDEMCouple::pack_exchange(int i, double *buf)
-{
-  for (int k = 0; k < 6; k++) buf[k] = fprev[i][k];
-  return 6;
-}
-
-int FixSPHDEMCouple::unpack_exchange(int nlocal, double *buf)
-{
-  for (int k = 0; k < 6; k++) fprev[nlocal][k] = buf[k];
-  return 6;
+  return (n >= 0 && n < 8) ? out[n] : 0.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -704,8 +633,6 @@ int FixSPHDEMCouple::pack_forward_comm(int n, int *list, double *buf, int, int *
   for (int ii = 0; ii < n; ii++) {
     const int j = list[ii];
     if (stage == FWD_EPS) buf[m++] = eps[j];
-    else if (stage == FWD_FORCE)
-      for (int k = 0; k < 3; k++) buf[m++] = fprev[j][k];
     else {
       for (int k = 0; k < 3; k++) buf[m++] = fdens[j][k];
       buf[m++] = fmu[j];
@@ -721,8 +648,6 @@ void FixSPHDEMCouple::unpack_forward_comm(int n, int first, double *buf)
   double *eps = atom->dvector[ieps];
   for (int i = first; i < first + n; i++) {
     if (stage == FWD_EPS) eps[i] = buf[m++];
-    else if (stage == FWD_FORCE)
-      for (int k = 0; k < 3; k++) fprev[i][k] = buf[m++];
     else {
       for (int k = 0; k < 3; k++) fdens[i][k] = buf[m++];
       fmu[i] = buf[m++];
@@ -748,5 +673,5 @@ void FixSPHDEMCouple::unpack_reverse_comm(int n, int *list, double *buf)
 
 double FixSPHDEMCouple::memory_usage()
 {
-  return static_cast<double>(nmax) * 8 * sizeof(double) + static_cast<double>(atom->nmax) * 6 * sizeof(double);
+  return static_cast<double>(nmax) * 8 * sizeof(double);
 }
