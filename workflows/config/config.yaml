@@ -36,7 +36,7 @@ presets:
       # CI-sized: the laminar C_s 10 % case only; its step is the Hertz contact time / 12, so the
       # budget ends before the 2-3 R^2/nu of development (over_budget with its last window;
       # lammps/README.md, "SPH-DEM pipe adapter")
-      particle_laden: {ladder: [10], budget_s: 60, section_length_R: 1.0, scheme: paper, cases: [cs10_cmc],
+      particle_laden: {ladder: [10], budget_s: 60, section_length_R: 1.0, scheme: paper, self_correction: suspension, cases: [cs10_cmc],
                        max_sample_windows: 1, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   default:
     openfoam:
@@ -61,7 +61,7 @@ presets:
                        packing_seed: 1}
     sph_dem:
       # the paper's WCSPH (the coupling's fluid scheme); the section of cfd_dem's default
-      particle_laden: {ladder: [10, 15, 20], budget_s: 7200, section_length_R: 2.0, scheme: paper,
+      particle_laden: {ladder: [10, 15, 20], budget_s: 7200, section_length_R: 2.0, scheme: paper, self_correction: suspension,
                        max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   paper:
     openfoam:
@@ -80,7 +80,7 @@ presets:
                        packing_seed: 1}
     sph_dem:
       # paper spacing 0.6 mm (D/dp 67) is a cost-model point
-      particle_laden: {ladder: [20, 30, 67], budget_s: 86400, section_length_R: 4.0, scheme: paper,
+      particle_laden: {ladder: [20, 30, 67], budget_s: 86400, section_length_R: 4.0, scheme: paper, self_correction: suspension,
                        max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
 
 cases:
