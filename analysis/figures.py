@@ -21,6 +21,7 @@ from pipebench.result import read_result  # noqa: E402
 from pipebench.tables import atomic_file  # noqa: E402
 from pipebench.status import FAILED, OK, OVER_BUDGET, UNSTABLE  # noqa: E402
 
+from .methods import pair_notes  # noqa: E402
 from .summary import (PARTICLE_FAMILIES, binned_measured, is_turbulent, method_label,  # noqa: E402
                       pending_row, result_row, write_csv_atomic)
 
@@ -131,6 +132,11 @@ def _particle_panels(ax_u, ax_c, case, runs):
                   label=f"{tag}: lower {a.get('c_over_cs_lower_mean', math.nan):.2f}, "
                         f"upper {a.get('c_over_cs_upper_mean', math.nan):.2f}, "
                         f"{a['wall_s']:.0f} s")
+    notes = pair_notes([ds for _, ds in runs])  # the numbers of results/tables/particle_methods*.csv
+    if notes:  # headroom above the profiles for the box
+        ax_u.set_ylim(top=ax_u.get_ylim()[1] * (1.08 + 0.06 * len(notes)))
+        ax_u.text(0.02, 0.98, "\n".join(notes), transform=ax_u.transAxes, fontsize=4.5, va="top",
+                  bbox={"boxstyle": "round", "fc": "white", "ec": "0.6", "alpha": 0.8})
     for ax, ylabel, what in ((ax_u, "u/U", "velocity"), (ax_c, "c/C_s", "concentration")):
         ax.axvline(0.0, color="0.7", lw=0.5)
         ax.set_title(f"{case}: {what} (r < 0: lower half, gravity side)", fontsize=8)
