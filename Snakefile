@@ -66,6 +66,7 @@ rule all:
         "results/tables/paper_vs_pipebench_all.csv",
         "results/tables/stability.csv",
         "results/figures/stability.png",
+        "results/tables/particle_methods.csv",
         cost_outputs("all"),
         scene_pictures("all"),
 

@@ -150,9 +150,9 @@ def choose_run(config, key, runs, pending=None):
     return _side(key, NOT_RUN, "no result: " + (", ".join(missing) or "no level listed"))
 
 
-def _verdict(family, status, rms_liquid, stale):
-    if status != OK:
-        return "not judged: a method is not ok"
+def _verdict(family, not_ok, rms_liquid, stale):
+    if not_ok:
+        return "not judged: " + ", ".join(f"{s['method']} {s['status']}" for s in not_ok)
     if family != LAMINAR_FAMILY:
         return "no bar (turbulent)"
     if not math.isfinite(rms_liquid):
@@ -179,7 +179,7 @@ def pair_row(config, case, a, b):
     if not not_ok:
         row.update(pair_numbers(a["ds"], b["ds"], c["U"], f"{case} {a['method']} {a['level']}",
                                 f"{case} {b['method']} {b['level']}"))
-    row["verdict"] = _verdict(c["family"], row["status"], row.get("rms_u_liquid", math.nan),
+    row["verdict"] = _verdict(c["family"], not_ok, row.get("rms_u_liquid", math.nan),
                               row.get("stale_a") or row.get("stale_b"))
     return row
 

@@ -90,8 +90,13 @@ def figure_pept(fig):
     return [pept[case] for case in figure_cases(fig) if case in pept]
 
 
+# the particle-laden figures, whose targets also compare their coupled methods (issue 16)
+PARTICLE_FIGURES = [f for f in FIGURES if FIGURE_FAMILIES[f].startswith("particle_laden")]
+
+
 def figure_outputs(fig):
-    return [f"results/figures/{fig}.png", f"results/figures/{fig}.svg", f"results/tables/{fig}.csv"]
+    out = [f"results/figures/{fig}.png", f"results/figures/{fig}.svg", f"results/tables/{fig}.csv"]
+    return out + ([f"results/tables/particle_methods_{fig}.csv"] if fig in PARTICLE_FIGURES else [])
 
 
 # Figs 11-13 at smoke size: the CFD-DEM runs are CI's check of the DPMFoam adapter

@@ -43,6 +43,7 @@ rule report:
         "results/tables/dem_contact.csv",
         "results/tables/paper_vs_pipebench_all.csv",
         "results/tables/stability.csv",
+        "results/tables/particle_methods.csv",
         cost_outputs("all"),
         scene_pictures("all"),
     output:
