@@ -5,6 +5,7 @@ The coupling itself (porosity, drag, momentum, settling) is verified in tests/te
 """
 
 import copy
+import json
 import math
 
 import numpy as np
@@ -123,3 +124,25 @@ def test_smoke_case_runs_into_the_result_contract(config, tmp_path):
     ok = np.isfinite(up) & np.isfinite(ul)
     assert abs(np.mean(up[ok]) / np.mean(ul[ok]) - 1) < 0.08, (up, ul)
     assert math.isfinite(a["eps_min"]) and 0.2 < a["eps_min"] < a["eps_max"] <= 1.0
+
+
+def test_developed_test_waits_for_the_particle_height(config, tmp_path):
+    """As cfd_dem's: the rendered control carries gravity across the pipe and the preset's
+    settle_rate and settle_window_s; the driver's trend of the window mean sphere height (R per
+    s, the first window left out) recovers a linear settling and is NaN until two windows."""
+    from solver_adapters.lammps import drive
+
+    cfg = smoke(config)
+    cfg["presets"]["smoke"]["sph_dem"]["particle_laden"].update(settle_rate=0.02, settle_window_s=0.5)
+    scene = build_scene(validate_config(cfg), "cs10_cmc", "sph_dem", "L0")
+    case = sph_dem.render_spheres(scene, tmp_path / "case", np.array([[0.01, 0.0, 0.0]]), [0.004])
+    ctl = json.loads((case / sph_dem.CONTROL_NAME).read_text())
+    g = np.asarray(scene.gravity, dtype=float)
+    assert ctl["settle_rate"] == 0.02 and ctl["settle_window_s"] == 0.5
+    np.testing.assert_allclose(ctl["down"], g[1:] / np.linalg.norm(g[1:]))
+    span = ctl["window_steps"] * ctl["dt"]
+    snap = {"sy": np.array([0.2, 0.4]) * ctl["R"] * -ctl["down"][0], "sz": np.array([0.2, 0.4]) * ctl["R"] * -ctl["down"][1]}
+    assert drive.sphere_height(snap, ctl) == pytest.approx(0.3)
+    windows = [{"height": 9.0}] + [{"height": 0.3 - 0.05 * span * k} for k in range(12)]
+    assert drive.settle_trend(windows[:2], ctl) != drive.settle_trend(windows[:2], ctl)    # NaN: one window
+    assert drive.settle_trend(windows, ctl) == pytest.approx(-0.05, rel=1e-9)

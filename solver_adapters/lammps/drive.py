@@ -318,7 +318,8 @@ class Windows:
     def add(self, steps, flux, snap, a):
         """Add a chunk; True when it completes a window."""
         profile = bin_lagrangian(snap["y"], snap["z"], snap["u"], self.ctl["R"])[0]
-        self.chunks.append({"flux": flux, "profile": profile, "snap": snap, "drive": a})
+        self.chunks.append({"flux": flux, "profile": profile, "snap": snap, "drive": a,
+                            "height": sphere_height(snap, self.ctl)})
         self.steps += steps
         if self.steps < self.ctl["window_steps"]:
             return False
@@ -336,8 +337,28 @@ def thin(chunks):
     return [chunks[k] for k in keep] if chunks else []
 
 
+def sphere_height(snap, ctl):
+    """SPH-DEM: the spheres' mean height against gravity across the pipe, over R (NaN without
+    spheres or gravity)."""
+    down = ctl.get("down")
+    if not ctl.get("coupled") or down is None or not len(snap.get("sy", ())):
+        return math.nan
+    return -float(np.mean(snap["sy"] * down[0] + snap["sz"] * down[1])) / ctl["R"]
+
+
+def settle_trend(windows, ctl):
+    """The least-squares trend of the window mean sphere height, R per s, over the windows of the
+    last settle_window_s (at least two, the first window excluded); NaN until there are two."""
+    span = ctl["window_steps"] * ctl["dt"]
+    n = max(2, math.ceil(ctl["settle_window_s"] / span - 1e-9))
+    h = np.array([w["height"] for w in windows[1:]][-n:])
+    if len(h) < 2 or not np.all(np.isfinite(h)):
+        return math.nan
+    return float(np.polyfit(np.arange(len(h)) * span, h, 1)[0])
+
+
 def window_summary(chunks):
-    w = {key: float(np.mean([c[key] for c in chunks])) for key in ("flux", "drive")}
+    w = {key: float(np.mean([c[key] for c in chunks])) for key in ("flux", "drive", "height")}
     w["profile"] = section_mean([c["profile"] for c in chunks])
     w["kept"] = thin(chunks)
     return w
@@ -457,11 +478,20 @@ def window_done(ctl, out, windows, sampled, monitor):
     tested = windows.done[1:]
     out["steady_change"] = window_change(tested, ctl["U"], ctl["drive"])
     steady = window_steady(tested, ctl["U"], ctl["drive"], ctl["steady_tolerance"])
+    if ctl.get("coupled") and ctl.get("down") is not None:
+        # developed as cfd_dem: the particle height no longer trends (the liquid settles first)
+        trend_now = settle_trend(windows.done, ctl)
+        out["settle_trend_R_per_s"] = trend_now
+        out["settled"] = bool(abs(trend_now) <= ctl["settle_rate"])
+        steady = steady and out["settled"]
     w = windows.done[-1]
     noise = profile_noise(windows.done[-STEADY_WINDOWS:])
     noise = noise[np.isfinite(noise)]
     monitor.write(json.dumps({"window": len(windows.done), "step": out["n_steps"], "change": out["steady_change"],
                               "steady": steady, "sampling": out["steady"], "flux": w["flux"], "drive": w["drive"],
+                              "height": None if math.isnan(w["height"]) else w["height"],
+                              "settle_trend": None if math.isnan(out.get("settle_trend_R_per_s", math.nan))
+                              else out["settle_trend_R_per_s"],
                               "profile_noise": float(np.sqrt(np.mean(noise**2))) / ctl["U"] if noise.size else None})
                   + "\n")
     if not out["steady"]:

@@ -53,6 +53,8 @@ CONTACT_STEPS = 12
 # the paper's Table 2 contact (references/paper_tables.yaml), the one `cfd_dem` uses
 CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}
 CS_TOLERANCE = 0.01
+# the developed test's particle-height trend, as cfd_dem's (dpmfoam/chunks.py developed)
+SETTLE_RATE, SETTLE_WINDOW_S = 0.07, 0.9
 
 
 def coupled_of(scene, p):
@@ -132,9 +134,20 @@ def render_spheres(scene, case_dir, spheres, d, packing_C_s=None):
                 "packing_C_s": float(vol if packing_C_s is None else packing_C_s),
                 "eps_start_min": float(eps[fluid].min()), "eps_start_mean": float(eps[fluid].mean()),
                 "fluid_mass": float(np.sum(eps[fluid]) * p.rho0 * p.dp**3),
-                "overlap_limit": float(scene.settings.get("max_overlap_dp", 0.05)), "eps_floor": c.eps_min})
+                "overlap_limit": float(scene.settings.get("max_overlap_dp", 0.05)), "eps_floor": c.eps_min,
+                "self_correction": c.self_correction, "down": down_of(scene),
+                "settle_rate": float(scene.settings.get("settle_rate", SETTLE_RATE)),
+                "settle_window_s": float(scene.settings.get("settle_window_s", SETTLE_WINDOW_S))})
     (case_dir / CONTROL_NAME).write_text(json.dumps(ctl, indent=1))
     return case_dir
+
+
+def down_of(scene):
+    """Unit vector of gravity across the pipe (y, z) or None: the particle height is measured
+    against it."""
+    g = np.asarray(scene.gravity, dtype=float)[1:]
+    n = float(np.linalg.norm(g))
+    return (g / n).tolist() if n > 0 else None
 
 
 def write_data(path, p, pos, types, eps, u, spheres, d, rho_s, u_s, solid_type):
@@ -205,13 +218,14 @@ def read(scene, case_dir, run):
         "n_particles": ctl["n_spheres"], "d_p": q.d_p, "rho_s": q.rho_s, "C_s_target": q.C_s,
         "coupling": f"fix sph/dem/couple: unresolved, locally averaged (Anderson-Jackson model A), "
                     f"Di Felice drag, V_p(-grad P + div tau), hc {ctl['hc'] / q.d_p:g} d_p, "
-                    "Stokes self-induced velocity correction",
+                    f"self_correction {ctl.get('self_correction', 'own')}",
         "contact": "E {E:g} Pa, nu {nu}, e {e}, mu {mu} (Hertz-Mindlin, coeff_restitution)".format(**CONTACT),
         "mesh": attrs.get("mesh", "") + f", {ctl['n_spheres']} spheres",
         "eps_start_min": ctl["eps_start_min"], "eps_start_mean": ctl["eps_start_mean"],
         "C_s_packing": ctl["packing_C_s"],
     })
-    for key in ("eps_min", "eps_max", "eps_clamped", "overlap_max_over_dp", "spheres_lost", "self_uncorrected_max"):
+    for key in ("eps_min", "eps_max", "eps_clamped", "overlap_max_over_dp", "spheres_lost", "self_uncorrected_max",
+                "settle_trend_R_per_s", "settled"):
         if key in out:
             attrs[key] = out[key]
     profiles = {"u_liquid": ds["u_liquid"].values, "u_liquid_std": ds["u_liquid_std"].values}

@@ -60,9 +60,9 @@ presets:
                        sample_every: 20, settle_rate: 0.01, settle_window_s: 5.0, max_overlap_dp: 0.05,
                        packing_seed: 1}
     sph_dem:
-      # the paper's WCSPH (the coupling's fluid scheme); the section of cfd_dem's default
+      # the paper's WCSPH (the coupling's fluid scheme); the section and developed test of cfd_dem's default
       particle_laden: {ladder: [10, 15, 20], budget_s: 7200, section_length_R: 2.0, scheme: paper, self_correction: suspension,
-                       max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
+                       settle_rate: 0.01, settle_window_s: 5.0, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   paper:
     openfoam:
       # paper mesh 1-4 mm: 5-20 cells across R; the finer levels are the harness's own
@@ -81,7 +81,7 @@ presets:
     sph_dem:
       # paper spacing 0.6 mm (D/dp 67) is a cost-model point
       particle_laden: {ladder: [20, 30, 67], budget_s: 86400, section_length_R: 4.0, scheme: paper, self_correction: suspension,
-                       max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
+                       settle_rate: 0.005, settle_window_s: 10.0, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
 
 cases:
   # Fig 6: laminar Newtonian, water, U = Re mu / (rho D)

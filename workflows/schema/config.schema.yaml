@@ -164,8 +164,8 @@ $defs:
       max_chunks: {description: "CFD-DEM controller: most chunks before sampling starts", type: integer, minimum: 1, maximum: 1000}
       flux_tolerance: {description: "CFD-DEM controller: allowed |U_measured/U - 1| at steady state", type: number, exclusiveMinimum: 0, maximum: 0.5}
       window_s: {description: "CFD-DEM sampling window, s of simulated time", type: number, exclusiveMinimum: 0, maximum: 1000}
-      settle_rate: {description: "CFD-DEM developed test: largest trend of the mean particle height, radii per second", type: number, exclusiveMinimum: 0, maximum: 10}
-      settle_window_s: {description: "CFD-DEM developed test: simulated time the particle-height trend is fitted over, s", type: number, exclusiveMinimum: 0, maximum: 1000}
+      settle_rate: {description: "CFD-DEM and SPH-DEM developed test (default 0.07): largest trend of the mean particle height, radii per second", type: number, exclusiveMinimum: 0, maximum: 10}
+      settle_window_s: {description: "CFD-DEM and SPH-DEM developed test (default 0.9): simulated time the particle-height trend is fitted over, s", type: number, exclusiveMinimum: 0, maximum: 1000}
       sample_every: {description: "CFD-DEM sampling: fluid steps between parcel samples", type: integer, minimum: 1, maximum: 100000}
       max_overlap_dp: {description: "CFD-DEM check: largest allowed particle overlap, fraction of d_p", type: number, exclusiveMinimum: 0, maximum: 0.5}
       dt_factor: {description: "time-stepped solvers (sph, cfd_dem, sph_dem): the step as a multiple of the one the bounds give (sph: the tightest of the acoustic, viscous and body-force bounds; cfd_dem: the fluid step `dt`; sph_dem: also the drag and contact bounds); 1 by default, the stability map runs 0.5-2 and beyond", type: number, exclusiveMinimum: 0, maximum: 100}
