@@ -58,10 +58,12 @@ smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES) --report results/report.html
 	@echo "smoke: results/figures/fig06.png results/tables/fig06.csv results/report.html"
 
-# ruff's rule set and snakefmt's line length are in pyproject.toml; both run first, in about a second
+# ruff's rule set and snakefmt's line length are in pyproject.toml; snakemake --lint exits non-zero
+# on any lint; all run first, in a few seconds
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/snakefmt --check Snakefile workflows
+	$(SNAKE) --lint
 
 # the browser test opens the report the smoke target just built: seconds, no second smoke run
 test: setup lint

@@ -65,3 +65,19 @@ def test_one_run_rule_books_each_solver_like_its_adapter(tmp_path, config):
     # the smoke matrix draws every solver, a further SPH scheme and both OpenFOAM bookings
     assert seen == {"openfoam", "sph", "sph@paper", "sph_dem", "cfd_dem"}
     assert {j["threads"] for j in runs if j["wildcards"].get("solver") == "openfoam"} == {"1", "2"}
+
+
+def test_a_job_writes_its_prints_warnings_and_traceback_into_its_log(tmp_path):
+    import pytest
+
+    from workflows.jobs import logged
+
+    log = tmp_path / "job.log"
+    with pytest.raises(ZeroDivisionError):
+        with logged(log):
+            print("fig06: newt_re20 lists solver 'sph'")
+            print("a library's warning", file=sys.stderr)  # where warnings.showwarning writes
+            1 / 0
+    text = log.read_text()
+    assert "fig06: newt_re20 lists solver 'sph'" in text and "a library's warning" in text
+    assert "Traceback" in text and "ZeroDivisionError" in text

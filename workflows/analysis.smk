@@ -20,6 +20,8 @@ rule figure:
             labels={"table": "{fig}"},
         ),
         caption="results/report/captions/{fig}.rst",  # per-run lines the captions include
+    log:
+        "results/logs/figures/{fig}.log",
     wildcard_constraints:
         fig="fig0[6-9]|fig1[0-3]|custom",
     threads: 1
@@ -29,38 +31,15 @@ rule figure:
     params:
         cases=lambda w: figure_cases(w.fig),
     run:
-        from analysis.figures import make_figure
+        from workflows import jobs
 
-        pending = [p for case in params.cases for p in case_pending(case)]
-        for case, solver, _, why in pending:
-            print(f"{wildcards.fig}: {case} lists solver {solver!r}, {why}")
-        from pipebench.result import write_text_atomic
-        from reports.paper_vs import caption_rst
-
-        rows = make_figure(
-            wildcards.fig,
-            config,
-            params.cases,
-            list(input.runs),
-            pending,
-            output.png,
-            output.svg,
-            output.csv,
-            pept=list(input.pept),
-        )
-        write_text_atomic(caption_rst(rows, config), output.caption)
-
-
-def table3_cases():
-    """The cases of the paper's Table 3 rows: Re 100 single phase, C_s 30 vol% laminar."""
-    from analysis.cost import TABLE3_CASES
-
-    return list(TABLE3_CASES.values())
+        pending = cases_pending(params.cases)
+        jobs.figure(wildcards.fig, config, params.cases, input, pending, output, log[0])
 
 
 rule table3:
     input:
-        [p for case in table3_cases() for p in case_runs(case)],
+        table3_runs(),
     output:
         report(
             "results/tables/table3.csv",
@@ -68,20 +47,21 @@ rule table3:
             category="Tables",
             labels={"table": "table3"},
         ),
+    log:
+        "results/logs/tables/table3.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.cost import make_table3
+        from workflows import jobs
 
-        pending = [p for case in table3_cases() for p in case_pending(case)]
-        make_table3(list(input), output[0], config, pending)
+        jobs.table3(config, input, cases_pending(table3_cases()), output[0], log[0])
 
 
 rule smoke_table:
     input:
-        [p for case in config.get("smoke_cases", []) for p in case_runs(case)],
+        smoke_runs(),
     output:
         report(
             "results/tables/smoke.csv",
@@ -89,16 +69,16 @@ rule smoke_table:
             category="Tables",
             labels={"table": "smoke"},
         ),
+    log:
+        "results/logs/tables/smoke.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.figures import figure_table
-        from analysis.summary import write_csv_atomic
+        from workflows import jobs
 
-        rows, _ = figure_table("smoke", config, list(input), [])
-        write_csv_atomic(rows, output[0])
+        jobs.smoke_table(config, input, output[0], log[0])
 
 
 rule fig06:
@@ -147,23 +127,6 @@ rule custom:
         "results/tables/convergence_custom.csv",
 
 
-def convergence_inputs(scope):
-    """One solver's runs of Figs 6-10 (scope openfoam | sph, every scheme), the OpenFOAM runs of the smoke
-    subset (scope smoke), or every run of the cases a --configfile added (scope custom)."""
-    if scope == "custom":
-        return figure_runs("custom")
-    if scope == "smoke":
-        runs, solver = [
-            p for case in config.get("smoke_cases", []) for p in case_runs(case)
-        ], "openfoam"
-    else:
-        runs = [
-            p for fig in ("fig06", "fig07", "fig08", "fig09", "fig10") for p in figure_runs(fig)
-        ]
-        solver = scope
-    return [p for p in runs if split_run_key(p.split("/")[3])[0] == solver]
-
-
 rule convergence:
     input:
         lambda w: convergence_inputs(w.scope),
@@ -174,6 +137,8 @@ rule convergence:
             category="Tables",
             labels={"table": "convergence_{scope}"},
         ),
+    log:
+        "results/logs/tables/convergence_{scope}.log",
     wildcard_constraints:
         scope="openfoam|sph|smoke|custom",
     threads: 1
@@ -181,14 +146,9 @@ rule convergence:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.convergence import convergence_rows, write_convergence_table
-        from analysis.figures import figure_table
+        from workflows import jobs
 
-        rows, datasets = figure_table("all", config, list(input), [])
-        errors = [r["rms_error"] for r in rows[: len(datasets)]]
-        write_convergence_table(
-            convergence_rows(datasets, errors, scalar="wall_shear_stress"), output[0]
-        )
+        jobs.convergence(config, input, output[0], log[0])
 
 
 rule convergence_openfoam:
@@ -211,33 +171,16 @@ rule mesh_agreement:
             category="Tables",
             labels={"table": "mesh_agreement"},
         ),
+    log:
+        "results/logs/tables/mesh_agreement_openfoam.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.meshes import mesh_agreement_rows
-        from analysis.summary import write_csv_atomic
+        from workflows import jobs
 
-        levels = {pair: agreement_levels(pair[0]) for pair in MESH_PAIRS}
-        rows = mesh_agreement_rows(config, levels, run_path)
-        write_csv_atomic(rows, output[0], columns=list(rows[0]))
-
-
-def family_runs(family):
-    """Every run of the built-in figures of one family (Figs 12 and 13 share theirs)."""
-    return [p for fig in FIGURES if FIGURE_FAMILIES[fig] == family for p in figure_runs(fig)]
-
-
-def cost_families(scope):
-    return sorted({FIGURE_FAMILIES[f] for f in (SMOKE_FIGURES if scope == "smoke" else FIGURES)})
-
-
-def cost_outputs(scope):
-    """Error against cost (issue 17): a figure per family of the scope and the scope's table."""
-    return [f"results/figures/cost_{fam}.png" for fam in cost_families(scope)] + [
-        f"results/tables/error_cost_{scope}.csv"
-    ]
+        jobs.mesh_agreement(config, agreement_pairs(), run_path, output[0], log[0])
 
 
 rule cost_figure:
@@ -251,6 +194,8 @@ rule cost_figure:
             labels={"figure": "cost_{family}", "kind": "error vs cost"},
         ),
         caption="results/report/captions/cost_{family}.rst",
+    log:
+        "results/logs/figures/cost_{family}.log",
     wildcard_constraints:
         family="|".join(sorted(set(FIGURE_FAMILIES.values()))),
     threads: 1
@@ -258,12 +203,9 @@ rule cost_figure:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.error_cost import make_cost_figure
-        from pipebench.result import write_text_atomic
-        from reports.paper_vs import caption_rst
+        from workflows import jobs
 
-        _, table = make_cost_figure(wildcards.family, config, list(input), output.png)
-        write_text_atomic(caption_rst(table, config), output.caption)
+        jobs.cost_figure(wildcards.family, config, input, output, log[0])
 
 
 rule error_cost:
@@ -276,6 +218,8 @@ rule error_cost:
             category="Tables",
             labels={"table": "error_cost_{scope}"},
         ),
+    log:
+        "results/logs/tables/error_cost_{scope}.log",
     wildcard_constraints:
         scope="smoke|all",
     threads: 1
@@ -283,8 +227,6 @@ rule error_cost:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.error_cost import COLUMNS, error_cost_rows
-        from analysis.summary import write_csv_atomic
+        from workflows import jobs
 
-        rows = error_cost_rows(config, list(input), cost_families(wildcards.scope))
-        write_csv_atomic(rows, output[0], columns=COLUMNS)
+        jobs.error_cost(config, input, cost_families(wildcards.scope), output[0], log[0])

@@ -1,4 +1,8 @@
-# Helpers shared by the rule files: which runs a figure needs, budgets, pending solvers.
+# Helpers shared by the rule files (which runs a figure needs, budgets, pending solvers). Every
+# function of the workflow lives here, so that the other rule files hold rules only (snakemake
+# --lint); the rules' job bodies are in workflows/jobs.py.
+from pathlib import Path
+
 from pipebench.config import (
     FIGURE_FAMILIES,
     custom_case_names,
@@ -6,6 +10,8 @@ from pipebench.config import (
     regime_settings,
     run_keys,
     split_run_key,
+    stability_config,
+    stability_points,
 )
 from pipebench.status import NOT_AVAILABLE, NOT_RUN
 from solver_adapters import PENDING, available
@@ -71,6 +77,10 @@ def case_pending(case):
     ]
 
 
+def cases_pending(cases):
+    return [p for case in cases for p in case_pending(case)]
+
+
 def pending_reason(key, case=None):
     solver, _ = split_run_key(key)
     if case is not None and available(solver) and selected(solver):
@@ -114,7 +124,7 @@ def run_settings(wildcards):
     )
 
 
-# Per solver of rule `run`: the MPI launcher its adapter uses for ranks > 1 (CFD-DEM runs serial)
+# Per solver of the run rule, the MPI launcher its adapter uses for ranks > 1 (CFD-DEM runs serial)
 # and the scheduling priority; the DPMFoam runs are the longest jobs of a target (minutes each),
 # started first so that the short runs fill the other cores meanwhile.
 RUN_SOLVERS = "openfoam|cfd_dem|sph|sph_dem|sph@[a-z]+"  # sph@scheme: a further scheme of sph
@@ -162,3 +172,116 @@ def agreement_runs():
         for case in pair
         for level in agreement_levels(pair[0])
     ]
+
+
+def agreement_pairs():
+    """The compared levels of each (wedge case, O-grid case) pair."""
+    return {pair: agreement_levels(pair[0]) for pair in MESH_PAIRS}
+
+
+def table3_cases():
+    """The cases of the paper's Table 3 rows: Re 100 single phase, C_s 30 vol% laminar."""
+    from analysis.cost import TABLE3_CASES
+
+    return list(TABLE3_CASES.values())
+
+
+def table3_runs():
+    return [p for case in table3_cases() for p in case_runs(case)]
+
+
+def smoke_runs():
+    return [p for case in config.get("smoke_cases", []) for p in case_runs(case)]
+
+
+def convergence_inputs(scope):
+    """One solver's runs of Figs 6-10 (scope openfoam | sph, every scheme), the OpenFOAM runs of the smoke
+    subset (scope smoke), or every run of the cases a --configfile added (scope custom)."""
+    if scope == "custom":
+        return figure_runs("custom")
+    if scope == "smoke":
+        runs, solver = smoke_runs(), "openfoam"
+    else:
+        runs = [
+            p for fig in ("fig06", "fig07", "fig08", "fig09", "fig10") for p in figure_runs(fig)
+        ]
+        solver = scope
+    return [p for p in runs if split_run_key(p.split("/")[3])[0] == solver]
+
+
+def family_runs(family):
+    """Every run of the built-in figures of one family (Figs 12 and 13 share theirs)."""
+    return [p for fig in FIGURES if FIGURE_FAMILIES[fig] == family for p in figure_runs(fig)]
+
+
+def cost_families(scope):
+    return sorted({FIGURE_FAMILIES[f] for f in (SMOKE_FIGURES if scope == "smoke" else FIGURES)})
+
+
+def cost_outputs(scope):
+    """Error against cost (issue 17): a figure per family of the scope and the scope's table."""
+    return [f"results/figures/cost_{fam}.png" for fam in cost_families(scope)] + [
+        f"results/tables/error_cost_{scope}.csv"
+    ]
+
+
+# Pictures of the scenes (issue 17): one per scene kind, drawn off screen from the case files of
+# the coarsest run of that kind, the smoke figures' runs first (so the smoke target needs no other
+# run), then every figure's and the mesh-agreement runs.
+def picture_kind(path):
+    solver, case = Path(path).parts[3:5]
+    if solver == "openfoam":
+        return (
+            "openfoam_ogrid" if config["cases"][case].get("mesh") == "ogrid" else "openfoam_wedge"
+        )
+    return {"sph": "sph_pipe", "cfd_dem": "cfd_dem", "sph_dem": "sph_dem"}.get(solver)
+
+
+def picture_sources():
+    smoke = [p for fig in SMOKE_FIGURES for p in figure_runs(fig)]
+    rest = [p for fig in FIGURES for p in figure_runs(fig)] + agreement_runs()
+    chosen = {}
+    for path in smoke + rest:
+        chosen.setdefault(picture_kind(path), path)
+    chosen.pop(None, None)
+    return chosen
+
+
+def scene_pictures(scope):
+    runs = (
+        [p for fig in SMOKE_FIGURES for p in figure_runs(fig)]
+        if scope == "smoke"
+        else list(picture_sources().values())
+    )
+    kinds = sorted({picture_kind(p) for p in runs} - {None})
+    return [f"results/figures/scene_{kind}.png" for kind in kinds]
+
+
+def stability_run_path(name):
+    point = stability_points(config)[name]
+    return (
+        f"results/runs/{config['preset']}/stability/{point['solver']}/{name}/"
+        f"{point.get('level', 'L0')}/result.nc"
+    )
+
+
+def stability_runs():
+    return {
+        n: stability_run_path(n)
+        for n, p in stability_points(config).items()
+        if selected(p["solver"])
+    }
+
+
+def stability_pending():
+    return {
+        n: (NOT_RUN if available(p["solver"]) else NOT_AVAILABLE, pending_reason(p["solver"]))
+        for n, p in stability_points(config).items()
+        if not selected(p["solver"])
+    }
+
+
+def stability_point_settings(w):
+    """The regime settings the point runs with (preset's, block's and point's)."""
+    cfg, solver, name, _ = stability_config(config, w.point, w.preset)
+    return next(iter(cfg["presets"][w.preset][solver].values()))

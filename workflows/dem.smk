@@ -63,14 +63,9 @@ rule dem_contact:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.dem_contact import combine, contact_figure
-        from verification.dem.contact import OBLIQUE_COLUMNS
+        from workflows import jobs
 
-        oblique = combine(list(input.oblique), output.oblique, OBLIQUE_COLUMNS)
-        table = combine(list(input.contact), output.csv)
-        contact_figure(table, output.png, output.svg, oblique)
-        with open(log[0], "w") as f:
-            f.write(f"{len(table)} impacts, {len(oblique)} oblique impacts\n")
+        jobs.dem_contact(input.contact, input.oblique, output, log[0])
 
 
 rule dem_packing:
@@ -88,21 +83,9 @@ rule dem_packing:
     params:
         packings=lambda w: dem_settings(config)["packings"],
     run:
-        import shutil
-        from solver_adapters.yade.packing import make_packing
+        from workflows import jobs
 
-        work = log[0].removesuffix(".log")
-        make_packing(
-            int(wildcards.pct) / 100,
-            R=0.02,
-            L=params.packings["L"],
-            d_p=0.004,
-            seed=int(wildcards.seed),
-            out_path=output[0],
-            settle_s=params.packings.get("settle_s", 0.0),
-            work_dir=work,
-        )
-        shutil.copyfile(f"{work}/packing.log", log[0])
+        jobs.dem_packing(wildcards.pct, wildcards.seed, params.packings, output[0], log[0])
 
 
 rule packings:
