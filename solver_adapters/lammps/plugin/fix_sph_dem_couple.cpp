@@ -142,7 +142,8 @@ double FixSPHDEMCouple::oseen_table()
   log_k_grid(k, w2k3);
   auto u = [&](double re) {
     double s = 0.0;
-    for (int i = 0; i <= NK; i++) s += w2k3[i] * (re > 0.0 ? oseen_angular(k[i], re) : 4.0 / (3.0 * k[i] * k[i]));
+    for (int i = 0; i <= NK; i++)
+      s += w2k3[i] * (re > 0.0 ? oseen_angular(k[i], re) : 4.0 / (3.0 * k[i] * k[i]));
     return s;
   };
   const double u0 = u(0.0);
@@ -208,8 +209,8 @@ double FixSPHDEMCouple::suspension_factor(double solid, double re) const
 FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(SUSPENSION), hc(0.0), rho_f(0.0),
     eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
-    phi_hi(std::log(1e4)), psi_d(0.0), ieps(-1), stage(FWD_EPS), nmax(0),
-    pair(nullptr), fdens(nullptr), fmu(nullptr), fvol(nullptr), react(nullptr), out{}
+    phi_hi(std::log(1e4)), psi_d(0.0), ieps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr),
+    fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
     if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple {}: missing value", kw);
@@ -229,15 +230,19 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
       if (v == "own" || v == "yes") self_correction = OWN;
       else if (v == "suspension") self_correction = SUSPENSION;
       else if (v == "no") self_correction = NONE;
-      else error->all(FLERR, "fix sph/dem/couple self_correction must be suspension, own, yes (= own) or no, got {}", v);
-    }
-    else error->all(FLERR, "Illegal fix sph/dem/couple keyword {}", kw);
+      else
+        error->all(FLERR,
+                   "fix sph/dem/couple self_correction must be suspension, own, yes (= own) or no, got {}",
+                   v);
+    } else error->all(FLERR, "Illegal fix sph/dem/couple keyword {}", kw);
   }
   if (!fluid_bit || !solid_bit) error->all(FLERR, "fix sph/dem/couple needs fluid GROUP and solid GROUP");
-  if (fluid_bit == solid_bit) error->all(FLERR, "fix sph/dem/couple: fluid and solid must be different groups");
+  if (fluid_bit == solid_bit)
+    error->all(FLERR, "fix sph/dem/couple: fluid and solid must be different groups");
   if (hc <= 0.0) error->all(FLERR, "fix sph/dem/couple needs hc > 0, got {}", hc);
   if (rho_f <= 0.0) error->all(FLERR, "fix sph/dem/couple needs rho_f > 0, got {}", rho_f);
-  if (eps_min <= 0.0 || eps_min >= 1.0) error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
+  if (eps_min <= 0.0 || eps_min >= 1.0)
+    error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
     error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
   cut = 2.0 * hc;
@@ -277,7 +282,8 @@ void FixSPHDEMCouple::init()
   int flag, cols;
   ieps = atom->find_custom("sph_eps", flag, cols);
   if (ieps < 0 || flag != 1 || cols != 0)
-    error->all(FLERR, "fix sph/dem/couple needs per-atom double d_sph_eps (fix property/atom d_sph_eps ghost yes)");
+    error->all(FLERR,
+               "fix sph/dem/couple needs per-atom double d_sph_eps (fix property/atom d_sph_eps ghost yes)");
   // it reads the pair's force on the fluid: no fix may have added to it before
   for (int k = 0; k < modify->nfix && modify->fix[k] != this; k++)
     if (modify->fmask[k] & POST_FORCE)
@@ -299,26 +305,34 @@ void FixSPHDEMCouple::init()
     MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
     dlo = -glob[0];
     dhi = glob[1];
-    if (dhi <= 0.0) error->all(FLERR, "fix sph/dem/couple self_correction suspension: the solid group has no sphere");
+    if (dhi <= 0.0)
+      error->all(FLERR, "fix sph/dem/couple self_correction suspension: the solid group has no sphere");
     if (dhi - dlo > 1e-9 * dhi)
-      error->all(FLERR, "fix sph/dem/couple self_correction suspension needs spheres of one diameter, got {} to {}", dlo, dhi);
+      error->all(FLERR,
+                 "fix sph/dem/couple self_correction suspension needs spheres of one diameter, got {} to {}",
+                 dlo, dhi);
     if (psi_d != dhi) suspension_table(dhi);
     // the series of py_structure at q = 0 must give the closed-form PY compressibility
     for (double eta : {0.1, 0.3}) {
       const double s0 = py_structure(0.0, eta), exact = std::pow(1.0 - eta, 4) / std::pow(1.0 + 2.0 * eta, 2);
-      if (std::fabs(s0 - exact) > 1e-12) error->all(FLERR, "fix sph/dem/couple: PY S(0) {} at {} differs from {}", s0, eta, exact);
+      if (std::fabs(s0 - exact) > 1e-12)
+        error->all(FLERR, "fix sph/dem/couple: PY S(0) {} at {} differs from {}", s0, eta, exact);
     }
   }
   if (comm->me == 0) {
     static const char *names[] = {"no", "own", "suspension"};
-    utils::logmesg(lmp, "sph/dem/couple: hc {:.8g} support {:.8g} self_correction {} kappa {:.12g} kappa_fourier {:.12g} "
-                   "oseen phi(Re_h 0.1 1 10 100) {:.10g} {:.10g} {:.10g} {:.10g}\n",
-                   hc, cut, names[self_correction], kappa, 6.0 * M_PI * u0_table,
-                   oseen_factor(0.1), oseen_factor(1.0), oseen_factor(10.0), oseen_factor(100.0));
+    utils::logmesg(
+        lmp,
+        "sph/dem/couple: hc {:.8g} support {:.8g} self_correction {} kappa {:.12g} kappa_fourier {:.12g} "
+        "oseen phi(Re_h 0.1 1 10 100) {:.10g} {:.10g} {:.10g} {:.10g}\n",
+        hc, cut, names[self_correction], kappa, 6.0 * M_PI * u0_table, oseen_factor(0.1), oseen_factor(1.0),
+        oseen_factor(10.0), oseen_factor(100.0));
     if (self_correction == SUSPENSION)
-      utils::logmesg(lmp, "sph/dem/couple: suspension d/hc {:.10g} u_S/u0 at Re_h 0.001 for solid 0.1 0.3 "
-                     "{:.10g} {:.10g} at Re_h 1 {:.10g} {:.10g}\n", psi_d / hc, suspension_factor(0.1, 1e-3),
-                     suspension_factor(0.3, 1e-3), suspension_factor(0.1, 1.0), suspension_factor(0.3, 1.0));
+      utils::logmesg(lmp,
+                     "sph/dem/couple: suspension d/hc {:.10g} u_S/u0 at Re_h 0.001 for solid 0.1 0.3 "
+                     "{:.10g} {:.10g} at Re_h 1 {:.10g} {:.10g}\n",
+                     psi_d / hc, suspension_factor(0.1, 1e-3), suspension_factor(0.3, 1e-3),
+                     suspension_factor(0.1, 1.0), suspension_factor(0.3, 1.0));
   }
 }
 
@@ -368,8 +382,8 @@ void FixSPHDEMCouple::bounds(double *lo, double *hi) const
     }
 }
 
-void FixSPHDEMCouple::Cells::build(double **x, int nall, const int *mask, int bit, double cell,
-                                   double *blo, double *bhi)
+void FixSPHDEMCouple::Cells::build(double **x, int nall, const int *mask, int bit, double cell, double *blo,
+                                   double *bhi)
 {
   size = cell;
   long total = 1;
@@ -396,9 +410,9 @@ int FixSPHDEMCouple::Cells::index(const double *p, int d[3]) const
 }
 
 // visit every atom of cells within one cell of point p
-template <class Fn> static void near(const FixSPHDEMCouple *, const double *p, const int *n,
-                                     const double *lo, double size, const std::vector<int> &head,
-                                     const std::vector<int> &next, Fn fn)
+template <class Fn>
+static void near(const FixSPHDEMCouple *, const double *p, const int *n, const double *lo, double size,
+                 const std::vector<int> &head, const std::vector<int> &next, Fn fn)
 {
   int d[3];
   for (int k = 0; k < 3; k++) d[k] = std::min(n[k] - 1, std::max(0, static_cast<int>((p[k] - lo[k]) / size)));
@@ -424,8 +438,8 @@ void FixSPHDEMCouple::porosity()
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & fluid_bit)) continue;
     double solid = 0.0;
-    near(this, x[i], solid_cells.n, solid_cells.lo, solid_cells.size, solid_cells.head,
-         solid_cells.next, [&](int p) {
+    near(this, x[i], solid_cells.n, solid_cells.lo, solid_cells.size, solid_cells.head, solid_cells.next,
+         [&](int p) {
            double rsq = 0.0;
            for (int k = 0; k < 3; k++) rsq += (x[i][k] - x[p][k]) * (x[i][k] - x[p][k]);
            if (rsq >= cutsq) return;
@@ -509,8 +523,8 @@ void FixSPHDEMCouple::post_force(int)
     nb.clear();
     wt.clear();
     double S = 0.0, uf[3] = {0, 0, 0}, fd[3] = {0, 0, 0}, e = 0.0, mu = 0.0, own = 0.0;
-    near(this, x[p], fluid_cells.n, fluid_cells.lo, fluid_cells.size, fluid_cells.head,
-         fluid_cells.next, [&](int b) {
+    near(this, x[p], fluid_cells.n, fluid_cells.lo, fluid_cells.size, fluid_cells.head, fluid_cells.next,
+         [&](int b) {
            double rsq = 0.0;
            for (int k = 0; k < 3; k++) rsq += (x[p][k] - x[b][k]) * (x[p][k] - x[b][k]);
            if (rsq >= cutsq) return;
@@ -594,8 +608,7 @@ void FixSPHDEMCouple::post_force(int)
       if (solve(ws)) {
         for (int k = 0; k < 3; k++) wv[k] = ws[k];
         difelice(wv, e, d, rho_f, mu, drag);
-      } else
-        uncorrected += 1.0;
+      } else uncorrected += 1.0;
     }
     double s2 = 0.0;
     for (int k = 0; k < 3; k++) {

@@ -30,7 +30,9 @@ FixSPHWendlandIntegrate::FixSPHWendlandIntegrate(LAMMPS *lmp, int narg, char **a
   for (int iarg = 3; iarg < narg; iarg++) {
     if (strcmp(arg[iarg], "density_only") == 0) density_only = 1;
     else if (strcmp(arg[iarg], "predict") == 0) predict = 1;
-    else error->all(FLERR, "Illegal fix sph/wendland/integrate keyword {}: use density_only or predict", arg[iarg]);
+    else
+      error->all(FLERR, "Illegal fix sph/wendland/integrate keyword {}: use density_only or predict",
+                 arg[iarg]);
   }
   if (!atom->rho_flag || !atom->vest_flag)
     error->all(FLERR, "fix sph/wendland/integrate needs atom_style sph (alone or in hybrid)");
@@ -49,7 +51,8 @@ void FixSPHWendlandIntegrate::init()
   reset_dt();
   pair = dynamic_cast<PairSPHWendland *>(force->pair_match("sph/wendland", 1));
   edac = pair && pair->edac();
-  if (edac && density_only) error->all(FLERR, "fix sph/wendland/integrate density_only has no use with scheme edac");
+  if (edac && density_only)
+    error->all(FLERR, "fix sph/wendland/integrate density_only has no use with scheme edac");
 }
 
 void FixSPHWendlandIntegrate::reset_dt()
@@ -72,8 +75,7 @@ void FixSPHWendlandIntegrate::initial_integrate(int)
     if (predict) {
       kept[i] = rate[i];
       field[i] += dtv * rate[i];
-    } else
-      field[i] += 0.5 * dtv * rate[i];
+    } else field[i] += 0.5 * dtv * rate[i];
     if (density_only) {
       for (int k = 0; k < 3; k++) vest[i][k] = v[i][k];
       continue;

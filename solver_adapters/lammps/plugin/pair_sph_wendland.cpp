@@ -60,13 +60,14 @@ double solve_small(double a[4][4], double b[4][4], int n, int nrhs)
 
 PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
-    diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0),
-    n_index(1.0), tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066),
-    det_min(1.0e-3), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0),
-    dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
-    gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr), grad(nullptr),
-    tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0),
-    rate_output(0), shepard_output(0), compact(1), lists_built(-1)
+    diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
+    tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
+    scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5),
+    pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3),
+    ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr),
+    vol(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr),
+    ahat(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
+    compact(1), lists_built(-1)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -109,18 +110,34 @@ void PairSPHWendland::settings(int narg, char **arg)
   wall_types.clear();
   for (int iarg = 0; iarg < narg;) {
     const std::string kw = arg[iarg];
-    if (kw == "rho0") { need(iarg, 1, "rho0"); rho0 = num(iarg + 1); iarg += 2; }
-    else if (kw == "c0") { need(iarg, 1, "c0"); c0 = num(iarg + 1); iarg += 2; }
-    else if (kw == "dp") { need(iarg, 1, "dp"); dp = num(iarg + 1); iarg += 2; }
-    else if (kw == "coefh") { need(iarg, 1, "coefh"); coefh = num(iarg + 1); iarg += 2; }
-    else if (kw == "delta") { need(iarg, 1, "delta"); delta = num(iarg + 1); iarg += 2; }
-    else if (kw == "diffusion") {
+    if (kw == "rho0") {
+      need(iarg, 1, "rho0");
+      rho0 = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "c0") {
+      need(iarg, 1, "c0");
+      c0 = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "dp") {
+      need(iarg, 1, "dp");
+      dp = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "coefh") {
+      need(iarg, 1, "coefh");
+      coefh = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "delta") {
+      need(iarg, 1, "delta");
+      delta = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "diffusion") {
       need(iarg, 1, "diffusion");
       const std::string v = arg[iarg + 1];
       if (v == "none") diffusion = DIFF_NONE;
       else if (v == "molteni") diffusion = DIFF_MOLTENI;
       else if (v == "fourtakas") diffusion = DIFF_FOURTAKAS;
-      else error->all(FLERR, "Illegal pair_style sph/wendland diffusion {}: use none, molteni or fourtakas", v);
+      else
+        error->all(FLERR, "Illegal pair_style sph/wendland diffusion {}: use none, molteni or fourtakas", v);
       iarg += 2;
     } else if (kw == "gravity") {
       need(iarg, 3, "gravity");
@@ -149,9 +166,15 @@ void PairSPHWendland::settings(int narg, char **arg)
       need(iarg, 1, "sps");
       sps = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
-    } else if (kw == "sps_cs") { need(iarg, 1, "sps_cs"); cs_smag = num(iarg + 1); iarg += 2; }
-    else if (kw == "sps_ci") { need(iarg, 1, "sps_ci"); ci_sps = num(iarg + 1); iarg += 2; }
-    else if (kw == "shear_rate") {
+    } else if (kw == "sps_cs") {
+      need(iarg, 1, "sps_cs");
+      cs_smag = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "sps_ci") {
+      need(iarg, 1, "sps_ci");
+      ci_sps = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "shear_rate") {
       need(iarg, 1, "shear_rate");
       rate_output = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
@@ -177,17 +200,26 @@ void PairSPHWendland::settings(int narg, char **arg)
       else if (v == "full") compact = 0;
       else error->all(FLERR, "Illegal pair_style sph/wendland lists {}: use compact or full", v);
       iarg += 2;
-    } else if (kw == "mdbc_det") { need(iarg, 1, "mdbc_det"); det_min = num(iarg + 1); iarg += 2; }
-    else if (kw == "scheme") {
+    } else if (kw == "mdbc_det") {
+      need(iarg, 1, "mdbc_det");
+      det_min = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "scheme") {
       need(iarg, 1, "scheme");
       const std::string v = arg[iarg + 1];
       if (v == "wcsph") scheme = SCHEME_WCSPH;
       else if (v == "edac") scheme = SCHEME_EDAC;
       else error->all(FLERR, "Illegal pair_style sph/wendland scheme {}: use wcsph or edac", v);
       iarg += 2;
-    } else if (kw == "edac_alpha") { need(iarg, 1, "edac_alpha"); edac_alpha = num(iarg + 1); iarg += 2; }
-    else if (kw == "background") { need(iarg, 1, "background"); pb_factor = num(iarg + 1); iarg += 2; }
-    else if (kw == "mean_pressure") {
+    } else if (kw == "edac_alpha") {
+      need(iarg, 1, "edac_alpha");
+      edac_alpha = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "background") {
+      need(iarg, 1, "background");
+      pb_factor = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "mean_pressure") {
       need(iarg, 1, "mean_pressure");
       const std::string v = arg[iarg + 1];
       if (v == "zero") zero_mean = 1;
@@ -210,7 +242,8 @@ void PairSPHWendland::settings(int narg, char **arg)
   if (coefh <= 0.0) error->all(FLERR, "pair_style sph/wendland needs coefh > 0, got {}", coefh);
   if (delta < 0.0) error->all(FLERR, "pair_style sph/wendland needs delta >= 0, got {}", delta);
   if (mu0 < 0.0) error->all(FLERR, "pair_style sph/wendland needs a viscosity keyword with values >= 0");
-  if (edac_alpha < 0.0) error->all(FLERR, "pair_style sph/wendland needs edac_alpha >= 0, got {}", edac_alpha);
+  if (edac_alpha < 0.0)
+    error->all(FLERR, "pair_style sph/wendland needs edac_alpha >= 0, got {}", edac_alpha);
   if (pb_factor < 0.0) error->all(FLERR, "pair_style sph/wendland needs background >= 0, got {}", pb_factor);
   tvf = scheme == SCHEME_EDAC && pb_factor > 0.0;
   if (hbp && (n_index <= 0.0 || tau_y < 0.0 || m_papa < 0.0 || mu_max <= 0.0))
@@ -271,8 +304,10 @@ void PairSPHWendland::init_style()
       int flag, cols;
       ighost[k] = atom->find_custom(names[k], flag, cols);
       if (ighost[k] < 0 || flag != 1 || cols != 0)
-        error->all(FLERR, "pair_style sph/wendland wall mdbc needs per-atom double d_{} "
-                   "(fix property/atom d_mdbc_gx d_mdbc_gy d_mdbc_gz ghost yes)", names[k]);
+        error->all(FLERR,
+                   "pair_style sph/wendland wall mdbc needs per-atom double d_{} "
+                   "(fix property/atom d_mdbc_gx d_mdbc_gy d_mdbc_gz ghost yes)",
+                   names[k]);
     }
     // per wall type, so that scenes giving deeper wall layers their own types keep the
     // (long) wall-fluid neighbour lists of the shallow layers short
@@ -287,23 +322,28 @@ void PairSPHWendland::init_style()
     for (double r : reach_type) reach = std::max(reach, r);
   }
   if (scheme == SCHEME_EDAC && !wall_types.empty() && wall_model != WALL_MDBC)
-    error->all(FLERR, "pair_style sph/wendland scheme edac needs wall mdbc (its wall pressure is the mDBC extrapolation)");
+    error->all(
+        FLERR,
+        "pair_style sph/wendland scheme edac needs wall mdbc (its wall pressure is the mDBC extrapolation)");
   if (porosity) {
     if (scheme == SCHEME_EDAC)
-      error->all(FLERR, "pair_style sph/wendland porosity yes is coupled to scheme wcsph only: "
+      error->all(FLERR,
+                 "pair_style sph/wendland porosity yes is coupled to scheme wcsph only: "
                  "the EDAC pressure equation has no porosity-rate source yet");
     int flag, cols;
     ieps = atom->find_custom("sph_eps", flag, cols);
     if (ieps < 0 || flag != 1 || cols != 0)
-      error->all(FLERR, "pair_style sph/wendland porosity yes needs per-atom double d_sph_eps "
+      error->all(FLERR,
+                 "pair_style sph/wendland porosity yes needs per-atom double d_sph_eps "
                  "(fix property/atom d_sph_eps ghost yes, set by fix sph/dem/couple)");
   }
   neighbor->add_request(this);
   if (comm->me == 0)
-    utils::logmesg(lmp, "sph/wendland: dim {} h {:.8g} support {:.8g} B {:.8g} mDBC reach {:.8g}{}\n",
-                   dim, h, cut, B, reach,
-                   hbp ? fmt::format(" HBP K {} n {} tau_y {} m {} viscosity cap {}", K, n_index,
-                                     tau_y, m_papa, mu_max) : std::string());
+    utils::logmesg(
+        lmp, "sph/wendland: dim {} h {:.8g} support {:.8g} B {:.8g} mDBC reach {:.8g}{}\n", dim, h, cut, B,
+        reach,
+        hbp ? fmt::format(" HBP K {} n {} tau_y {} m {} viscosity cap {}", K, n_index, tau_y, m_papa, mu_max)
+            : std::string());
 }
 
 double PairSPHWendland::init_one(int i, int j)
@@ -467,7 +507,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
   const int *type = atom->type;
   double **v = atom->v;
   ncapped = nfallback = 0.0;
-  if (compact && (lists_built != neighbor->ncalls || (int) near_first.size() != list->inum + 1))
+  if (compact && (lists_built != neighbor->ncalls || (int)near_first.size() != list->inum + 1))
     compact_lists();
   if (scheme == SCHEME_EDAC) {
     edac_compute();
@@ -740,8 +780,7 @@ void PairSPHWendland::effective_viscosity(int i)
     // eq. 16 with gamma_dot = sqrt(2 D:D): tau = K rate^n + tau_y (1 - exp(-m rate)), so the
     // paper's 1/2 (which goes with DualSPHysics' strain-rate norm) is not applied here
     double visc;
-    if (rate > 0.0)
-      visc = K * std::pow(rate, n_index - 1.0) - tau_y * std::expm1(-m_papa * rate) / rate;
+    if (rate > 0.0) visc = K * std::pow(rate, n_index - 1.0) - tau_y * std::expm1(-m_papa * rate) / rate;
     else
       visc = (n_index < 1.0 ? std::numeric_limits<double>::infinity() : (n_index == 1.0 ? K : 0.0)) +
           tau_y * m_papa;
@@ -798,16 +837,16 @@ inline double tait_step(double x)
 void PairSPHWendland::pair_forces()
 {
   const bool walls = !wall_types.empty();
-  const bool hydro = diffusion == DIFF_FOURTAKAS &&
-      (gravity[0] != 0.0 || gravity[1] != 0.0 || gravity[2] != 0.0);
+  const bool hydro =
+      diffusion == DIFF_FOURTAKAS && (gravity[0] != 0.0 || gravity[1] != 0.0 || gravity[2] != 0.0);
   int diff = diffusion == DIFF_NONE ? 0 : (hydro ? 2 : 1);
   if (diff == 2) {
     // when every pair's argument is within the series' range, the inner loop needs no branch
     double pb_min = std::numeric_limits<double>::max();
     const int nall = atom->nlocal + atom->nghost;
     for (int i = 0; i < nall; i++) pb_min = std::min(pb_min, pressure[i] + B);
-    const double gmax = rho0 * std::sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] +
-                                         gravity[2] * gravity[2]) * cut;
+    const double gmax =
+        rho0 * std::sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]) * cut;
     if (pb_min <= 0.0 || gmax / pb_min > SERIES_MAX) diff = 3;
   }
   // the branches that do not depend on j become template parameters of the inner loop
@@ -827,9 +866,12 @@ void PairSPHWendland::pair_forces()
 template <bool WALLS, bool SPS, bool POROUS> void PairSPHWendland::pair_forces_diff(int diff)
 {
   const bool var = hbp;    // per-particle viscosity differs from mu0 (SPS acts through tau)
-  if (diff == 0) var ? pair_forces_t<WALLS, SPS, 0, true, POROUS>() : pair_forces_t<WALLS, SPS, 0, false, POROUS>();
-  else if (diff == 1) var ? pair_forces_t<WALLS, SPS, 1, true, POROUS>() : pair_forces_t<WALLS, SPS, 1, false, POROUS>();
-  else if (diff == 2) var ? pair_forces_t<WALLS, SPS, 2, true, POROUS>() : pair_forces_t<WALLS, SPS, 2, false, POROUS>();
+  if (diff == 0)
+    var ? pair_forces_t<WALLS, SPS, 0, true, POROUS>() : pair_forces_t<WALLS, SPS, 0, false, POROUS>();
+  else if (diff == 1)
+    var ? pair_forces_t<WALLS, SPS, 1, true, POROUS>() : pair_forces_t<WALLS, SPS, 1, false, POROUS>();
+  else if (diff == 2)
+    var ? pair_forces_t<WALLS, SPS, 2, true, POROUS>() : pair_forces_t<WALLS, SPS, 2, false, POROUS>();
   else var ? pair_forces_t<WALLS, SPS, 3, true, POROUS>() : pair_forces_t<WALLS, SPS, 3, false, POROUS>();
 }
 
@@ -844,7 +886,7 @@ void PairSPHWendland::pack_state(bool wcsph)
   const double *mass = atom->mass;
   const int *type = atom->type;
   const double *e = porosity ? atom->dvector[ieps] : nullptr;
-  if ((int) state.size() < nall) {
+  if ((int)state.size() < nall) {
     state.resize(nall);
     wall_atom.resize(nall);
   }
@@ -1073,14 +1115,11 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
   for (int i = first; i < first + n; i++) {
     if (comm_stage == REV_NODE)
       for (int k = 0; k < NODE; k++) buf[m++] = node[i][k];
-    else if (comm_stage == REV_SUM)
-      buf[m++] = nsum[i];
-    else if (comm_stage == REV_USED)
-      buf[m++] = wall_used[i];
+    else if (comm_stage == REV_SUM) buf[m++] = nsum[i];
+    else if (comm_stage == REV_USED) buf[m++] = wall_used[i];
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
       for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) buf[m++] = ahat[i][k];
-    else if (comm_stage == REV_RATE)
-      buf[m++] = atom->desph[i];
+    else if (comm_stage == REV_RATE) buf[m++] = atom->desph[i];
     else
       for (int k = 0; k < GRAD; k++) buf[m++] = grad[i][k];
   }
@@ -1094,14 +1133,11 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
     const int j = list_[ii];
     if (comm_stage == REV_NODE)
       for (int k = 0; k < NODE; k++) node[j][k] += buf[m++];
-    else if (comm_stage == REV_SUM)
-      nsum[j] += buf[m++];
-    else if (comm_stage == REV_USED)
-      wall_used[j] += buf[m++];
+    else if (comm_stage == REV_SUM) nsum[j] += buf[m++];
+    else if (comm_stage == REV_USED) wall_used[j] += buf[m++];
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
       for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) ahat[j][k] += buf[m++];
-    else if (comm_stage == REV_RATE)
-      atom->desph[j] += buf[m++];
+    else if (comm_stage == REV_RATE) atom->desph[j] += buf[m++];
     else
       for (int k = 0; k < GRAD; k++) grad[j][k] += buf[m++];
   }

@@ -53,7 +53,19 @@ class PairSPHWendland : public Pair {
   enum Scheme { SCHEME_WCSPH, SCHEME_EDAC };
   enum Diffusion { DIFF_NONE, DIFF_MOLTENI, DIFF_FOURTAKAS };
   enum Wall { WALL_DBC, WALL_MDBC };
-  enum CommStage { FWD_WALL, FWD_VISC, REV_NODE, REV_GRAD, REV_SUM, FWD_RHO, REV_AHAT, REV_GSUM, REV_RATE, REV_USED, FWD_USED };
+  enum CommStage {
+    FWD_WALL,
+    FWD_VISC,
+    REV_NODE,
+    REV_GRAD,
+    REV_SUM,
+    FWD_RHO,
+    REV_AHAT,
+    REV_GSUM,
+    REV_RATE,
+    REV_USED,
+    FWD_USED
+  };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
   static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
 

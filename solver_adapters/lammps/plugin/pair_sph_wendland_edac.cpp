@@ -49,11 +49,19 @@ void PairSPHWendland::edac_compute()
   const bool gsum = bql || tvf;
   // the average pressure is summed in the force pass: the BQL term needs it only afterwards
   if (sps) {
-    if (hbp) bql ? edac_forces_t<true, true, true, true>() : (gsum ? edac_forces_t<true, true, true, false>() : edac_forces_t<true, true, false, false>());
-    else bql ? edac_forces_t<true, false, true, true>() : (gsum ? edac_forces_t<true, false, true, false>() : edac_forces_t<true, false, false, false>());
+    if (hbp)
+      bql ? edac_forces_t<true, true, true, true>()
+          : (gsum ? edac_forces_t<true, true, true, false>() : edac_forces_t<true, true, false, false>());
+    else
+      bql ? edac_forces_t<true, false, true, true>()
+          : (gsum ? edac_forces_t<true, false, true, false>() : edac_forces_t<true, false, false, false>());
   } else {
-    if (hbp) bql ? edac_forces_t<false, true, true, true>() : (gsum ? edac_forces_t<false, true, true, false>() : edac_forces_t<false, true, false, false>());
-    else bql ? edac_forces_t<false, false, true, true>() : (gsum ? edac_forces_t<false, false, true, false>() : edac_forces_t<false, false, false, false>());
+    if (hbp)
+      bql ? edac_forces_t<false, true, true, true>()
+          : (gsum ? edac_forces_t<false, true, true, false>() : edac_forces_t<false, true, false, false>());
+    else
+      bql ? edac_forces_t<false, false, true, true>()
+          : (gsum ? edac_forces_t<false, false, true, false>() : edac_forces_t<false, false, false, false>());
   }
   if (zero_mean) remove_mean_rate();
   if (!gsum) return;

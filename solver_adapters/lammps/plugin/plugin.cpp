@@ -32,9 +32,8 @@ void *compute_creator(void *lmp, int narg, char **arg)
   return new ComputeSPHWendlandAtom(static_cast<LAMMPS *>(lmp), narg, arg);
 }
 
-void register_style(lammpsplugin_regfunc reg, void *lmp, void *handle, const char *style,
-                    const char *name, const char *info, pipebench_factory1 *c1,
-                    pipebench_factory2 *c2)
+void register_style(lammpsplugin_regfunc reg, void *lmp, void *handle, const char *style, const char *name,
+                    const char *info, pipebench_factory1 *c1, pipebench_factory2 *c2)
 {
   lammpsplugin_t plugin;
   plugin.version = LAMMPS_VERSION_STRING;
@@ -53,14 +52,14 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto reg = reinterpret_cast<lammpsplugin_regfunc>(regfunc);
   register_style(reg, lmp, handle, "pair", "sph/wendland",
-                 "Wendland C2 WCSPH: Tait EOS, density diffusion, Lo-Shao/HBP/SPS, DBC/mDBC",
-                 &pair_creator, nullptr);
+                 "Wendland C2 WCSPH: Tait EOS, density diffusion, Lo-Shao/HBP/SPS, DBC/mDBC", &pair_creator,
+                 nullptr);
   register_style(reg, lmp, handle, "fix", "sph/wendland/integrate",
                  "kick-drift-kick SPH integrator with half-step density", nullptr, &fix_creator);
   register_style(reg, lmp, handle, "fix", "sph/dem/couple",
-                 "unresolved SPH-DEM coupling: porosity, Di Felice drag, -grad P + div tau",
-                 nullptr, &couple_creator);
+                 "unresolved SPH-DEM coupling: porosity, Di Felice drag, -grad P + div tau", nullptr,
+                 &couple_creator);
   register_style(reg, lmp, handle, "compute", "sph/wendland/atom",
-                 "per-atom density, pressure, effective viscosity, shear rate, Shepard sum",
-                 nullptr, &compute_creator);
+                 "per-atom density, pressure, effective viscosity, shear rate, Shepard sum", nullptr,
+                 &compute_creator);
 }
