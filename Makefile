@@ -58,12 +58,13 @@ smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES) --report results/report.html
 	@echo "smoke: results/figures/fig06.png results/tables/fig06.csv results/report.html"
 
-# ruff's rule set and snakefmt's line length are in pyproject.toml; snakemake --lint exits non-zero
-# on any lint; all run first, in a few seconds
+# ruff's rule set and snakefmt's line length are in pyproject.toml, the plugin's C++ style in its
+# .clang-format; snakemake --lint exits non-zero on any lint; all run first, in a few seconds
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/snakefmt --check Snakefile workflows
 	$(SNAKE) --lint
+	$(VENV)/bin/clang-format --dry-run --Werror solver_adapters/lammps/plugin/*.cpp solver_adapters/lammps/plugin/*.h
 
 # the browser test opens the report the smoke target just built: seconds, no second smoke run
 test: setup lint
