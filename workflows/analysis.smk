@@ -81,19 +81,9 @@ rule smoke_table:
         jobs.smoke_table(config, input, output[0], log[0])
 
 
-def particle_method_cases(scope):
-    """The cases of one particle-laden figure (scope _figNN) or of all of them (scope '')."""
-    return [c for fig in ([scope[1:]] if scope else PARTICLE_FIGURES) for c in figure_cases(fig)]
-
-
 rule particle_methods:
     input:
-        lambda w: [
-            p
-            for case in particle_method_cases(w.scope)
-            for p in case_runs(case)
-            if split_run_key(p.split("/")[3])[0] in ("cfd_dem", "sph_dem")
-        ],
+        particle_method_runs,
     output:
         report(
             "results/tables/particle_methods{scope}.csv",
@@ -101,6 +91,8 @@ rule particle_methods:
             category="Tables",
             labels={"table": "particle_methods{scope}"},
         ),
+    log:
+        "results/logs/tables/particle_methods{scope}.log",
     wildcard_constraints:
         scope="|_fig1[1-3]",
     threads: 1
@@ -108,13 +100,11 @@ rule particle_methods:
         mem_mb=1000,
         runtime=10,
     run:
-        from analysis.methods import COLUMNS, particle_method_rows
-        from analysis.summary import write_csv_atomic
+        from workflows import jobs
 
         cases = particle_method_cases(wildcards.scope)
         pending = [p for case in cases for p in case_pending(case)]
-        rows = particle_method_rows(config, cases, list(input), pending)
-        write_csv_atomic(rows, output[0], columns=COLUMNS)
+        jobs.particle_methods(config, cases, input, pending, output[0], log[0])
 
 
 rule fig06:

@@ -290,3 +290,19 @@ def stability_point_settings(w):
     """The regime settings the point runs with (preset's, block's and point's)."""
     cfg, solver, name, _ = stability_config(config, w.point, w.preset)
     return next(iter(cfg["presets"][w.preset][solver].values()))
+
+
+def particle_method_cases(scope):
+    """The cases of one particle-laden figure (scope _figNN) or of all of them (scope '')."""
+    return [c for fig in ([scope[1:]] if scope else PARTICLE_FIGURES) for c in figure_cases(fig)]
+
+
+def particle_method_runs(w):
+    """The coupled solvers' runs (cfd_dem, sph_dem and its run keys) of those cases."""
+    coupled = ("cfd_dem", "sph_dem")
+    return [
+        p
+        for case in particle_method_cases(w.scope)
+        for p in case_runs(case)
+        if split_run_key(Path(p).parts[3])[0] in coupled
+    ]

@@ -61,6 +61,15 @@ def smoke_table(config, runs, out, log):
         write_csv_atomic(rows, out)
 
 
+def particle_methods(config, cases, runs, pending, out, log):
+    """SPH-DEM against CFD-DEM per particle-laden case (analysis.methods)."""
+    from analysis.methods import COLUMNS, particle_method_rows
+    from analysis.summary import write_csv_atomic
+
+    with logged(log):
+        write_csv_atomic(particle_method_rows(config, cases, list(runs), pending), out, columns=COLUMNS)
+
+
 def convergence(config, runs, out, log):
     """Observed order and GCI of the wall shear stress per ladder of the runs."""
     from analysis.convergence import convergence_rows, write_convergence_table
