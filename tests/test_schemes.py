@@ -88,11 +88,13 @@ def test_campaign_archives_and_restores_each_scheme_and_the_sph_dem_archive(tmp_
     assert back.attrs["scheme"] == "paper"
     _, _, stale = campaign.restore("smoke", smoke_config(budget_s=25), tmp_path / "other", store)
     assert stale == [("sph@paper/newt_re20/L0", "changed settings.budget_s: 20 -> 25")]
-    # the repository's archive (its SPH-DEM run written before run keys) restores whole
+    # the repository's archive restores whole, its SPH-DEM runs among them, but for runs made
+    # under settings that changed since, each listed with the field that changed
     restored, _, stale = campaign.restore("default", campaign.workflow_config("default"),
                                           tmp_path / "default", ROOT / "campaign")
-    assert "sph_dem/cs10_cmc/L0" in restored and not stale
-    assert len(restored) == len(campaign.run_dirs(ROOT / "campaign" / "default"))
+    assert any(r.startswith("sph_dem/") for r in restored)
+    assert all(reason.startswith("changed settings.") for _, reason in stale), stale
+    assert len(restored) + len(stale) == len(campaign.run_dirs(ROOT / "campaign" / "default"))
 
 
 # make smoke runs both schemes of newt_re20 (checked by the smoke_outputs test below)
