@@ -24,6 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from analysis.methods import check_binning, profile_rms  # noqa: E402
 from pipebench.config import builtin_config, regime_of, validate_config  # noqa: E402
 from pipebench.pipeline import run_case  # noqa: E402
 from pipebench.result import read_result  # noqa: E402
@@ -36,14 +37,12 @@ COLUMNS = ["case", "level", "hc_dp", "status", "reason", "wall_s", "n_steps", "c
 
 
 def rms_against(ds, ref, name, U):
-    """RMS over the sections both hold of (ds - ref)[name] / U; NaN where either lacks it."""
+    """RMS over the sections both hold of (ds - ref)[name] / U (analysis.methods' measure, on
+    the binning both share); NaN without a reference or the profile."""
     if ref is None or name not in ds or name not in ref:
         return float("nan")
-    a, b = np.asarray(ds[name].values, float), np.asarray(ref[name].values, float)
-    if a.shape != b.shape:
-        raise ValueError(f"{name}: {a.shape} sections against {b.shape}: not the same binning")
-    both = np.isfinite(a) & np.isfinite(b)
-    return float(np.sqrt(np.mean(((a[both] - b[both]) / U) ** 2))) if both.any() else float("nan")
+    check_binning(ds, ref, "run", "reference")
+    return profile_rms(ds[name].values, ref[name].values, U, name)[f"rms_{name}"]
 
 
 def row(ds, case, level, hc, ref, against):
