@@ -67,6 +67,7 @@ rule all:
         "results/tables/stability.csv",
         "results/figures/stability.png",
         "results/tables/particle_methods.csv",
+        accuracy_outputs("all"),
         cost_outputs("all"),
         scene_pictures("all"),
 

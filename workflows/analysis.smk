@@ -177,6 +177,42 @@ rule convergence:
         jobs.convergence(config, input, output[0], log[0])
 
 
+rule sph_accuracy:
+    input:
+        lambda w: accuracy_inputs(w.scope),
+    output:
+        runs=report(
+            "results/tables/sph_accuracy_{scope}.csv",
+            caption="report/sph_accuracy.rst",
+            category="Tables",
+            labels={"table": "sph_accuracy_{scope}"},
+        ),
+        summary=report(
+            "results/tables/sph_accuracy_summary_{scope}.csv",
+            caption="report/sph_accuracy.rst",
+            category="Tables",
+            labels={"table": "sph_accuracy_summary_{scope}"},
+        ),
+        png=report(
+            "results/figures/sph_accuracy_{scope}.png",
+            caption="report/sph_accuracy.rst",
+            category="SPH accuracy",
+            labels={"figure": "sph_accuracy_{scope}"},
+        ),
+    log:
+        "results/logs/tables/sph_accuracy_{scope}.log",
+    wildcard_constraints:
+        scope="smoke|all",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from workflows import jobs
+
+        jobs.sph_accuracy(config, input, output, log[0])
+
+
 rule convergence_openfoam:
     input:
         "results/tables/convergence_openfoam.csv",

@@ -115,11 +115,15 @@ SMOKE_FIGURES = ["fig06", "fig11", "fig12", "fig13"]
 
 def smoke_outputs():
     figures = [out for fig in SMOKE_FIGURES for out in figure_outputs(fig)]
-    return figures + [
-        "results/tables/smoke.csv",
-        "results/tables/convergence_smoke.csv",
-        "results/tables/paper_vs_pipebench_smoke.csv",
-    ]
+    return (
+        figures
+        + [
+            "results/tables/smoke.csv",
+            "results/tables/convergence_smoke.csv",
+            "results/tables/paper_vs_pipebench_smoke.csv",
+        ]
+        + accuracy_outputs("smoke")
+    )
 
 
 def run_settings(wildcards):
@@ -212,6 +216,20 @@ def convergence_inputs(scope):
         ]
         solver = scope
     return [p for p in runs if split_run_key(p.split("/")[3])[0] == solver]
+
+
+def accuracy_inputs(scope):
+    """The SPH runs (every scheme) of the accuracy map: the smoke subset's, or Figs 6-10's."""
+    runs = smoke_runs() if scope == "smoke" else convergence_inputs("sph")
+    return [p for p in runs if split_run_key(Path(p).parts[3])[0] == "sph"]
+
+
+def accuracy_outputs(scope):
+    return [
+        f"results/tables/sph_accuracy_{scope}.csv",
+        f"results/tables/sph_accuracy_summary_{scope}.csv",
+        f"results/figures/sph_accuracy_{scope}.png",
+    ]
 
 
 def family_runs(family):

@@ -81,6 +81,14 @@ def convergence(config, runs, out, log):
         write_convergence_table(convergence_rows(datasets, errors, scalar="wall_shear_stress"), out)
 
 
+def sph_accuracy(config, runs, output, log):
+    """The SPH accuracy map (analysis.accuracy): runs table, per-ladder summary, figure."""
+    from analysis.accuracy import make_accuracy
+
+    with logged(log):
+        make_accuracy(config, list(runs), output.runs, output.summary, output.png)
+
+
 def mesh_agreement(config, levels, run_path, out, log):
     """levels: the compared levels per (wedge case, O-grid case) pair; run_path(key, case, level)."""
     from analysis.meshes import mesh_agreement_rows

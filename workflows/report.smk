@@ -12,6 +12,7 @@ rule report:
         "results/tables/paper_vs_pipebench_all.csv",
         "results/tables/stability.csv",
         "results/tables/particle_methods.csv",
+        accuracy_outputs("all"),
         cost_outputs("all"),
         scene_pictures("all"),
     output:
