@@ -7,6 +7,7 @@ exception: no result is written and run_case raises an error naming the run and 
 
 from __future__ import annotations
 
+import dataclasses
 import errno
 import sys
 import traceback
@@ -21,11 +22,13 @@ from .scene import build_scene
 from .tables import copy_atomic
 
 
-def run_case(config, solver, case_name, level, output, log_path=None):
+def run_case(config, solver, case_name, level, output, log_path=None, inputs=None):
     """Run one (solver, case, level) and write its normalized result to output; solver may be a
     run key solver@scheme (a further scheme of the regime, pipebench.config.split_run_key).
 
-    log_path, if given, receives a one-line summary (the solver logs stay next to the result).
+    log_path, if given, receives a one-line summary (the solver logs stay next to the result);
+    inputs are the workflow outputs the run starts from (run_inputs), given to the adapter as
+    scene.inputs; without them a particle-laden room makes its packing beside the case.
     """
     base, scheme = split_run_key(solver)
     for value, what in ((base, "solver"), (scheme or base, "scheme"), (case_name, "case"),
@@ -33,6 +36,7 @@ def run_case(config, solver, case_name, level, output, log_path=None):
         check_name(value, what)
     output = Path(output)
     scene = build_scene(config, case_name, solver, level)
+    scene = dataclasses.replace(scene, inputs={k: str(v) for k, v in (inputs or {}).items() if v})
     try:
         ds = run_scene(scene, base, output)
     except OSError as exc:
@@ -49,6 +53,20 @@ def run_case(config, solver, case_name, level, output, log_path=None):
                 raise
             print(f"{exc}; the result is written: {summary}", file=sys.stderr)
     return ds
+
+
+def run_inputs(config, key, case_name, level, results="results"):
+    """The workflow outputs a run takes: {'packing': its YADE packing file} for a room that fills
+    its section with one (a `packing_length`), made by rule `packing`; {} otherwise. The file
+    is named by what the packing depends on, so runs of the same particles share it."""
+    room = adapter(split_run_key(key)[0])
+    if not hasattr(room, "packing_length"):
+        return {}
+    from solver_adapters.yade.packing import packing_scene
+
+    scene = build_scene(config, case_name, key, level)
+    packing = packing_scene(scene, room.packing_length(scene))
+    return {"packing": f"{results}/packings/{config['preset']}/{packing.file_name()}"}
 
 
 def run_scene(scene, base, output):

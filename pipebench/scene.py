@@ -53,6 +53,9 @@ class Scene:
     reynolds: dict = field(default_factory=dict)
     scheme: str = ""  # the SPH scheme (sph, sph_dem); '' for solvers without one
     run_key: str = ""  # the run's path component: solver, or solver@scheme for a further scheme
+    # workflow outputs the run starts from, not hashed (their own paths say what they hold):
+    # {'packing': path} for a particle-laden run (rule `packing`, pipebench.pipeline.run_inputs)
+    inputs: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if not self.run_key:

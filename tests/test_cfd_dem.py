@@ -148,3 +148,60 @@ def test_tiny_laminar_pipe_run_conserves_particles(config, tmp_path):
     u = ds["u_liquid"].values
     assert np.all(np.isfinite(u)) and u[19] > 3 * u[0] > 0
     assert math.isfinite(a["max_overlap_pair_over_dp"])
+
+
+def _lammps_spheres(data_file):
+    """Centres of the granular atoms (the highest atom type) of a LAMMPS data file."""
+    lines = data_file.read_text().split("Atoms # hybrid", 1)[1].split("Velocities", 1)[0].split("\n")
+    rows = [line.split() for line in lines if line.strip()]
+    solid = max(int(r[1]) for r in rows)
+    return np.array([[float(v) for v in r[2:5]] for r in rows if int(r[1]) == solid])
+
+
+def _foam_parcels(positions_file):
+    text = positions_file.read_text().split("}", 1)[1]
+    return np.array([[float(v) for v in line.strip("()").split()]
+                     for line in text.splitlines() if line.startswith("(") and len(line) > 1])
+
+
+@pytest.mark.solver
+@pytest.mark.yade
+@pytest.mark.lammps
+def test_cfd_dem_and_sph_dem_start_from_the_same_workflow_packing(config, tmp_path):
+    import dataclasses
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+    from pipebench.pipeline import run_inputs
+    from solver_adapters import adapter
+    from solver_adapters.lammps.render import DATA_NAME
+
+    target = run_inputs(config, "cfd_dem", "cs10_cmc", "L0")["packing"]
+    assert run_inputs(config, "sph_dem", "cs10_cmc", "L0")["packing"] == target
+    done = subprocess.run([sys.executable, "-m", "snakemake", target, "--config", "preset=smoke",
+                           "--cores", "1", "--snakefile", str(ROOT / "Snakefile"),
+                           "--directory", str(tmp_path)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    packing = pk.load_packing(tmp_path / target)
+    assert packing.attrs["status"] == "ok" and packing.sizes["particle"] == 75
+    L = packing.attrs["L"]
+    centres = np.c_[packing["x"].values % L, packing["y"].values, packing["z"].values]
+    files = {"cfd_dem": "constant/kinematicCloudPositions", "sph_dem": DATA_NAME}
+    started = {}
+    for solver, name in files.items():
+        scene = dataclasses.replace(build_scene(config, "cs10_cmc", solver, "L0"),
+                                    inputs={"packing": str(tmp_path / target)})
+        adapter(solver).render(scene, tmp_path / solver / "case")
+        read = _foam_parcels if solver == "cfd_dem" else _lammps_spheres
+        started[solver] = read(tmp_path / solver / "case" / name)
+    # the particles each solver starts from, as its own input file holds them, are the packing's
+    assert np.array_equal(started["cfd_dem"], centres)
+    assert np.array_equal(started["sph_dem"], centres)
+
+    # a packing file of other numbers is refused with what differs, before anything runs
+    other = tmp_path / "other.nc"
+    pk.write_packing(packing.assign_attrs(seed=2), other)
+    scene = dataclasses.replace(build_scene(config, "cs10_cmc", "sph_dem", "L0"), inputs={"packing": str(other)})
+    with pytest.raises(ValueError, match=r"case 'cs10_cmc': packing .*other.nc is not this run's: seed 2 != 1"):
+        adapter("sph_dem").render(scene, tmp_path / "other" / "case")

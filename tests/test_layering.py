@@ -103,3 +103,37 @@ def test_no_forbidden_arrow():
            for low, high in FORBIDDEN
            if src.split(".")[0] == low and dst.split(".")[0] == high]
     assert bad == []
+
+
+def test_every_room_is_an_adapter_and_dispatch_covers_every_schema_solver():
+    import types
+
+    import solver_adapters
+    from pipebench.adapter import Adapter, protocol_errors
+    from pipebench.config import load_schema
+
+    def solver_enums(node):
+        """Every enum of the schema that names a solver (cases, stability points, solvers_to_run)."""
+        if isinstance(node, dict):
+            if {"openfoam", "sph"} <= set(node.get("enum", [])):
+                yield set(node["enum"])
+            for value in node.values():
+                yield from solver_enums(value)
+        elif isinstance(node, list):
+            for value in node:
+                yield from solver_enums(value)
+
+    enums = list(solver_enums(load_schema()))
+    assert len(enums) >= 2  # the case's `solvers` and the stability point's `solver` at least
+    allowed = set().union(*enums)
+    assert allowed == set(solver_adapters.ADAPTERS)  # every solver the config may name has a room
+    assert set(solver_adapters.ROOMS) == allowed | {"yade"}
+    for name in solver_adapters.ROOMS:
+        room = solver_adapters.adapter(name)
+        assert isinstance(room, Adapter) and protocol_errors(room) == [], name
+    # the check can fail: a room without read, and one whose run takes other parameters
+    half = types.ModuleType("half")
+    half.render, half.run = (lambda scene, case_dir: None), (lambda scene, case_dir, budget=1: None)
+    assert not isinstance(half, Adapter)
+    assert protocol_errors(half) == [
+        "half.run('scene', 'case_dir'): must take ('scene', 'case_dir', 'budget_s')", "half: no read()"]

@@ -1,5 +1,5 @@
 """The workflow's one solver-run rule: a dry run of the smoke `all` target (no solver runs, a few
-seconds) books every run per solver as its adapter launches it."""
+seconds) books every run per solver as its adapter launches it, with the packing it takes."""
 
 import re
 import subprocess
@@ -65,6 +65,17 @@ def test_one_run_rule_books_each_solver_like_its_adapter(tmp_path, config):
     # the smoke matrix draws every solver, a further SPH scheme and both OpenFOAM bookings
     assert seen == {"openfoam", "sph", "sph@paper", "sph_dem", "cfd_dem"}
     assert {j["threads"] for j in runs if j["wildcards"].get("solver") == "openfoam"} == {"1", "2"}
+
+    # the particle-laden runs take their YADE packing from rule packing, one job per packing:
+    # cfd_dem and sph_dem of a case (and its stability points) the same file
+    packings = {j["output"]: j for j in jobs if j["rule"] == "packing"}
+    taken = {j["output"].split("/", 3)[3]: j.get("input") for j in runs}
+    assert {k for k, v in taken.items() if v} == {k for k in taken if "_dem/" in k}
+    assert set(filter(None, taken.values())) == set(packings)
+    assert taken["cfd_dem/cs10_cmc/L0/result.nc"] == taken["sph_dem/cs10_cmc/L0/result.nc"] == (
+        "results/packings/smoke/cs0.1_d0.004_rho1014.0_R0.02_L0.02_seed1.nc")
+    assert taken["stability/sph_dem/sph_dem_dt3/L0/result.nc"] == taken["sph_dem/cs10_cmc/L0/result.nc"]
+    assert len(packings) == 2 and all(j["log"].startswith("results/logs/packings/") for j in packings.values())
 
 
 def test_a_job_writes_its_prints_warnings_and_traceback_into_its_log(tmp_path):

@@ -13,6 +13,7 @@ from pipebench.config import (
     stability_config,
     stability_points,
 )
+from pipebench.pipeline import run_inputs
 from pipebench.status import NOT_AVAILABLE, NOT_RUN
 from solver_adapters import PENDING, available
 
@@ -132,6 +133,7 @@ def run_settings(wildcards):
 # Per solver of the run rule, the MPI launcher its adapter uses for ranks > 1 (CFD-DEM runs serial)
 # and the scheduling priority; the DPMFoam runs are the longest jobs of a target (minutes each),
 # started first so that the short runs fill the other cores meanwhile.
+NUMBER = "[0-9][0-9.e+-]*"  # a float as Python writes it (the packing's file name)
 RUN_SOLVERS = "openfoam|cfd_dem|sph|sph_dem|sph@[a-z]+"  # sph@scheme: a further scheme of sph
 MPI_LAUNCHER = {"openfoam": "mpirun", "sph": "mpiexec", "sph_dem": "mpiexec"}
 RUN_PRIORITY = {"cfd_dem": 50}
@@ -152,6 +154,17 @@ def run_mpi(wildcards):
 
 def run_priority(wildcards):
     return RUN_PRIORITY.get(split_run_key(wildcards.solver)[0], 0)
+
+
+def run_packing(wildcards):
+    """The YADE packing a particle-laden run starts from (rule packing), none for the others."""
+    cfg = dict(config, preset=wildcards.preset)
+    return run_inputs(cfg, wildcards.solver, wildcards.case, wildcards.level).get("packing", [])
+
+
+def stability_packing(w):
+    cfg, solver, name, level = stability_config(config, w.point, w.preset)
+    return run_inputs(cfg, solver, name, level).get("packing", [])
 
 
 def run_minutes(wildcards):

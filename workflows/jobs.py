@@ -179,19 +179,43 @@ def dem_packing(pct, seed, packings, out, log):
     shutil.copyfile(f"{work}/packing.log", log)
 
 
-def stability_run(config, point, preset, solver, level, out, log):
+def packing(w, out, log):
+    """The run packing the file name spells (rule packing); its log is YADE's own."""
+    from solver_adapters.yade.packing import PackingScene, make
+
+    scene = PackingScene(
+        C_s=float(w.C_s),
+        R=float(w.R),
+        L=float(w.L),
+        d_p=float(w.d_p),
+        seed=int(w.seed),
+        rho_s=float(w.rho_s),
+    )
+    work = log.removesuffix(".log")
+    make(scene, out, work_dir=work)
+    shutil.copyfile(f"{work}/packing.log", log)
+
+
+def run(config, w, inputs, out, log):
+    """One solver run (rule run) with the workflow outputs it takes; run_case writes the log."""
+    from pipebench.pipeline import run_case
+
+    run_case(dict(config, preset=w.preset), w.solver, w.case, w.level, out, log, inputs)
+
+
+def stability_run(config, w, inputs, out, log):
     """One stability point, run with its derived config after checking that the path's solver
     and level are the point's; run_case writes the log."""
     from pipebench.config import stability_config
     from pipebench.pipeline import run_case
 
-    cfg, point_solver, name, point_level = stability_config(config, point, preset)
-    if (point_solver, point_level) != (solver, level):
+    cfg, point_solver, name, point_level = stability_config(config, w.point, w.preset)
+    if (point_solver, point_level) != (w.solver, w.level):
         raise ValueError(
             f"stability point {name!r} is solver {point_solver} level {point_level}, "
-            f"not {solver} {level}"
+            f"not {w.solver} {w.level}"
         )
-    run_case(cfg, point_solver, name, point_level, out, log)
+    run_case(cfg, point_solver, name, point_level, out, log, inputs)
 
 
 def stability_map(config, runs, pending, output, log):

@@ -4,6 +4,9 @@
 
 
 rule run:
+    input:
+        # ancient: a remade packing of the same numbers (its name) reruns no finished run
+        packing=ancient(run_packing),
     output:
         "results/runs/{preset}/{solver}/{case}/{level}/result.nc",
     log:
@@ -28,13 +31,31 @@ rule run:
         case=lambda w: config["cases"][w.case],
         settings=run_settings,
     run:
-        from pipebench.pipeline import run_case
+        from workflows import jobs
 
-        run_case(
-            dict(config, preset=wildcards.preset),
-            wildcards.solver,
-            wildcards.case,
-            wildcards.level,
-            output[0],
-            log[0],
-        )
+        jobs.run(config, wildcards, dict(input.items()), output[0], log[0])
+
+
+# The YADE packing of a particle-laden section (solver_adapters.yade.packing), named by every
+# number it depends on: the cfd_dem and sph_dem runs of a case (and its stability points) with
+# the same section and seed take the same file, so both methods start from the same particles.
+rule packing:
+    output:
+        "results/packings/{preset}/cs{C_s}_d{d_p}_rho{rho_s}_R{R}_L{L}_seed{seed}.nc",
+    log:
+        "results/logs/packings/{preset}/cs{C_s}_d{d_p}_rho{rho_s}_R{R}_L{L}_seed{seed}.log",
+    wildcard_constraints:
+        C_s=NUMBER,
+        d_p=NUMBER,
+        rho_s=NUMBER,
+        R=NUMBER,
+        L=NUMBER,
+        seed="[0-9]+",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    run:
+        from workflows import jobs
+
+        jobs.packing(wildcards, output[0], log[0])

@@ -6,6 +6,8 @@
 # a rule of its own, not rule `run`: its job runs the point's derived config (stability_config)
 # under the stability/ path and checks that the path's solver and level are the point's
 rule stability_run:
+    input:
+        packing=ancient(stability_packing),
     output:
         "results/runs/{preset}/stability/{solver}/{point}/{level}/result.nc",
     log:
@@ -25,8 +27,7 @@ rule stability_run:
     run:
         from workflows import jobs
 
-        w = wildcards
-        jobs.stability_run(config, w.point, w.preset, w.solver, w.level, output[0], log[0])
+        jobs.stability_run(config, wildcards, dict(input.items()), output[0], log[0])
 
 
 rule stability_map:

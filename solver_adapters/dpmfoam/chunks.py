@@ -68,7 +68,6 @@ class CfdDemRun(RunRecord):
     max_subcycles: int = 0
     courant_max: float = 0.0  # largest fluid Courant number DPMFoam printed (the step's bound)
     n_injected: int = 0
-    layout: dict = field(default_factory=dict)
 
 
 def time_dirs(case_dir, after=-1.0):

@@ -151,7 +151,7 @@ def read(scene, case_dir, run):
         # shorter than the preset's window_s when the budget cut it
         "window_s_sampled": run.t_window[1] - run.t_window[0],
     })
-    attrs.update({f"cells_{k}": v for k, v in run.layout.items()})
+    attrs.update({f"cells_{k}": v for k, v in rd.cell_layout(scene).items()})
     if scene.rheology.kind == "power_law":
         from solver_adapters.openfoam.render import viscosity_bounds
         attrs["nu_min"], attrs["nu_max"] = viscosity_bounds(scene)

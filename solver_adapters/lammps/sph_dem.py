@@ -3,8 +3,9 @@ spheres as LAMMPS granular atoms, coupled by the plugin's `fix sph/dem/couple` (
 locally averaged, Anderson-Jackson model A with the Di Felice drag: Yang et al. 2024 eq. 19-24;
 solver_adapters/lammps/README.md, "SPH-DEM").
 
-render: the YADE packing of the case's C_s with the same seed as `cfd_dem`, so both methods start
-from the same spheres (on the fluid section's length, a whole number of fluid spacings); the
+render: the YADE packing of the case's C_s with the same seed as `cfd_dem` (the workflow's
+`packing` output both runs take, so both methods start from the same spheres wherever the fluid
+section, a whole number of fluid spacings, is as long as cfd_dem's); the
 fluid lattice, wall layers and start profile of solver `sph`; each fluid particle carries the
 superficial mass eps rho0 dp^3 of its start porosity (the plugin's formula), so the start is at
 P = 0; the spheres start at the reference profile's velocity at their radius.
@@ -33,7 +34,7 @@ import numpy as np
 
 from pipebench.binning import bin_lagrangian, concentration_profile
 from pipebench.result import key_numbers, make_result
-from solver_adapters.yade.packing import make_packing
+from solver_adapters.yade.packing import packing_for
 
 from .read import read as read_fluid
 from .run import run as run_driver
@@ -46,7 +47,6 @@ from .sph_cases import num
 from .sph_dem_cases import Coupled, correction, porosity
 from .sph_dem_cases import timestep as coupled_bounds
 
-PACKING_BUDGET_S = 300
 HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM pipe adapter": the averaging length)
 SELF_CORRECTION = "suspension"  # the fix's correction of the averaged fluid velocity (README, hindered settling)
 CONTACT_STEPS = 12
@@ -89,16 +89,17 @@ def numbers(scene):
     return replace(p, c0=c0, dt=factor * min(bounds.values()), dt_bounds=bounds), replace(c, c0=c0)
 
 
+def packing_length(scene):
+    """The section length the packing fills: the fluid section's, a whole number of spacings
+    (the scene's own wherever that is whole, so cfd_dem's packing)."""
+    return pipe_numbers(scene).length
+
+
 def render(scene, case_dir):
-    """The YADE packing of the case (seeded as cfd_dem's), then the case around it."""
+    """The case around the run's packing (solver_adapters.yade.packing.packing_for): the one
+    cfd_dem takes for the same case and seed."""
     p, _ = numbers(scene)
-    q = scene.particles
-    work = Path(case_dir).parent / "packing"
-    packing = make_packing(q.C_s, p.R, p.length, q.d_p, int(scene.settings.get("packing_seed", 1)),
-                           work / "packing.nc", rho_s=q.rho_s, budget_s=PACKING_BUDGET_S,
-                           work_dir=work / "yade")
-    if packing.attrs["status"] != "ok":
-        raise RuntimeError(f"YADE packing failed: {packing.attrs['reason']}")
+    packing = packing_for(scene, case_dir, packing_length(scene))
     spheres = np.c_[packing["x"].values % p.length, packing["y"].values, packing["z"].values]
     return render_spheres(scene, case_dir, spheres, packing["d"].values,
                           float(packing.attrs["C_s_measured"]))

@@ -115,10 +115,9 @@ def yade_version():
     return "2023.02a (Debian yade-double, imported as a module)"
 
 
-def run_scene(scene, params, work_dir, budget_s):
-    """Run scene ('packing' | 'contact') with params in work_dir. Returns (record, result) where
-    record has status (ok | failed | timeout), reason, wall_s, listening, socket_polls and result
-    is the scene's JSON output (None when it failed)."""
+def write_scene(scene, params, work_dir):
+    """Write scene's ('packing' | 'contact') parameter file into work_dir (created); the
+    render step of the YADE room."""
     check_name(scene, "YADE scene")
     if scene not in SCENES:
         raise ValueError(f"unknown YADE scene {scene!r}: one of {sorted(SCENES)}")
@@ -127,19 +126,37 @@ def run_scene(scene, params, work_dir, budget_s):
     result_path = work_dir / f"{scene}_result.json"
     result_path.unlink(missing_ok=True)
     params = dict(params, result_path=str(result_path))
-    params_path = work_dir / f"{scene}_params.json"
-    params_path.write_text(json.dumps(params, indent=1))
-    argv = [YADE_PYTHON, "-s", "-E", str(SCENE_DIR / SCENES[scene]), str(params_path)]
+    (work_dir / f"{scene}_params.json").write_text(json.dumps(params, indent=1))
+    return work_dir
+
+
+def run_written(scene, work_dir, budget_s):
+    """Run the scene written by write_scene in work_dir. Returns its record: status (ok | failed
+    | over_budget), reason, wall_s, listening, socket_polls, solver_version."""
+    check_name(scene, "YADE scene")
+    work_dir = Path(work_dir).resolve()
+    argv = [YADE_PYTHON, "-s", "-E", str(SCENE_DIR / SCENES[scene]), str(work_dir / f"{scene}_params.json")]
     record = run_argv(argv, work_dir, work_dir / f"{scene}.log", budget_s)
     record.update(status="ok", reason="", solver_version=yade_version())
-    result = None
     if record["listening"]:
         record.update(status="failed", reason=f"listening socket {record['listening']}: killed")
     elif record["timed_out"]:
         record.update(status=OVER_BUDGET, reason=f"wall time over {budget_s} s")
-    elif record["returncode"] != 0 or not result_path.exists():
+    elif record["returncode"] != 0 or not (work_dir / f"{scene}_result.json").exists():
         tail = (work_dir / f"{scene}.log").read_text().strip().splitlines()[-3:]
         record.update(status="failed", reason=f"rc {record['returncode']}: {' | '.join(tail)}")
-    else:
-        result = json.loads(result_path.read_text())
-    return record, result
+    return record
+
+
+def scene_result(scene, work_dir, record):
+    """The scene's JSON output of an ok run, None otherwise."""
+    if record["status"] != "ok":
+        return None
+    return json.loads((Path(work_dir).resolve() / f"{scene}_result.json").read_text())
+
+
+def run_scene(scene, params, work_dir, budget_s):
+    """write_scene, run_written and scene_result in one: (record, result)."""
+    work_dir = write_scene(scene, params, work_dir)
+    record = run_written(scene, work_dir, budget_s)
+    return record, scene_result(scene, work_dir, record)
