@@ -10,13 +10,14 @@ sys.path.insert(0, workflow.basedir)
 from snakemake.exceptions import WorkflowError
 
 from pipebench.config import ConfigError, results_dir_errors, validate_config
-from pipebench.runner import die_with_parent, kill_children_on
+from pipebench.runner import die_with_workflow, kill_children_on
 from snakemake.utils import validate
 
 # a `run:` job runs in a child `snakemake --mode subprocess` under a shell: it ends with that
-# shell, so that a signal to the workflow's process group leaves no job (and so no solver) behind
+# shell or with the workflow above it (even SIGKILLed), so that a stopped workflow leaves no job
+# (and so no solver) behind
 if workflow.subprocess_exec:
-    die_with_parent()
+    die_with_workflow()
 
 
 onstart:

@@ -11,6 +11,7 @@ import re
 import shutil
 import signal
 import subprocess
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -63,6 +64,32 @@ def die_with_parent():
         raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
     if os.getppid() != parent:  # the parent died before the request took hold
         os.kill(os.getpid(), signal.SIGKILL)
+
+
+def parent_of(pid):
+    """The parent PID of pid (from /proc/PID/stat), None where pid is gone."""
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def die_with_workflow(poll_s=0.2):
+    """die_with_parent, and a watchdog on the workflow above the parent: a `run:` job process's
+    parent is the shell that Snakemake spawned it from, and the kernel has no death signal for
+    a grandparent, so a thread looks every poll_s whether the shell still has its first parent;
+    once Snakemake is gone (SIGKILL, which no handler sees) this process SIGKILLs itself, its
+    solvers die with it (dying_with_parent) and the shell ends with its only child."""
+    die_with_parent()
+    shell = os.getppid()
+    workflow = parent_of(shell)
+
+    def watch():
+        while parent_of(shell) == workflow:
+            time.sleep(poll_s)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    threading.Thread(target=watch, name="workflow-watchdog", daemon=True).start()
 
 
 def kill_children_on(signums=(signal.SIGTERM, signal.SIGINT)):

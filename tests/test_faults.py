@@ -1,8 +1,8 @@
 """Faults with the real solvers at tiny size: a solver killed mid-run, a diverging run and a run
 past its budget each end as a result.nc with its status word and reason, the solver log kept and
 no temporary file left; a killed workflow resumes without recomputing its finished runs, leaves
-no solver running, and a bad configfile loses no result; SIGTERM or SIGINT to the workflow ends
-its jobs and solvers at once; a full disk (a small tmpfs) leaves no result and no partial file
+no solver running, and a bad configfile loses no result; SIGTERM, SIGINT or SIGKILL to the
+workflow ends its jobs and solvers at once; a full disk (a small tmpfs) leaves no result and no partial file
 and the earlier files whole; a damaged result.nc is named with what is wrong by every reader."""
 
 import contextlib
@@ -485,23 +485,36 @@ def naming(folder):
     return found
 
 
+def alive(pid):
+    try:
+        return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
 @pytest.mark.lammps
 @pytest.mark.parametrize("signum, to_group", [
     (signal.SIGTERM, False),  # kill PID: Snakemake alone waited for the running job to finish
     (signal.SIGINT, True),  # Ctrl-C: the same wait, in Snakemake and in the job process
+    (signal.SIGKILL, False),  # no handler runs: the job shell and the job under it were left
     pytest.param(signal.SIGTERM, True, marks=pytest.mark.slow),  # left the job and its driver
     pytest.param(signal.SIGINT, False, marks=pytest.mark.slow),
-], ids=["SIGTERM-snakemake", "SIGINT-group", "SIGTERM-group", "SIGINT-snakemake"])
+], ids=["SIGTERM-snakemake", "SIGINT-group", "SIGKILL-snakemake", "SIGTERM-group", "SIGINT-snakemake"])
 def test_stopped_workflow_leaves_no_job_or_solver(tmp_path, signum, to_group):
     target = "results/runs/smoke/sph/newt_re20/L0/result.nc"
     flow = snakemake(tmp_path, [target], start_new_session=True)
     case = (tmp_path / target).parent / "case"
     try:
         wait_for(lambda: case_processes(case, is_driver), 60, "the SPH driver start")
+        # by PID: the job's shell, the job process (snakemake --mode subprocess) and the driver
+        below = {p.pid: " ".join(p.cmdline()) for p in psutil.Process(flow.pid).children(recursive=True)}
+        assert [any(word in line for line in below.values())
+                for word in ("/bin/sh -c", "--mode 'subprocess'", "solver_adapters.lammps.drive")] == [True] * 3, below
         os.killpg(flow.pid, signum) if to_group else flow.send_signal(signum)
         stopped = time.monotonic()
         log = flow.communicate(timeout=10)[0]
-        wait_for(lambda: not naming(tmp_path), 5, "the end of every job process and solver")
+        wait_for(lambda: not [pid for pid in below if alive(pid)], 5, "the end of every job process and solver")
+        assert not naming(tmp_path)
     finally:
         for proc in naming(tmp_path):
             proc.kill()
