@@ -162,26 +162,23 @@ def dem_contact(contact, oblique, output, log):
 
 
 def dem_packing(pct, seed, packings, out, log):
-    """A YADE packing of the pipe section at solid fraction pct %; its log is YADE's own."""
-    from solver_adapters.yade.packing import make_packing
+    """A YADE packing of the pipe section at solid fraction pct % (rule dem_packing)."""
+    from solver_adapters.yade.packing import PackingScene
 
-    work = log.removesuffix(".log")
-    make_packing(
-        int(pct) / 100,
+    scene = PackingScene(
+        C_s=int(pct) / 100,
         R=0.02,
         L=packings["L"],
         d_p=0.004,
         seed=int(seed),
-        out_path=out,
         settle_s=packings.get("settle_s", 0.0),
-        work_dir=work,
     )
-    shutil.copyfile(f"{work}/packing.log", log)
+    make_packing(scene, out, log)
 
 
 def packing(w, out, log):
-    """The run packing the file name spells (rule packing); its log is YADE's own."""
-    from solver_adapters.yade.packing import PackingScene, make
+    """The run packing the file name spells (rule packing)."""
+    from solver_adapters.yade.packing import PackingScene
 
     scene = PackingScene(
         C_s=float(w.C_s),
@@ -191,6 +188,13 @@ def packing(w, out, log):
         seed=int(w.seed),
         rho_s=float(w.rho_s),
     )
+    make_packing(scene, out, log)
+
+
+def make_packing(scene, out, log):
+    """The YADE room's render, run and read of scene into out; the job's log is YADE's own."""
+    from solver_adapters.yade.packing import make
+
     work = log.removesuffix(".log")
     make(scene, out, work_dir=work)
     shutil.copyfile(f"{work}/packing.log", log)

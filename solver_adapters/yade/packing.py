@@ -1,5 +1,6 @@
 """Packings of d_p spheres in an axially periodic pipe section, made by YADE, kept in one neutral
-format that the OpenFOAM and LAMMPS adapters both read.
+format that the OpenFOAM and LAMMPS adapters both read: the YADE room's adapter verbs render,
+run and read on a PackingScene (pipebench.adapter), `make` for all three and the file.
 
 Neutral format: a netCDF file (xarray Dataset) over dimension `particle` with variables x, y, z
 (centre, m; pipe axis along x through y = z = 0, x in [0, L)) and d (diameter, m), and attributes
@@ -23,7 +24,7 @@ OVERLAP_TOL = 1e-3  # largest allowed overlap, fraction of d_p
 GROWTH = {"shrink": 0.5, "growth_stages": 20, "steps_per_stage": 200, "max_relax_steps": 20000,
           "grow_young": 1.0e7, "wall_segments": 72, "wall_pieces": 4}
 PAPER_CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}
-PACKING_BUDGET_S = 300  # a packing's wall-time budget: many times a run's packing
+PACKING_BUDGET_S = 300  # wall-time budget of one packing, far above what a pipe section takes (README)
 
 
 def particle_count(C_s, R, L, d):
