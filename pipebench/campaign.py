@@ -11,8 +11,11 @@ results/runs/{preset}/stability/{solver}/{point}/{level}/, judged against the po
 with a manifest.json (git commit, config_hash, date, cores, wall time, status) and an index.csv
 of all manifests of the preset. `restore` copies back every archived run whose config_hash is
 today's (the same config the workflow gets: built-in matrix, configfiles, preset) and lists the
-others as stale with the fields that changed; the run rules have no inputs, so a restored
-result.nc and its log leave Snakemake no job for that run, and downstream tables rebuild.
+others as stale with the fields that changed; a restored result.nc and its log leave Snakemake
+no job for that run, and downstream tables rebuild. A particle-laden run's packing (its run
+rule's one input, rule `packing`) is archived with it and restored to results/packings/ (made
+anew by YADE, the same particles, where an older archive lacks it), so that the workflow makes
+no packing and so reruns no restored run that shares it.
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ RESULT = "result.nc"
 MANIFEST = "manifest.json"
 INDEX_COLUMNS = ["path", "solver", "scheme", "case", "level", "status", "config_hash",
                  "git_commit", "date", "cores", "wall_s", "reason"]
+PACKING = Path("packing") / "packing.nc"  # a particle-laden run's packing, beside its case
+PACKING_NAME = "packing.nc"  # its archived copy
 STABILITY = "stability"  # the folder of the stability points' runs (workflows/stability.smk)
 
 
@@ -96,6 +101,8 @@ def archive(preset, results="results", campaign="campaign", unreadable=None):
             write_text_atomic(tail(log, LOG_LINES), dest / "logs" / f"{log.name}.tail")
         if rule_log(results, preset, rel).exists():
             copy_atomic(rule_log(results, preset, rel), dest / "run.log")
+        if (run / PACKING).exists():
+            copy_atomic(run / PACKING, dest / PACKING_NAME)
         manifest = {
             "path": str(rel), "preset": preset, "solver": a["solver"], "scheme": a.get("scheme", ""),
             "run_key": a.get("run_key", a["solver"]), "case": a["case"], "level": a["level"],
@@ -161,9 +168,32 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
             copy_atomic(run / "run.log", rule_log(results, preset, rel))
         else:
             write_text_atomic(f"{rel}: restored from {run}\n", rule_log(results, preset, rel))
+        restore_packing(judged, rel, run, results)
         copy_atomic(run / RESULT, dest / RESULT)  # last: its presence means the run is complete
         restored.append(str(rel))
     return restored, kept, stale
+
+
+def restore_packing(judged, rel, archived, results):
+    """The packing file a restored run takes as input, where it is missing: the archived copy,
+    or made by the YADE room from the run's numbers (seeded: the same particles)."""
+    from .pipeline import packing_path, run_packing
+
+    parts = Path(rel).parts
+    key, case, level = parts[1:] if parts[0] == STABILITY else parts
+    packing = run_packing(judged, key, case, level)
+    if packing is None:
+        return
+    path = Path(packing_path(judged["preset"], packing, results))
+    if path.exists():
+        return
+    if (archived / PACKING_NAME).exists():
+        copy_atomic(archived / PACKING_NAME, path)
+        return
+    from solver_adapters.yade.packing import make
+
+    if make(packing, path, path.with_suffix("")).attrs["status"] != "ok":
+        path.unlink()  # the workflow's own packing job then makes it, and says why it fails
 
 
 def present_hash(path):

@@ -55,18 +55,29 @@ def run_case(config, solver, case_name, level, output, log_path=None, inputs=Non
     return ds
 
 
-def run_inputs(config, key, case_name, level, results="results"):
-    """The workflow outputs a run takes: {'packing': its YADE packing file} for a room that fills
-    its section with one (a `packing_length`), made by rule `packing`; {} otherwise. The file
-    is named by what the packing depends on, so runs of the same particles share it."""
+def run_packing(config, key, case_name, level):
+    """The PackingScene of a run whose room fills its section with a YADE packing (a
+    `packing_length`), None for the others."""
     room = adapter(split_run_key(key)[0])
     if not hasattr(room, "packing_length"):
-        return {}
+        return None
     from solver_adapters.yade.packing import packing_scene
 
     scene = build_scene(config, case_name, key, level)
-    packing = packing_scene(scene, room.packing_length(scene))
-    return {"packing": f"{results}/packings/{config['preset']}/{packing.file_name()}"}
+    return packing_scene(scene, room.packing_length(scene))
+
+
+def packing_path(preset, packing, results="results"):
+    """Where rule `packing` writes a PackingScene's file."""
+    return f"{results}/packings/{preset}/{packing.file_name()}"
+
+
+def run_inputs(config, key, case_name, level, results="results"):
+    """The workflow outputs a run takes: {'packing': its YADE packing file} (rule `packing`)
+    for a particle-laden room, {} otherwise. The file is named by what the packing depends on,
+    so runs of the same particles share it."""
+    packing = run_packing(config, key, case_name, level)
+    return {} if packing is None else {"packing": packing_path(config["preset"], packing, results)}
 
 
 def run_scene(scene, base, output):

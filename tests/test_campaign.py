@@ -1,5 +1,6 @@
 """Campaign archive and restore on real smoke-size OpenFOAM runs: a restored campaign leaves
-Snakemake no run job, and a case whose U changed is stale, listed and not restored."""
+Snakemake no run job, and a case whose U changed is stale, listed and not restored; a restored
+particle-laden run gets its packing back, so that its unrestored sibling reruns nothing else."""
 
 import json
 import shutil
@@ -111,3 +112,49 @@ def test_stability_point_round_trip_and_a_changed_point_is_stale(tmp_path):
     out = campaign(tmp_path, "restore", "--preset", "smoke", "--configfile", str(changed))
     assert "restored 0 runs" in out and "1 stale" in out
     assert "stale stability/openfoam/openfoam_n04/L0: changed case" in out and "0.45" in out
+
+
+@pytest.mark.slow  # a YADE packing and a dry run (10 s of CPU) for `make restore`, which CI never runs
+@pytest.mark.yade
+def test_a_restored_particle_run_gets_its_packing_and_is_not_rerun(tmp_path, config):
+    """The cfd_dem run of cs10_cmc restored, its sph_dem sibling not: the workflow makes the
+    sibling's packing only if it is missing, which would rerun the restored run sharing it."""
+    import numpy as np
+
+    from pipebench.pipeline import run_inputs
+    from pipebench.result import make_result, base_attrs, write_atomic
+    from pipebench.scene import build_scene
+    from solver_adapters.yade.packing import load_packing
+
+    run = tmp_path / "results" / "runs" / "smoke" / "cfd_dem" / "cs10_cmc" / "L0"
+    write_atomic(make_result(dict(base_attrs(build_scene(config, "cs10_cmc", "cfd_dem", "L0")),
+                                  status="ok")), run / "result.nc")
+    out = campaign(tmp_path, "archive", "--preset", "smoke")
+    assert out.startswith("archived 1 runs")
+    shutil.rmtree(tmp_path / "results")
+    # an archive without the run's packing: restore makes it (YADE, the run's seed)
+    out = campaign(tmp_path, "restore", "--preset", "smoke")
+    assert "restored 1 runs" in out
+    packing = tmp_path / run_inputs(config, "cfd_dem", "cs10_cmc", "L0")["packing"]
+    assert run_inputs(config, "sph_dem", "cs10_cmc", "L0")["packing"] == str(packing.relative_to(tmp_path))
+    made = load_packing(packing)
+    assert made.attrs["status"] == "ok" and made.sizes["particle"] == 75
+
+    targets = [f"results/runs/smoke/{s}/cs10_cmc/L0/result.nc" for s in ("cfd_dem", "sph_dem")]
+    done = subprocess.run([sys.executable, "-m", "snakemake", *targets, "-n", "--config", "preset=smoke",
+                           "--cores", "1", "--snakefile", str(ROOT / "Snakefile"), "--directory",
+                           str(tmp_path)], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-3000:]
+    jobs = [line.split(": ", 1)[1] for line in (done.stdout + done.stderr).splitlines()
+            if line.startswith("    output: ")]
+    assert jobs == [targets[1]]  # the sph_dem run only: no packing job, no rerun of cfd_dem
+
+    # a run that keeps its packing has it archived, and restored as it was
+    (run / "packing").mkdir(parents=True)
+    shutil.copyfile(packing, run / "packing" / "packing.nc")
+    campaign(tmp_path, "archive", "--preset", "smoke")
+    shutil.rmtree(tmp_path / "results")
+    assert "restored 1 runs" in campaign(tmp_path, "restore", "--preset", "smoke")
+    assert packing.read_bytes() == (tmp_path / "campaign" / "smoke" / "cfd_dem" / "cs10_cmc" / "L0"
+                                    / "packing.nc").read_bytes()
+    assert np.array_equal(load_packing(packing)["x"].values, made["x"].values)

@@ -195,6 +195,8 @@ def test_cfd_dem_and_sph_dem_start_from_the_same_workflow_packing(config, tmp_pa
         adapter(solver).render(scene, tmp_path / solver / "case")
         read = _foam_parcels if solver == "cfd_dem" else _lammps_spheres
         started[solver] = read(tmp_path / solver / "case" / name)
+        # the run keeps the packing it started from beside its case (the scene pictures draw it)
+        assert (tmp_path / solver / "packing" / "packing.nc").read_bytes() == (tmp_path / target).read_bytes()
     # the particles each solver starts from, as its own input file holds them, are the packing's
     assert np.array_equal(started["cfd_dem"], centres)
     assert np.array_equal(started["sph_dem"], centres)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from pipebench.tables import atomic_file
+from pipebench.tables import atomic_file, copy_atomic
 from solver_adapters.yade.runner import run_written, scene_result, write_scene
 
 OVERLAP_TOL = 1e-3  # largest allowed overlap, fraction of d_p
@@ -189,9 +189,11 @@ def make_packing(C_s, R, L, d_p, seed, out_path, rho_s=1014.0, settle_s=0.0, bud
 def packing_for(scene, case_dir, length=None):
     """The packing a particle-laden run starts from, checked ok: the workflow's packing file
     (scene.inputs['packing'], rule `packing`) after checking that it is this run's, or, for a
-    run outside the workflow, one made beside case_dir by the same room."""
+    run outside the workflow, one made by the same room; either way it is kept beside case_dir
+    as packing/packing.nc, with the run's other case files (reports.pictures draws it)."""
     want = packing_scene(scene, length)
     given = getattr(scene, "inputs", {}).get("packing")
+    kept = Path(case_dir).parent / "packing" / "packing.nc"
     if given:
         ds = load_packing(given)
         have = {f: ds.attrs.get(k) for f, k in (("C_s", "C_s_target"), ("R", "R"), ("L", "L"),
@@ -200,9 +202,9 @@ def packing_for(scene, case_dir, length=None):
         if wrong:
             raise ValueError(f"case {scene.case!r}: packing {given} is not this run's: "
                              + ", ".join(f"{f} {a} != {b}" for f, (a, b) in wrong.items()))
+        copy_atomic(given, kept)
     else:
-        work = Path(case_dir).parent / "packing"
-        ds = make(want, work / "packing.nc", work / "yade")
+        ds = make(want, kept, kept.parent / "yade")
     if ds.attrs["status"] != "ok":
         raise RuntimeError(f"YADE packing failed: {ds.attrs['reason']}")
     return ds

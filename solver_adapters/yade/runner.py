@@ -87,6 +87,7 @@ def run_argv(argv, work_dir, log_path, budget_s, poll_s=0.05):
     listening, socket_polls)."""
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV"))}
     env.update(OMP_NUM_THREADS="1", PATH="/usr/bin:/bin")
+    env.setdefault("HOME", str(work_dir))  # yade.config reads HOME; a bare job environment has none
     start = time.perf_counter()
     listening, polls, timed_out = [], 0, False
     with open(log_path, "a") as log:
