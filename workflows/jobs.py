@@ -170,36 +170,64 @@ def dem_contact(contact, oblique, output, log):
 
 
 def dem_packing(pct, seed, packings, out, log):
-    """A YADE packing of the pipe section at solid fraction pct %; its log is YADE's own."""
-    from solver_adapters.yade.packing import make_packing
+    """A YADE packing of the pipe section at solid fraction pct % (rule dem_packing)."""
+    from solver_adapters.yade.packing import PackingScene
 
-    work = log.removesuffix(".log")
-    make_packing(
-        int(pct) / 100,
+    scene = PackingScene(
+        C_s=int(pct) / 100,
         R=0.02,
         L=packings["L"],
         d_p=0.004,
         seed=int(seed),
-        out_path=out,
         settle_s=packings.get("settle_s", 0.0),
-        work_dir=work,
     )
+    make_packing(scene, out, log)
+
+
+def packing(w, out, log):
+    """The run packing the file name spells (rule packing)."""
+    from solver_adapters.yade.packing import PackingScene
+
+    scene = PackingScene(
+        C_s=float(w.C_s),
+        R=float(w.R),
+        L=float(w.L),
+        d_p=float(w.d_p),
+        seed=int(w.seed),
+        rho_s=float(w.rho_s),
+    )
+    make_packing(scene, out, log)
+
+
+def make_packing(scene, out, log):
+    """The YADE room's render, run and read of scene into out; the job's log is YADE's own."""
+    from solver_adapters.yade.packing import make
+
+    work = log.removesuffix(".log")
+    make(scene, out, work_dir=work)
     shutil.copyfile(f"{work}/packing.log", log)
 
 
-def stability_run(config, point, preset, solver, level, out, log):
+def run(config, w, inputs, out, log):
+    """One solver run (rule run) with the workflow outputs it takes; run_case writes the log."""
+    from pipebench.pipeline import run_case
+
+    run_case(dict(config, preset=w.preset), w.solver, w.case, w.level, out, log, inputs)
+
+
+def stability_run(config, w, inputs, out, log):
     """One stability point, run with its derived config after checking that the path's solver
     and level are the point's; run_case writes the log."""
     from pipebench.config import stability_config
     from pipebench.pipeline import run_case
 
-    cfg, point_solver, name, point_level = stability_config(config, point, preset)
-    if (point_solver, point_level) != (solver, level):
+    cfg, point_solver, name, point_level = stability_config(config, w.point, w.preset)
+    if (point_solver, point_level) != (w.solver, w.level):
         raise ValueError(
             f"stability point {name!r} is solver {point_solver} level {point_level}, "
-            f"not {solver} {level}"
+            f"not {w.solver} {w.level}"
         )
-    run_case(cfg, point_solver, name, point_level, out, log)
+    run_case(cfg, point_solver, name, point_level, out, log, inputs)
 
 
 def stability_map(config, runs, pending, output, log):
