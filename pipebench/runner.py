@@ -1,10 +1,12 @@
-"""Run wrapper: a solver as a subprocess with a wall-time budget, a kept log and a timing.
+"""The one subprocess runner: a solver as a subprocess with a wall-time budget, a kept log, a
+timing and an optional monitor, for every adapter (run_logged).
 
 Commands are argument lists, never shell strings, so no user text reaches a shell.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import re
@@ -23,10 +25,15 @@ PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 @dataclass
 class RunOutcome:
+    """What run_logged saw: the exit status (negative: the signal that ended it), the wall time,
+    whether the budget ended it (the status word over_budget), the log, and, where a monitor
+    ended it, the monitor's reason with the number of times the monitor looked."""
     returncode: int
     wall_s: float
     timed_out: bool
     log: Path
+    stopped: str = ""
+    polls: int = 0
 
 
 @dataclass
@@ -126,24 +133,61 @@ def exit_words(returncode):
     return f"exited {returncode}"
 
 
-def run_logged(argv, cwd, log_path, budget_s, env=None):
-    """Run argv in cwd, stdout+stderr appended to log_path; kill the process group at budget_s."""
-    if not argv or not all(isinstance(a, str) for a in argv):
-        raise TypeError("argv must be a non-empty list of strings")
+def environment(overlay=None):
+    """os.environ with overlay laid over it; a None value removes that variable."""
+    env = dict(os.environ)
+    for name, value in (overlay or {}).items():
+        if value is None:
+            env.pop(name, None)
+        else:
+            env[name] = value
+    return env
+
+
+def run_logged(argv, cwd, log_path, budget_s, env=None, *, monitor=None, poll_s=0.2, append=True):
+    """Run argv in cwd, stdout+stderr to log_path, and return its RunOutcome.
+
+    The process runs in a session of its own and dies with this one (dying_with_parent); at
+    budget_s of wall time its whole process group is SIGKILLed. env is an overlay on this
+    process's environment (environment()). append=True adds to the log after a `$ argv` line
+    (several commands share one log); append=False starts the log afresh with the command's
+    output alone (a log that a monitor parses). monitor(pid), where given, is called right after
+    the start and then every poll_s while the process runs: a non-empty string it returns is the
+    reason to end the run now (the group is SIGKILLed, the reason is the outcome's `stopped`); it
+    may act on the run otherwise (OpenFOAM's monitor asks the solver to write and stop). However
+    this call ends, the process group does not outlive it.
+    """
+    if not isinstance(argv, (list, tuple)) or not argv or not all(isinstance(a, str) for a in argv):
+        raise TypeError(f"argv must be a non-empty list of strings, not {argv!r}")
     log_path = Path(log_path)
     log_path.parent.mkdir(parents=True, exist_ok=True)
-    full_env = dict(os.environ, **(env or {}))
+    budget_s = max(budget_s, 0.1)
+    stopped, polls, timed_out, rc = "", 0, False, None
     start = time.perf_counter()
-    with open(log_path, "a") as log:
-        log.write(f"$ {' '.join(argv)}\n")
-        log.flush()
+    with open(log_path, "a" if append else "w") as log:
+        if append:
+            log.write(f"$ {' '.join(argv)}\n")
+            log.flush()
         proc = subprocess.Popen(dying_with_parent(argv), cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=full_env, start_new_session=True)
+                                stdin=subprocess.DEVNULL, env=environment(env), start_new_session=True)
         try:
-            rc = proc.wait(timeout=max(budget_s, 0.1))
-            timed_out = False
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            rc = proc.wait()
-            timed_out = True
-    return RunOutcome(rc, time.perf_counter() - start, timed_out, log_path)
+            while rc is None:
+                if monitor is not None:
+                    polls += 1
+                    stopped = monitor(proc.pid) or ""
+                    if stopped:
+                        break
+                left = budget_s - (time.perf_counter() - start)
+                if left <= 0:
+                    timed_out = True
+                    break
+                try:
+                    rc = proc.wait(timeout=min(left, poll_s) if monitor is not None else left)
+                except subprocess.TimeoutExpired:
+                    pass
+        finally:
+            if rc is None:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGKILL)
+                rc = proc.wait()
+    return RunOutcome(rc, time.perf_counter() - start, timed_out, log_path, stopped, polls)

@@ -1,5 +1,6 @@
 """Import layering, read from the source (every import statement, also those inside functions):
-no cycle between modules, analysis/ never imports solver_adapters/, pipebench/ never analysis/."""
+no cycle between modules, analysis/ never imports solver_adapters/, pipebench/ never analysis/;
+and the one module that starts solver processes (pipebench/runner.py)."""
 
 import ast
 
@@ -137,3 +138,67 @@ def test_every_room_is_an_adapter_and_dispatch_covers_every_schema_solver():
     assert not isinstance(half, Adapter)
     assert protocol_errors(half) == [
         "half.run('scene', 'case_dir'): must take ('scene', 'case_dir', 'budget_s')", "half: no read()"]
+
+
+# The one place that starts a process and keeps it running beside this one (budget, log, group
+# kill, death signal, monitor): pipebench/runner.py. tests/test_faults.py starts Snakemake itself,
+# the workflow under test, reading its output while it runs so as to SIGKILL it mid-run.
+POPEN_ALLOWED = {"pipebench/runner.py", "tests/test_faults.py"}
+# subprocess.run of a short tool that ends by itself, outside the tests (which run snakemake, ss,
+# sacct, mount and ps freely): git rev-parse for provenance, the plugin's cmake build, the Snakemake
+# report, a picture drawn in a process of its own with a timeout (VTK), the SPH probe's one child
+# per sweep point; a solver is never started this way.
+RUN_ALLOWED = {"pipebench/result.py", "solver_adapters/lammps/plugin.py", "reports/build.py",
+               "reports/pictures.py", "scripts/sph_probe.py"}
+SPAWNERS = {"os": {"system", "popen", "fork", "forkpty", "posix_spawn", "posix_spawnp", "spawnl",
+                   "spawnle", "spawnlp", "spawnv", "spawnve", "spawnvp", "execv", "execve", "execvp"},
+            "subprocess": {"Popen", "run", "call", "check_call", "check_output", "getoutput",
+                           "getstatusoutput"}}
+
+
+def process_starts(source):
+    """(line, 'module.name') for each process started in the source: an attribute call of
+    os/subprocess, a name imported from them, or shell=True anywhere."""
+    tree = ast.parse(source)
+    imported = {alias.asname or alias.name: f"{node.module}.{alias.name}"
+                for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module in SPAWNERS
+                for alias in node.names if alias.name in SPAWNERS[node.module]}
+    found = []
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.Call):
+            continue
+        func = node.func
+        if isinstance(func, ast.Attribute) and isinstance(func.value, ast.Name) \
+                and func.attr in SPAWNERS.get(func.value.id, ()):
+            found.append((node.lineno, f"{func.value.id}.{func.attr}"))
+        elif isinstance(func, ast.Name) and func.id in imported:
+            found.append((node.lineno, imported[func.id]))
+        if any(k.arg == "shell" and not (isinstance(k.value, ast.Constant) and k.value.value is False)
+               for k in node.keywords):
+            found.append((node.lineno, "shell=True"))
+    return found
+
+
+def python_sources():
+    for folder in (*PACKAGES, "scripts", "workflows", "tests"):
+        yield from sorted((ROOT / folder).rglob("*.py"))
+
+
+def test_only_the_runner_starts_a_solver():
+    bad = []
+    for path in python_sources():
+        rel = path.relative_to(ROOT).as_posix()
+        for line, call in process_starts(path.read_text()):
+            allowed = ((call == "subprocess.Popen" and rel in POPEN_ALLOWED)
+                       or (call == "subprocess.run" and (rel in RUN_ALLOWED or rel.startswith("tests/"))))
+            if not allowed:
+                bad.append(f"{rel}:{line}: {call} (start solvers with pipebench.runner.run_logged)")
+    assert bad == []
+    for smk in [ROOT / "Snakefile", *sorted((ROOT / "workflows").rglob("*.smk"))]:
+        assert "Popen" not in smk.read_text() and "shell=True" not in smk.read_text(), smk
+    # the walk sees what it must judge: the runner's Popen, an imported name, shell=True
+    assert (ROOT / "pipebench/runner.py") in set(python_sources())
+    runner = (ROOT / "pipebench/runner.py").read_text()
+    assert [call for _, call in process_starts(runner)] == ["subprocess.Popen"]
+    probe = "from subprocess import Popen as P\nimport os\nP(['x'])\nos.system('x')\nrun(['x'], shell=True)\n"
+    assert process_starts(probe) == [(3, "subprocess.Popen"), (4, "os.system"), (5, "shell=True")]

@@ -123,9 +123,9 @@ def run_impacts(cases, work_dir, budget_s=600):
     for i, case in enumerate(cases):
         case_dir = work_dir / f"impact_{i:03d}"
         dt, outcome = _render_and_run(case, case_dir, budget_s)
-        if outcome.timed_out or outcome.returncode != 0:
-            why = "timeout" if outcome.timed_out else f"lmp rc {outcome.returncode}"
-            rows.append(dc.failed_rows(CODE, [case], why, outcome.wall_s)[0])
+        word, why = dc.run_verdict(outcome, "lmp", budget_s)
+        if word != "ok":
+            rows.append(dc.failed_rows(CODE, [case], why, outcome.wall_s, word)[0])
             continue
         e, tc, omax, status = dc.measure(*read_history(case_dir), case["d"])
         rows.append(dc.row(CODE, case, e, tc, omax, dt, outcome.wall_s, status))
@@ -139,8 +139,8 @@ def run_oblique(cases, work_dir, budget_s=600):
         case_dir = work_dir / f"oblique_{i:03d}"
         _, outcome = _render_and_run(case, case_dir, budget_s)
         vt = spin = math.nan
-        status = "failed: timeout" if outcome.timed_out else (
-            f"failed: lmp rc {outcome.returncode}" if outcome.returncode else "ok")
+        word, why = dc.run_verdict(outcome, "lmp", budget_s)
+        status = f"{word}: {why}" if why else word
         if status == "ok":
             final = np.loadtxt(case_dir / "rebound.txt", skiprows=9, ndmin=2)
             vt, spin = float(final[0, 1]), -float(final[0, 2]) * case["d"] / 2

@@ -272,9 +272,9 @@ def run_impacts(cases, work_dir, budget_s=600):
     for i, case in enumerate(cases):
         case_dir = work_dir / f"impact_{i:03d}"
         dt, write_every, outcome = _render_and_run(case, case_dir, budget_s)
-        if outcome.timed_out or outcome.returncode != 0:
-            why = "timeout" if outcome.timed_out else f"DPMFoam rc {outcome.returncode}"
-            rows.append(dc.failed_rows(CODE, [case], why, outcome.wall_s)[0])
+        word, why = dc.run_verdict(outcome, "DPMFoam", budget_s)
+        if word != "ok":
+            rows.append(dc.failed_rows(CODE, [case], why, outcome.wall_s, word)[0])
             continue
         try:
             history = read_history(case, case_dir, initial_gap(case, dt, write_every))
@@ -299,8 +299,8 @@ def run_oblique(cases, work_dir, budget_s=600):
         case_dir = work_dir / f"oblique_{i:03d}"
         dt, write_every, outcome = _render_and_run(case, case_dir, budget_s)
         vt = spin = math.nan
-        status = "failed: timeout" if outcome.timed_out else (
-            f"failed: DPMFoam rc {outcome.returncode}" if outcome.returncode else "ok")
+        word, why = dc.run_verdict(outcome, "DPMFoam", budget_s)
+        status = f"{word}: {why}" if why else word
         if status == "ok":
             try:
                 _, ov, _ = read_history(case, case_dir, initial_gap(case, dt, write_every))

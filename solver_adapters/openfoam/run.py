@@ -1,6 +1,7 @@
 """Run an OpenFOAM case: blockMesh, the solver (monitored), then cell centres and volumes.
 
-The solver log and the velocity probes are watched while it runs. meanVelocityForce holds the
+The solver log and the velocity probes are watched while it runs (a monitor of
+pipebench.runner.run_logged). meanVelocityForce holds the
 flow rate at U exactly, adjusting the driving pressure gradient (the wall shear stress) to do
 so; steady state is declared on that gradient and on the axial velocity at probes across the
 radius (the profile), not on residuals (the p residual stalls at round-off on the wedge).
@@ -18,13 +19,11 @@ import math
 import os
 import re
 import shutil
-import signal
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pipebench.runner import RunRecord, dying_with_parent, exit_words, run_logged
+from pipebench.runner import RunRecord, exit_words, run_logged
 from pipebench.status import OVER_BUDGET
 
 from .foamdict import write_dict
@@ -47,14 +46,6 @@ class FoamRun(RunRecord):
     gradient: list = field(default_factory=list)
     iteration_error: float = math.inf
     cores: int = 1  # MPI ranks x threads (simpleFoam runs one thread per rank)
-
-
-def _spawn(argv, case_dir, log_path):
-    log = open(log_path, "w")
-    proc = subprocess.Popen(dying_with_parent(argv), cwd=case_dir, stdout=log, stderr=subprocess.STDOUT,
-                            stdin=subprocess.DEVNULL, env=dict(os.environ, **FOAM_ENV),
-                            start_new_session=True)
-    return proc, log
 
 
 def run_utility(argv, case_dir, budget_s, ranks=1):
@@ -176,43 +167,39 @@ def run_solver(case_dir, app, budget_s, U, window=200, tol=1e-5, ranks=1, case_b
     log_path = case_dir / f"log.{app}"
     out = FoamRun(logs=[log_path.name])
     monitor = Monitor(window, tol, U, case_dir / PROBE_FILE)
-    start = time.perf_counter()
-    proc, log = _spawn(mpi_launcher(ranks) + [app, "-parallel"] if ranks > 1 else [app],
-                       case_dir, log_path)
-    stop_requested = False
-    try:
-        while proc.poll() is None:
-            time.sleep(0.2)
-            text = monitor.feed(log_path)
-            if FATAL.search(text):
-                out.reason = "solver reported a fatal error: " + _fatal_excerpt(log_path)
-            verdict, reason = monitor.verdict()
-            if verdict == "unstable":
-                out.status, out.reason = "unstable", reason
-                os.killpg(proc.pid, signal.SIGKILL)
-            elif verdict == "ok" and not stop_requested:
-                request_write_now(case_dir)
-                stop_requested, out.converged = True, True
-            if time.perf_counter() - start > budget_s:
-                os.killpg(proc.pid, signal.SIGKILL)
-                out.status, out.reason = OVER_BUDGET, f"no steady state within the budget of {case_budget_s or budget_s:g} s"
-        proc.wait()
-    finally:
-        log.close()
+
+    def watch(pid):
+        """A blow-up ends the run; a steady state asks the solver to write and stop."""
+        if FATAL.search(monitor.feed(log_path)):
+            out.reason = "solver reported a fatal error: " + _fatal_excerpt(log_path)
+        verdict, reason = monitor.verdict()
+        if verdict == "unstable":
+            return reason
+        if verdict == "ok" and not out.converged:
+            request_write_now(case_dir)
+            out.converged = True
+        return None
+
+    argv = mpi_launcher(ranks) + [app, "-parallel"] if ranks > 1 else [app]
+    done = run_logged(argv, case_dir, log_path, budget_s, FOAM_ENV, monitor=watch, append=False)
+    if done.stopped:
+        out.status, out.reason = "unstable", done.stopped
+    elif done.timed_out:
+        out.status, out.reason = OVER_BUDGET, f"no steady state within the budget of {case_budget_s or budget_s:g} s"
     monitor.feed(log_path)
-    out.wall_s = time.perf_counter() - start
+    out.wall_s = done.wall_s
     out.gradient = monitor.gradient[1::2]
     out.n_steps = len(out.gradient)
     out.iteration_error = monitor.iteration_error
     out.solver_version = _version(log_path)
     if out.status in ("unstable", OVER_BUDGET):
         return out
-    if proc.returncode != 0 and SIGFPE in Path(log_path).read_text(errors="replace"):
+    if done.returncode != 0 and SIGFPE in Path(log_path).read_text(errors="replace"):
         out.status = "unstable"
         out.reason = f"{app} diverged: floating-point exception (NaN or overflow) after {out.n_steps} iterations"
-    elif proc.returncode != 0:
+    elif done.returncode != 0:
         out.status = "failed"
-        out.reason = out.reason or f"{app} {exit_words(proc.returncode)}: " + _fatal_excerpt(log_path)
+        out.reason = out.reason or f"{app} {exit_words(done.returncode)}: " + _fatal_excerpt(log_path)
     elif not out.converged:
         verdict, reason = monitor.verdict()
         out.converged = verdict == "ok"

@@ -38,7 +38,7 @@ def run_impacts(cases, work_dir, budget_s=600):
     start = time.perf_counter()
     record, result = run_scene("contact", {"impacts": params}, work_dir, budget_s)
     if result is None:
-        return dc.failed_rows(CODE, cases, record["reason"], record["wall_s"]), record
+        return dc.failed_rows(CODE, cases, record["reason"], record["wall_s"], record["status"]), record
     rows = []
     for case, p, out in zip(cases, params, result["impacts"]):
         e, tc, omax, status = dc.measure(out["t"], out["overlap"], out["v_rel"], case["d"])
@@ -53,7 +53,7 @@ def run_oblique(cases, work_dir, budget_s=600):
     record, result = run_scene("contact", {"impacts": params}, work_dir, budget_s)
     if result is None:
         return [dc.oblique_row(CODE, c, math.nan, math.nan, record["wall_s"],
-                               f"failed: {record['reason']}") for c in cases]
+                               f"{record['status']}: {record['reason']}") for c in cases]
     rows = []
     for case, out in zip(cases, result["impacts"]):
         ov = out["overlap"]

@@ -2,20 +2,18 @@
 
 The venv cannot import yade (its compiled modules need Debian's python3 packages), so each scene
 is a script in this directory taking one JSON parameter file and writing one JSON result file.
-While it runs, a watchdog reads the process's socket inodes (/proc/PID/fd) and the kernel's TCP
-tables (/proc/net/tcp, tcp6): a LISTEN entry owned by the scene kills it and fails the run.
+While it runs, a watchdog (a monitor of pipebench.runner.run_logged) reads the process's socket
+inodes (/proc/PID/fd) and the kernel's TCP tables (/proc/net/tcp, tcp6): a LISTEN entry owned by
+the scene kills it and fails the run.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import signal
-import subprocess
-import time
 from pathlib import Path
 
-from pipebench.runner import check_name, dying_with_parent
+from pipebench.runner import check_name, run_logged
 from pipebench.status import OVER_BUDGET
 
 YADE_PYTHON = "/usr/bin/python3.11"
@@ -85,31 +83,18 @@ def listeners_of(pid):
 def run_argv(argv, work_dir, log_path, budget_s, poll_s=0.05):
     """Run argv with the socket watchdog; returns a record dict (returncode, wall_s, timed_out,
     listening, socket_polls)."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV"))}
-    env.update(OMP_NUM_THREADS="1", PATH="/usr/bin:/bin")
-    env.setdefault("HOME", str(work_dir))  # yade.config reads HOME; a bare job environment has none
-    start = time.perf_counter()
-    listening, polls, timed_out = [], 0, False
-    with open(log_path, "a") as log:
-        log.write(f"$ {' '.join(argv)}\n")
-        log.flush()
-        proc = subprocess.Popen(dying_with_parent(argv), cwd=work_dir, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=env, start_new_session=True)
-        while proc.poll() is None:
-            found = listeners_of(proc.pid)
-            polls += 1
-            if found:
-                listening = found
-                os.killpg(proc.pid, signal.SIGKILL)
-                break
-            if time.perf_counter() - start > budget_s:
-                timed_out = True
-                os.killpg(proc.pid, signal.SIGKILL)
-                break
-            time.sleep(poll_s)
-        rc = proc.wait()
-    return {"returncode": rc, "wall_s": time.perf_counter() - start, "timed_out": timed_out,
-            "listening": listening, "socket_polls": polls}
+    # Debian's python3.11 must not see the venv; yade.config reads HOME, which a bare job lacks
+    env = {name: None for name in os.environ if name.startswith(("PYTHON", "VIRTUAL_ENV"))}
+    env.update(OMP_NUM_THREADS="1", PATH="/usr/bin:/bin", HOME=os.environ.get("HOME", str(work_dir)))
+    listening = []
+
+    def watch(pid):
+        listening.extend(listeners_of(pid))
+        return f"listening socket {listening}" if listening else None
+
+    done = run_logged(argv, work_dir, log_path, budget_s, env, monitor=watch, poll_s=poll_s)
+    return {"returncode": done.returncode, "wall_s": done.wall_s, "timed_out": done.timed_out,
+            "listening": listening, "socket_polls": done.polls}
 
 
 def yade_version():

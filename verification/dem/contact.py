@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from pipebench.status import FAILED, OK, OVER_BUDGET
 from references import hertz
 
 COLUMNS = ["code", "scene", "E", "e_target", "v_impact", "e_measured", "tc_theory", "tc_measured",
@@ -135,9 +136,20 @@ def row(code, case, e, tc, omax, dt, wall_s, status):
             "overlap_max_over_dp": omax, "dt": dt, "wall_s": wall_s, "status": status}
 
 
-def failed_rows(code, cases, reason, wall_s=math.nan):
-    return [row(code, c, math.nan, math.nan, math.nan, auto_dt(c)[0], wall_s, f"failed: {reason}")
+def failed_rows(code, cases, reason, wall_s=math.nan, status=FAILED):
+    """Rows without a measurement, their status `status: reason` (failed or over_budget)."""
+    return [row(code, c, math.nan, math.nan, math.nan, auto_dt(c)[0], wall_s, f"{status}: {reason}")
             for c in cases]
+
+
+def run_verdict(outcome, app, budget_s):
+    """(status word, reason) of one solver run (a pipebench.runner.RunOutcome) of a contact scene:
+    ok, over_budget naming the budget, or failed with the exit code."""
+    if outcome.timed_out:
+        return OVER_BUDGET, f"{app} ran past its wall-time budget of {budget_s:g} s"
+    if outcome.returncode != 0:
+        return FAILED, f"{app} rc {outcome.returncode}"
+    return OK, ""
 
 
 def verdicts(table):
