@@ -12,7 +12,7 @@ import pytest
 
 from solver_adapters.lammps import plugin
 from solver_adapters.lammps.sph_dem_cases import (Coupled, box, difelice_drag, garside_n, hasimoto,
-                                                  oseen_factor, periodic_oseen_settling, porosity, random_spheres,
+                                                  kernel_inside_cylinder, oseen_factor, periodic_oseen_settling, porosity, random_spheres,
                                                   richardson_zaki_n, run_box, self_interaction, suspension_factor,
                                                   terminal_velocity, timestep, viscosity_for)
 
@@ -209,6 +209,47 @@ def test_porosity_of_a_uniform_packing(tmp_path):
     assert np.std(out["eps"][fluid]) > 0.01    # a real field, not a constant
 
 
+def wall_scene(tmp_path, cs=0.3, seed=4):
+    """A homogeneous random 30 % packing (periodic box of 11 d) cut to the cylinder r < 4 d along x
+    through the box's centre (the spheres may cross r = 4 d: the solid is uniform up to it), the
+    plugin's porosity with `wall_correction renormalise` about that cylinder; the box side leaves
+    2 hc between the cylinder and its periodic images."""
+    c, _ = scene(1.0)
+    R, L = 4 * D, 11 * D
+    every = random_spheres(int(round(cs * L**3 / c.volume)), D, L, seed=seed)
+    spheres = every[np.hypot(every[:, 1] - L / 2, every[:, 2] - L / 2) < R]
+    text = box(c, L, spheres, 0, workdir=tmp_path)
+    wall = f"wall_correction renormalise wall_cylinder x {L / 2!r} {L / 2!r} {R!r}"
+    out = run_box(text.replace("self_correction suspension", f"self_correction suspension {wall}"), tmp_path)
+    centre = np.array([0.0, L / 2, L / 2])
+    pts = np.stack([out["x"], out["y"], out["z"]], axis=1) - centre
+    inside = (out["type"] == 1) & (np.hypot(pts[:, 1], pts[:, 2]) < R)
+    return c, R, L, spheres - centre, pts[inside], out["eps"][inside], out["log"]
+
+
+def test_porosity_of_a_uniform_packing_up_to_the_wall(tmp_path):
+    """A uniform 30 % solid in a cylinder: with `wall_correction renormalise` the mean porosity in
+    each radial band (out to the outermost, 0.9 R to R) is 1 - C_s within 2 %, where the cut
+    kernel without it reads 11 % and 20 % too much fluid in the outer two (lammps README,
+    "SPH-DEM pipe adapter"); the plugin's table of the kernel's part inside the cylinder agrees
+    with porosity()'s independent quadrature to 2e-5 in eps."""
+    c, R, L, spheres, pts, eps, log = wall_scene(tmp_path)
+    n = len(spheres)
+    cs = n * c.volume / (np.pi * R**2 * L)
+    expect = porosity(pts, spheres, [D] * n, c.hc, box=(L, 1e30, 1e30), eps_min=c.eps_min, cylinder_R=R)
+    assert np.max(np.abs(eps - expect)) < 2e-5
+    cut = porosity(pts, spheres, [D] * n, c.hc, box=(L, 1e30, 1e30), eps_min=c.eps_min)
+    r = np.hypot(pts[:, 1], pts[:, 2]) / R
+    for lo, hi in ((0.0, 0.5), (0.5, 0.8), (0.8, 0.9), (0.9, 1.0)):
+        band = (r >= lo) & (r < hi)
+        assert abs(np.mean(eps[band]) / (1 - cs) - 1) < 0.02, (lo, hi, np.mean(eps[band]), 1 - cs)
+    outer = r >= 0.9
+    assert np.mean(cut[outer]) / (1 - cs) - 1 > 0.1    # the uncorrected kernel fails this test
+    words = next(line for line in log.splitlines() if line.startswith("sph/dem/couple: wall_correction")).split()
+    at_wall = float(words[words.index("wall") + 1])
+    assert at_wall == pytest.approx(kernel_inside_cylinder([R], R, c.hc)[0], abs=1e-6) and 0.4 < at_wall < 0.5
+
+
 # --------------------------------------------------------------------------- (6) bad input
 
 
@@ -239,6 +280,20 @@ BAD = {
     "pair without porosity": ((r" porosity yes", ""), "sph/dem/couple needs pair sph/wendland with porosity yes"),
     "edac with porosity": ((r" porosity yes", " porosity yes scheme edac wall mdbc"),
                            "porosity yes is coupled to scheme wcsph only"),
+    "unknown wall correction": ((r"self_correction suspension", "self_correction suspension wall_correction mirror"),
+                                "sph/dem/couple wall_correction must be none or renormalise, got mirror"),
+    "renormalise without a cylinder": ((r"self_correction suspension",
+                                        "self_correction suspension wall_correction renormalise"),
+                                       "wall_correction renormalise needs wall_cylinder x|y|z C1 C2 R"),
+    "cylinder axis": ((r"self_correction suspension", "self_correction suspension wall_cylinder r 0 0 0.01"),
+                      "sph/dem/couple wall_cylinder axis must be x, y or z, got r"),
+    "cylinder radius": ((r"self_correction suspension", "self_correction suspension wall_cylinder x 0 0 -1"),
+                        "sph/dem/couple wall_cylinder needs a radius > 0, got -1"),
+    "cylinder inside the support": ((r"self_correction suspension",
+                                     "self_correction suspension wall_correction renormalise wall_cylinder x 0 0 0.01"),
+                                    "needs a wall_cylinder radius above the support 2 hc"),
+    "cylinder short": ((r"self_correction suspension", "self_correction suspension wall_cylinder x 0 0"),
+                       "Illegal fix sph/dem/couple wall_cylinder: needs x|y|z C1 C2 R"),
 }
 
 

@@ -46,10 +46,13 @@ def test_render_holds_the_coupled_scene_and_only_it(config, tmp_path):
     rows = np.array([r.split() for r in data.strip().splitlines()], dtype=float)
     fluid = rows[rows[:, 1] == 1]
     p, c = sph_dem.numbers(scene)
-    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30))
+    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30), cylinder_R=p.R)
     np.testing.assert_allclose(fluid[:, 9], eps * p.rho0 * p.dp**3, rtol=1e-12)
     assert eps.min() < 0.95 and rows[rows[:, 1] == rows[:, 1].max()].shape[0] == 2
     assert p.dt_limit == "contact" and p.dt == min(p.dt_bounds.values())
+    # the porosity kernel is renormalised at the pipe wall, whose geometry the adapter writes
+    fix = next(line for line in lines if line.startswith("fix couple "))
+    assert fix.endswith(f" wall_correction renormalise wall_cylinder x 0 0 {p.R!r}")
 
 
 def test_edac_is_refused_with_the_case_and_field(config):
@@ -57,6 +60,16 @@ def test_edac_is_refused_with_the_case_and_field(config):
     cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["scheme"] = "edac"
     scene = build_scene(cfg, "cs10_cmc", "sph_dem", "L0")
     with pytest.raises(ValueError, match="case 'cs10_cmc': field 'scheme' = 'edac'"):
+        sph_dem.numbers(scene)
+
+
+def test_bad_wall_correction_is_rejected_naming_the_field(config):
+    cfg = smoke(config)
+    cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["wall_correction"] = "mirror; run 0"
+    with pytest.raises(ConfigError, match="wall_correction"):
+        validate_config(cfg)
+    scene = build_scene(cfg, "cs10_cmc", "sph_dem", "L0")  # a scene built around the validation
+    with pytest.raises(ValueError, match="case 'cs10_cmc': field 'wall_correction' = 'mirror; run 0'"):
         sph_dem.numbers(scene)
 
 

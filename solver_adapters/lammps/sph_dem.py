@@ -49,6 +49,8 @@ from .sph_dem_cases import timestep as coupled_bounds
 PACKING_BUDGET_S = 300
 HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM pipe adapter": the averaging length)
 SELF_CORRECTION = "suspension"  # the fix's correction of the averaged fluid velocity (README, hindered settling)
+WALL_CORRECTION = "renormalise"  # the fix's porosity kernel at the pipe wall (README, "SPH-DEM pipe adapter")
+WALL_CORRECTIONS = ("none", "renormalise")
 CONTACT_STEPS = 12
 # the paper's Table 2 contact (references/paper_tables.yaml), the one `cfd_dem` uses
 CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}
@@ -67,6 +69,15 @@ def coupled_of(scene, p):
                    E=CONTACT["E"], nu_p=CONTACT["nu"], e=CONTACT["e"], mu_fric=CONTACT["mu"])
 
 
+def wall_correction_of(scene):
+    """The preset's `wall_correction` (none | renormalise), checked: it goes into the input."""
+    value = scene.settings.get("wall_correction", WALL_CORRECTION)
+    if value not in WALL_CORRECTIONS:
+        raise ValueError(f"case {scene.case!r}: field 'wall_correction' = {value!r}: must be one of "
+                         f"{', '.join(WALL_CORRECTIONS)}")
+    return value
+
+
 def numbers(scene):
     """(PipeNumbers with the coupled step and bounds, Coupled)."""
     if scene.particles is None:
@@ -75,6 +86,7 @@ def numbers(scene):
     if p.scheme != "paper":
         raise ValueError(f"case {scene.case!r}: field 'scheme' = {p.scheme!r}: sph_dem couples the "
                          "paper's WCSPH only (the EDAC pressure equation has no porosity source yet)")
+    wall_correction_of(scene)
     c = coupled_of(scene, p)
     _, extra = coupled_bounds(c, p.u_max)
     steps = float(scene.settings.get("contact_steps", CONTACT_STEPS))
@@ -119,7 +131,9 @@ def render_spheres(scene, case_dir, spheres, d, packing_C_s=None):
     fluid = types == 1
     eps = np.ones(len(types))
     # periodic along x only: no sphere image across the wall
-    eps[fluid] = porosity(pos[fluid], spheres, d, c.hc, box=(p.length, 1e30, 1e30), eps_min=c.eps_min)
+    wall = wall_correction_of(scene)
+    eps[fluid] = porosity(pos[fluid], spheres, d, c.hc, box=(p.length, 1e30, 1e30), eps_min=c.eps_min,
+                          cylinder_R=p.R if wall == "renormalise" else None)
     n_wall_types = int(types.max()) - 1
     solid_type = n_wall_types + 2
     xi = np.minimum(np.hypot(pos[:, 1], pos[:, 2]) / p.R, 1.0)
@@ -135,7 +149,7 @@ def render_spheres(scene, case_dir, spheres, d, packing_C_s=None):
                 "eps_start_min": float(eps[fluid].min()), "eps_start_mean": float(eps[fluid].mean()),
                 "fluid_mass": float(np.sum(eps[fluid]) * p.rho0 * p.dp**3),
                 "overlap_limit": float(scene.settings.get("max_overlap_dp", 0.05)), "eps_floor": c.eps_min,
-                "self_correction": c.self_correction, "down": down_of(scene),
+                "self_correction": c.self_correction, "wall_correction": wall, "down": down_of(scene),
                 "settle_rate": float(scene.settings.get("settle_rate", SETTLE_RATE)),
                 "settle_window_s": float(scene.settings.get("settle_window_s", SETTLE_WINDOW_S))})
     (case_dir / CONTROL_NAME).write_text(json.dumps(ctl, indent=1))
@@ -186,8 +200,11 @@ def input_text(scene, p, c, n_wall_types, solid_type):
               # ghosts within 2 hc + skin of every sphere and fluid particle
               f"comm_modify vel yes cutoff {num(2 * c.hc + 0.2 * p.dp)}"]
     lines += neighbor_lines(p, style="bin")
+    wall = wall_correction_of(scene)
+    # the fluid domain for the porosity kernel: the pipe, axis x through the section's centre
+    cylinder = f" wall_cylinder x 0 0 {num(p.R)}" if wall == "renormalise" else ""
     lines += [f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
-              f"eps_min {num(c.eps_min)} self_correction {correction(c)}"]
+              f"eps_min {num(c.eps_min)} self_correction {correction(c)} wall_correction {wall}{cylinder}"]
     lines += fluid_motion_lines(p)
     lines += ["fix move solid nve/sphere",
               f"region pipe cylinder x 0 0 {num(p.R)} INF INF side in units box",
@@ -218,7 +235,8 @@ def read(scene, case_dir, run):
         "n_particles": ctl["n_spheres"], "d_p": q.d_p, "rho_s": q.rho_s, "C_s_target": q.C_s,
         "coupling": f"fix sph/dem/couple: unresolved, locally averaged (Anderson-Jackson model A), "
                     f"Di Felice drag, V_p(-grad P + div tau), hc {ctl['hc'] / q.d_p:g} d_p, "
-                    f"self_correction {ctl.get('self_correction', 'own')}",
+                    f"self_correction {ctl.get('self_correction', 'own')}, "
+                    f"wall_correction {ctl.get('wall_correction', 'none')}",
         "contact": "E {E:g} Pa, nu {nu}, e {e}, mu {mu} (Hertz-Mindlin, coeff_restitution)".format(**CONTACT),
         "mesh": attrs.get("mesh", "") + f", {ctl['n_spheres']} spheres",
         "eps_start_min": ctl["eps_start_min"], "eps_start_mean": ctl["eps_start_mean"],

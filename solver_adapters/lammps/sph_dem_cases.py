@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import integrate, optimize
+from scipy import integrate, interpolate, optimize
 
 from solver_adapters.lammps.granular import contact_law
 from solver_adapters.lammps.plugin import plugin_path
@@ -65,9 +65,10 @@ def kernel(r, hc):
     return W3D / hc**3 * u**4 * (2.0 * q + 1.0)
 
 
-def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2):
+def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2, cylinder_R=None):
     """eps = 1 - sum_p V_p W(r, hc) at points (minimum image in a periodic box of sides `box`),
-    clamped at eps_min as the plugin does."""
+    clamped at eps_min as the plugin does; with `cylinder_R` (the plugin's `wall_correction
+    renormalise` about the x axis) the sum is divided by the kernel's part inside r < R."""
     points = np.asarray(points, dtype=float)
     solid = np.zeros(len(points))
     for s, d in zip(np.asarray(spheres, dtype=float), np.atleast_1d(diameters)):
@@ -75,7 +76,37 @@ def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2):
         if box is not None:
             dx -= np.asarray(box) * np.round(dx / np.asarray(box))
         solid += math.pi / 6.0 * d**3 * kernel(np.linalg.norm(dx, axis=1), hc)
+    if cylinder_R is not None:
+        solid /= kernel_inside_cylinder(np.hypot(points[:, 1], points[:, 2]), cylinder_R, hc)
     return np.maximum(1.0 - solid, eps_min)
+
+
+def kernel_inside_cylinder(rho, R, hc):
+    """The part of the coupling kernel's volume inside the cylinder of radius R, for kernels
+    centred at distance rho from its axis (1 where the support 2 hc lies inside; a point beyond
+    the wall gets the wall's value, as the plugin)."""
+    rho = np.minimum(np.asarray(rho, dtype=float), R)
+    spline = _inside_table(float(R), float(hc))
+    return np.where(rho <= R - 2.0 * hc, 1.0, spline(np.maximum(rho, R - 2.0 * hc)))
+
+
+@functools.lru_cache(maxsize=8)
+def _inside_table(R, hc, n_table=128, n_quad=1000):
+    """kernel_inside_cylinder as a cubic spline in rho from R - 2 hc to R. Independent of the
+    plugin's quadrature: the kernel's spherical shells (midpoint rule), each shell's part inside
+    from the mean over its axial angle of the inside fraction of the circle of radius
+    r sin(theta) about the point (the fraction's square-root edges limit the rule to about 1e-5
+    at n_quad 1000)."""
+    table_rho = np.linspace(R - 2.0 * hc, R, n_table)
+    r = (np.arange(n_quad) + 0.5) * 2.0 * hc / n_quad
+    mu = (np.arange(n_quad) + 0.5) / n_quad                     # |cos theta| about the axis
+    s = r[:, None] * np.sqrt(1.0 - mu[None, :] ** 2)
+    shell = kernel(r, hc) * 4.0 * math.pi * r**2
+    frac = np.empty(n_table)
+    for k, q in enumerate(table_rho):
+        c = (R * R - q * q - s * s) / (2.0 * q * s)
+        frac[k] = np.sum(shell * (1.0 - np.arccos(np.clip(c, -1.0, 1.0)) / math.pi).mean(axis=1))
+    return interpolate.CubicSpline(table_rho, frac / np.sum(shell))  # the rule's own normalisation
 
 
 def timestep(c: Coupled, u_max: float, contacts: bool = True, drag_fraction: float = 0.1) -> tuple[float, dict]:
@@ -360,15 +391,19 @@ def _transform_table():
     return k, kernel_transform(k)
 
 
-def random_spheres(n: int, d: float, L: float, seed: int = 1, attempts: int = 200000) -> np.ndarray:
+def random_spheres(n: int, d: float, L: float, seed: int = 1, attempts: int = 200000,
+                   disc_R: float | None = None) -> np.ndarray:
     """n non-overlapping sphere centres (gap >= 1e-3 d, minimum image) in a periodic cube of side L
-    by random sequential addition; raises if the attempts run out (RSA jams near 38 %)."""
+    by random sequential addition; raises if the attempts run out (RSA jams near 38 %). With
+    `disc_R` the centres lie in the cylinder of that radius along x through the box's centre."""
     rng = np.random.default_rng(seed)
     pts = np.empty((0, 3))
     for _ in range(attempts):
         if len(pts) == n:
             return pts
         p = rng.uniform(0.0, L, 3)
+        if disc_R is not None and math.hypot(p[1] - L / 2, p[2] - L / 2) >= disc_R:
+            continue
         dx = pts - p
         dx -= L * np.round(dx / L)
         if not len(pts) or np.min(np.sum(dx * dx, axis=1)) >= (1.001 * d) ** 2:

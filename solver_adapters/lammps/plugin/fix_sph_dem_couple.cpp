@@ -206,10 +206,61 @@ double FixSPHDEMCouple::suspension_factor(double solid, double re) const
   return tab * oseen_factor(re) / oseen_factor(rc);
 }
 
+// The part of the coupling kernel's volume inside the cylinder r < wall_r, as a function of the
+// distance rho of its centre from the axis: the projected kernel K(s) = int W(sqrt(t^2 + s^2)) dt
+// over the axial coordinate, times the angle of the circle of radius s about the centre that
+// lies inside the disc, integrated over s (Simpson in t and in s). Tabulated on WALL_N + 1
+// points from wall_lo = wall_r - 2 hc to wall_r; the unit-normalised kernel must give 1 at
+// wall_lo (checked).
+void FixSPHDEMCouple::wall_table()
+{
+  const int ns = 4000, nt = 400;
+  const double ds = cut / ns;
+  std::vector<double> proj(ns + 1, 0.0);
+  for (int j = 0; j <= ns; j++) {
+    const double s = j * ds, tmax = std::sqrt(std::max(0.0, cut * cut - s * s)), dt = tmax / nt;
+    double k = 0.0;
+    for (int i = 0; i <= nt; i++) {
+      const double t = i * dt;
+      k += simpson_weight(i, nt, dt) * w(std::sqrt(t * t + s * s));
+    }
+    proj[j] = 2.0 * k;
+  }
+  wall_lo = wall_r - cut;
+  auto fraction = [&](double rho) {
+    double f = 0.0;
+    for (int j = 1; j <= ns; j++) {
+      const double s = j * ds;
+      const double c = (wall_r * wall_r - rho * rho - s * s) / (2.0 * rho * s);
+      const double angle = 2.0 * M_PI - 2.0 * std::acos(std::min(1.0, std::max(-1.0, c)));
+      f += simpson_weight(j, ns, ds) * proj[j] * angle * s;
+    }
+    return f;
+  };
+  wall_frac.resize(WALL_N + 1);
+  for (int i = 0; i <= WALL_N; i++) wall_frac[i] = fraction(wall_lo + i * cut / WALL_N);
+  if (std::fabs(wall_frac[0] - 1.0) > 1e-6)
+    error->all(FLERR, "fix sph/dem/couple: the wall table's kernel integral is {}, not 1", wall_frac[0]);
+}
+
+// The kernel's part inside the cylinder at point p: 1 in the core, the table near the wall,
+// and the table's value at the wall for a point beyond it.
+double FixSPHDEMCouple::inside_fraction(const double *p) const
+{
+  if (wall_correction == WALL_NONE) return 1.0;
+  const int a = (wall_axis + 1) % 3, b = (wall_axis + 2) % 3;
+  const double rho = std::hypot(p[a] - wall_c[0], p[b] - wall_c[1]);
+  if (rho <= wall_lo) return 1.0;
+  const double u = std::min(static_cast<double>(WALL_N), (rho - wall_lo) / cut * WALL_N);
+  const int i = std::min(WALL_N - 1, static_cast<int>(u));
+  return wall_frac[i] + (wall_frac[i + 1] - wall_frac[i]) * (u - i);
+}
+
 FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(SUSPENSION), hc(0.0), rho_f(0.0),
     eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
-    phi_hi(std::log(1e4)), psi_d(0.0), ieps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr),
+    phi_hi(std::log(1e4)), psi_d(0.0), wall_correction(WALL_NONE), wall_axis(-1), wall_c{0.0, 0.0},
+    wall_r(0.0), wall_lo(0.0), ieps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr),
     fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
@@ -218,7 +269,24 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   for (int iarg = 3; iarg < narg; iarg += 2) {
     const std::string kw = arg[iarg];
     need(iarg, arg[iarg]);
-    if (kw == "fluid" || kw == "solid") {
+    if (kw == "wall_cylinder") {
+      // axis, the two centre coordinates across it, radius
+      if (iarg + 4 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple wall_cylinder: needs x|y|z C1 C2 R");
+      const std::string ax = arg[iarg + 1];
+      if (ax != "x" && ax != "y" && ax != "z")
+        error->all(FLERR, "fix sph/dem/couple wall_cylinder axis must be x, y or z, got {}", ax);
+      wall_axis = ax[0] - 'x';
+      wall_c[0] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      wall_c[1] = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      wall_r = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
+      if (wall_r <= 0.0) error->all(FLERR, "fix sph/dem/couple wall_cylinder needs a radius > 0, got {}", wall_r);
+      iarg += 3;
+    } else if (kw == "wall_correction") {
+      const std::string v = arg[iarg + 1];
+      if (v == "none") wall_correction = WALL_NONE;
+      else if (v == "renormalise") wall_correction = WALL_RENORMALISE;
+      else error->all(FLERR, "fix sph/dem/couple wall_correction must be none or renormalise, got {}", v);
+    } else if (kw == "fluid" || kw == "solid") {
       const int g = group->find(arg[iarg + 1]);
       if (g < 0) error->all(FLERR, "fix sph/dem/couple {}: no group {}", kw, arg[iarg + 1]);
       (kw == "fluid" ? fluid_bit : solid_bit) = group->bitmask[g];
@@ -243,11 +311,17 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   if (rho_f <= 0.0) error->all(FLERR, "fix sph/dem/couple needs rho_f > 0, got {}", rho_f);
   if (eps_min <= 0.0 || eps_min >= 1.0)
     error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
+  if (wall_correction == WALL_RENORMALISE && wall_axis < 0)
+    error->all(FLERR, "fix sph/dem/couple wall_correction renormalise needs wall_cylinder x|y|z C1 C2 R");
+  if (wall_correction == WALL_RENORMALISE && wall_r <= 2.0 * hc)
+    error->all(FLERR, "fix sph/dem/couple wall_correction renormalise needs a wall_cylinder radius above the "
+               "support 2 hc = {}, got {}", 2.0 * hc, wall_r);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
     error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
   cut = 2.0 * hc;
   alpha = W3D / (hc * hc * hc);
   kappa = self_interaction();
+  if (wall_correction == WALL_RENORMALISE) wall_table();
   // the Fourier-space Stokes limit of the Oseen table must be the radial kappa
   const double kappa_fourier = oseen_table();
   if (std::fabs(kappa_fourier - kappa) > 1e-6 * kappa)
@@ -257,6 +331,10 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   comm_reverse = 3;
   vector_flag = 1;
   size_vector = 8;
+  // per-atom (3 columns): the coupling force on each sphere, the reaction on each fluid particle
+  peratom_flag = 1;
+  size_peratom_cols = 3;
+  peratom_freq = 1;
   extvector = 0;
   global_freq = 1;
 }
@@ -327,6 +405,13 @@ void FixSPHDEMCouple::init()
         "oseen phi(Re_h 0.1 1 10 100) {:.10g} {:.10g} {:.10g} {:.10g}\n",
         hc, cut, names[self_correction], kappa, 6.0 * M_PI * u0_table, oseen_factor(0.1), oseen_factor(1.0),
         oseen_factor(10.0), oseen_factor(100.0));
+    if (wall_correction == WALL_RENORMALISE) {
+      // the table's last point is the wall, its point 3/4 lies 0.5 hc inside (support 2 hc)
+      utils::logmesg(lmp,
+                     "sph/dem/couple: wall_correction renormalise cylinder radius {:.8g} kernel inside at "
+                     "the wall {:.10g} at 0.5 hc from it {:.10g}\n",
+                     wall_r, wall_frac[WALL_N], wall_frac[3 * WALL_N / 4]);
+    }
     if (self_correction == SUSPENSION)
       utils::logmesg(lmp,
                      "sph/dem/couple: suspension d/hc {:.10g} u_S/u0 at Re_h 0.001 for solid 0.1 0.3 "
@@ -363,6 +448,7 @@ void FixSPHDEMCouple::grow()
   memory->create(fmu, nmax, "sph/dem/couple:fmu");
   memory->create(fvol, nmax, "sph/dem/couple:fvol");
   memory->create(react, nmax, 3, "sph/dem/couple:react");
+  array_atom = react;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -446,7 +532,7 @@ void FixSPHDEMCouple::porosity()
            const double r3 = radius[p] * radius[p] * radius[p];
            solid += 4.0 / 3.0 * M_PI * r3 * w(std::sqrt(rsq));
          });
-    double e = 1.0 - solid;
+    double e = 1.0 - solid / inside_fraction(x[i]);
     if (e < eps_min) {
       e = eps_min;
       clamped += 1.0;
@@ -530,7 +616,7 @@ void FixSPHDEMCouple::post_force(int)
            if (rsq >= cutsq) return;
            const double wr = w(std::sqrt(rsq)), wb = fvol[b] * wr;
            nb.push_back(b);
-           own += wb * wr;
+           own += wb * wr / inside_fraction(x[b]);    // the sphere's share of eps_b
            wt.push_back(wb);
            S += wb;
            for (int k = 0; k < 3; k++) {
@@ -540,7 +626,7 @@ void FixSPHDEMCouple::post_force(int)
            e += wb * eps[b];
            mu += wb * fmu[b];
          });
-    if (S <= 0.0) continue;    // no fluid within 2 hc: no coupling force
+    if (S <= 0.0) continue;    // no fluid within 2 hc: no coupling force (react[p] stays 0)
     for (int k = 0; k < 3; k++) {
       uf[k] /= S;
       fd[k] /= S;
@@ -614,6 +700,7 @@ void FixSPHDEMCouple::post_force(int)
     for (int k = 0; k < 3; k++) {
       fc[k] = fb[k] + drag[k];
       f[p][k] += fc[k];
+      react[p][k] = fc[k];    // the per-atom output (fluid rows get the reaction below)
       total[k] += fc[k];
       s2 += wv[k] * wv[k];
     }
