@@ -10,7 +10,7 @@ read, not rerun), and writes results/tables/sph_dem_hc.csv: per hc the status, r
 time, the area-weighted c/C_s, its outermost section below and above the axis, the lower and
 upper half means, and the RMS over sections of the liquid and particle velocities against the
 `--against` run (a CFD-DEM result.nc of the same case), over U. `--wall-correction renormalise`
-runs the coupling with the wall-corrected porosity kernel into hc{hc}_renormalise.
+(or `mirror`) runs the coupling with the wall-corrected porosity kernel into hc{hc}_renormalise.
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ def main(argv=None):
     ap.add_argument("--case", default="cs30_cmc")
     ap.add_argument("--level", default="L0")
     ap.add_argument("--hc", type=float, nargs="+", default=[1.0, 1.5, 2.0])
-    ap.add_argument("--wall-correction", default="none", choices=["none", "renormalise"],
+    ap.add_argument("--wall-correction", default="none", choices=["none", "renormalise", "mirror"],
                     help="the coupling's porosity kernel at the wall (the runs go into hc{hc}_{this})")
     ap.add_argument("--against", type=Path, help="a CFD-DEM result.nc of the same case")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "sph_dem_hc")

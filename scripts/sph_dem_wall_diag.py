@@ -77,6 +77,12 @@ def main(argv=None):
     ap.add_argument("--hc", type=float, default=1.5)
     ap.add_argument("--wall-correction", default=None)
     ap.add_argument("--chunk", type=int, default=50)
+    ap.add_argument("--freeze-spheres", action="store_true",
+                    help="leave the spheres out of the time integration (a fixed bed: eps changes only "
+                         "as the fluid moves through it)")
+    ap.add_argument("--eos-offset", type=float, default=0.0,
+                    help="run the pair's equation of state about rho0 / (1 + this): a uniform positive "
+                         "start pressure B((1 + this)^7 - 1), a background pressure without a code change")
     ap.add_argument("--top", type=int, default=5)
     ap.add_argument("--budget", type=float, default=300.0)
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "sph_dem_wall_diag")
@@ -91,8 +97,19 @@ def main(argv=None):
     if args.wall_correction is not None:
         settings["wall_correction"] = args.wall_correction
     config = validate_config(config)
-    tag = f"{args.case}_hc{args.hc:g}_{args.wall_correction or 'preset'}"
+    tag = (f"{args.case}_hc{args.hc:g}_{args.wall_correction or 'preset'}" + ("_frozen" if args.freeze_spheres else "")
+           + (f"_eos{args.eos_offset:g}" if args.eos_offset else ""))
     case = sph_dem.render(build_scene(config, args.case, "sph_dem", "L0"), args.out / tag / "case")
+    if args.eos_offset:
+        text = (case / "in.lmp").read_text()
+        rho0 = ctl_rho0 = float(json.loads((case / "control.json").read_text())["rho0"])
+        old = f"sph/wendland rho0 {rho0!r} "
+        if old not in text:
+            raise SystemExit(f"no {old!r} in the input")
+        (case / "in.lmp").write_text(text.replace(old, f"sph/wendland rho0 {ctl_rho0 / (1 + args.eos_offset)!r} "))
+    if args.freeze_spheres:
+        text = (case / "in.lmp").read_text()
+        (case / "in.lmp").write_text(text.replace("fix move solid nve/sphere\n", "velocity solid set 0 0 0\n"))
     ctl = json.loads((case / "control.json").read_text())
     log = open(case / "diag.jsonl", "w")
     base_snapshot = drive.snapshot

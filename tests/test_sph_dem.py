@@ -209,35 +209,37 @@ def test_porosity_of_a_uniform_packing(tmp_path):
     assert np.std(out["eps"][fluid]) > 0.01    # a real field, not a constant
 
 
-def wall_scene(tmp_path, cs=0.3, seed=4):
-    """A homogeneous random 30 % packing (periodic box of 11 d) cut to the cylinder r < 4 d along x
-    through the box's centre (the spheres may cross r = 4 d: the solid is uniform up to it), the
-    plugin's porosity with `wall_correction renormalise` about that cylinder; the box side leaves
-    2 hc between the cylinder and its periodic images."""
+@functools.lru_cache(maxsize=1)
+def cylinder_packing(cs=0.3, seed=4):
+    """A homogeneous random packing (periodic box of 11 d) cut to the cylinder r < 4 d along x
+    through the box's centre: the spheres may cross r = 4 d, so the solid is uniform up to it."""
     c, _ = scene(1.0)
     R, L = 4 * D, 11 * D
     every = random_spheres(int(round(cs * L**3 / c.volume)), D, L, seed=seed)
-    spheres = every[np.hypot(every[:, 1] - L / 2, every[:, 2] - L / 2) < R]
+    return R, L, every[np.hypot(every[:, 1] - L / 2, every[:, 2] - L / 2) < R]
+
+
+@pytest.mark.parametrize("wall, tolerance", [("renormalise", 2e-5), ("mirror", 1e-12)])
+def test_porosity_of_a_uniform_packing_up_to_the_wall(wall, tolerance, tmp_path):
+    """A uniform 30 % solid in a cylinder: with `wall_correction renormalise` or `mirror` about it
+    the mean porosity in each radial band (out to the outermost, 0.9 R to R) is 1 - C_s within
+    2 %, where the cut kernel without it reads 11 % and 20 % too much fluid in the outer two
+    (lammps README, "SPH-DEM coupling: verification"). The plugin's eps equals porosity()'s: for
+    renormalise within 2e-5 (its kernel table is an independent quadrature), for mirror to
+    round-off. The box side leaves 2 hc between the cylinder and its periodic images."""
+    c, _ = scene(1.0)
+    R, L, spheres = cylinder_packing()
     text = box(c, L, spheres, 0, workdir=tmp_path)
-    wall = f"wall_correction renormalise wall_cylinder x {L / 2!r} {L / 2!r} {R!r}"
-    out = run_box(text.replace("self_correction suspension", f"self_correction suspension {wall}"), tmp_path)
+    keywords = f"wall_correction {wall} wall_cylinder x {L / 2!r} {L / 2!r} {R!r}"
+    out = run_box(text.replace("self_correction suspension", f"self_correction suspension {keywords}"), tmp_path)
     centre = np.array([0.0, L / 2, L / 2])
     pts = np.stack([out["x"], out["y"], out["z"]], axis=1) - centre
     inside = (out["type"] == 1) & (np.hypot(pts[:, 1], pts[:, 2]) < R)
-    return c, R, L, spheres - centre, pts[inside], out["eps"][inside], out["log"]
-
-
-def test_porosity_of_a_uniform_packing_up_to_the_wall(tmp_path):
-    """A uniform 30 % solid in a cylinder: with `wall_correction renormalise` the mean porosity in
-    each radial band (out to the outermost, 0.9 R to R) is 1 - C_s within 2 %, where the cut
-    kernel without it reads 11 % and 20 % too much fluid in the outer two (lammps README,
-    "SPH-DEM pipe adapter"); the plugin's table of the kernel's part inside the cylinder agrees
-    with porosity()'s independent quadrature to 2e-5 in eps."""
-    c, R, L, spheres, pts, eps, log = wall_scene(tmp_path)
+    pts, eps, spheres = pts[inside], out["eps"][inside], spheres - centre
     n = len(spheres)
     cs = n * c.volume / (np.pi * R**2 * L)
-    expect = porosity(pts, spheres, [D] * n, c.hc, box=(L, 1e30, 1e30), eps_min=c.eps_min, cylinder_R=R)
-    assert np.max(np.abs(eps - expect)) < 2e-5
+    expect = porosity(pts, spheres, [D] * n, c.hc, box=(L, 1e30, 1e30), eps_min=c.eps_min, cylinder_R=R, wall=wall)
+    assert np.max(np.abs(eps - expect)) < tolerance
     cut = porosity(pts, spheres, [D] * n, c.hc, box=(L, 1e30, 1e30), eps_min=c.eps_min)
     r = np.hypot(pts[:, 1], pts[:, 2]) / R
     for lo, hi in ((0.0, 0.5), (0.5, 0.8), (0.8, 0.9), (0.9, 1.0)):
@@ -245,9 +247,11 @@ def test_porosity_of_a_uniform_packing_up_to_the_wall(tmp_path):
         assert abs(np.mean(eps[band]) / (1 - cs) - 1) < 0.02, (lo, hi, np.mean(eps[band]), 1 - cs)
     outer = r >= 0.9
     assert np.mean(cut[outer]) / (1 - cs) - 1 > 0.1    # the uncorrected kernel fails this test
-    words = next(line for line in log.splitlines() if line.startswith("sph/dem/couple: wall_correction")).split()
-    at_wall = float(words[words.index("wall") + 1])
-    assert at_wall == pytest.approx(kernel_inside_cylinder([R], R, c.hc)[0], abs=1e-6) and 0.4 < at_wall < 0.5
+    if wall == "renormalise":
+        words = next(line for line in out["log"].splitlines()
+                     if line.startswith("sph/dem/couple: wall_correction")).split()
+        at_wall = float(words[words.index("wall") + 1])
+        assert at_wall == pytest.approx(kernel_inside_cylinder([R], R, c.hc)[0], abs=1e-6) and 0.4 < at_wall < 0.5
 
 
 # --------------------------------------------------------------------------- (6) bad input
@@ -280,11 +284,13 @@ BAD = {
     "pair without porosity": ((r" porosity yes", ""), "sph/dem/couple needs pair sph/wendland with porosity yes"),
     "edac with porosity": ((r" porosity yes", " porosity yes scheme edac wall mdbc"),
                            "porosity yes is coupled to scheme wcsph only"),
-    "unknown wall correction": ((r"self_correction suspension", "self_correction suspension wall_correction mirror"),
-                                "sph/dem/couple wall_correction must be none or renormalise, got mirror"),
+    "unknown wall correction": ((r"self_correction suspension", "self_correction suspension wall_correction image"),
+                                "sph/dem/couple wall_correction must be none, renormalise or mirror, got image"),
     "renormalise without a cylinder": ((r"self_correction suspension",
                                         "self_correction suspension wall_correction renormalise"),
                                        "wall_correction renormalise needs wall_cylinder x|y|z C1 C2 R"),
+    "mirror without a cylinder": ((r"self_correction suspension", "self_correction suspension wall_correction mirror"),
+                                  "wall_correction mirror needs wall_cylinder x|y|z C1 C2 R"),
     "cylinder axis": ((r"self_correction suspension", "self_correction suspension wall_cylinder r 0 0 0.01"),
                       "sph/dem/couple wall_cylinder axis must be x, y or z, got r"),
     "cylinder radius": ((r"self_correction suspension", "self_correction suspension wall_cylinder x 0 0 -1"),

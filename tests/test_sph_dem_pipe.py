@@ -46,13 +46,32 @@ def test_render_holds_the_coupled_scene_and_only_it(config, tmp_path):
     rows = np.array([r.split() for r in data.strip().splitlines()], dtype=float)
     fluid = rows[rows[:, 1] == 1]
     p, c = sph_dem.numbers(scene)
-    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30), cylinder_R=p.R)
+    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30))
     np.testing.assert_allclose(fluid[:, 9], eps * p.rho0 * p.dp**3, rtol=1e-12)
     assert eps.min() < 0.95 and rows[rows[:, 1] == rows[:, 1].max()].shape[0] == 2
     assert p.dt_limit == "contact" and p.dt == min(p.dt_bounds.values())
-    # the porosity kernel is renormalised at the pipe wall, whose geometry the adapter writes
     fix = next(line for line in lines if line.startswith("fix couple "))
+    assert fix.endswith(" wall_correction none")
+
+
+def test_render_with_the_wall_correction_passes_the_pipe(config, tmp_path):
+    """`wall_correction renormalise`: the adapter writes the pipe's own axis and radius into the
+    fix, and the fluid's start masses follow the renormalised porosity."""
+    cfg = smoke(config)
+    cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["wall_correction"] = "renormalise"
+    scene = build_scene(validate_config(cfg), "cs10_cmc", "sph_dem", "L0")
+    spheres = np.array([[0.01, 0.0, 0.0], [0.01, 0.014, 0.0]])
+    case = sph_dem.render_spheres(scene, tmp_path / "case", spheres, [0.004, 0.004])
+    p, c = sph_dem.numbers(scene)
+    fix = next(line for line in (case / "in.lmp").read_text().splitlines() if line.startswith("fix couple "))
     assert fix.endswith(f" wall_correction renormalise wall_cylinder x 0 0 {p.R!r}")
+    data = (case / "pipe.data").read_text().split("Atoms # hybrid")[1].split("Velocities")[0]
+    rows = np.array([r.split() for r in data.strip().splitlines()], dtype=float)
+    fluid = rows[rows[:, 1] == 1]
+    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30), cylinder_R=p.R)
+    np.testing.assert_allclose(fluid[:, 9], eps * p.rho0 * p.dp**3, rtol=1e-12)
+    cut = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30))
+    assert np.max(cut - eps) > 0.01    # the sphere near the wall weighs more with the correction
 
 
 def test_edac_is_refused_with_the_case_and_field(config):

@@ -49,8 +49,10 @@ from .sph_dem_cases import timestep as coupled_bounds
 PACKING_BUDGET_S = 300
 HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM pipe adapter": the averaging length)
 SELF_CORRECTION = "suspension"  # the fix's correction of the averaged fluid velocity (README, hindered settling)
-WALL_CORRECTION = "renormalise"  # the fix's porosity kernel at the pipe wall (README, "SPH-DEM pipe adapter")
-WALL_CORRECTIONS = ("none", "renormalise")
+# the fix's porosity kernel at the pipe wall: `renormalise` reads the packing's porosity unbiased up
+# to the wall but makes C_s 30 % unstable sooner (README, "SPH-DEM pipe adapter": the wall correction)
+WALL_CORRECTION = "none"
+WALL_CORRECTIONS = ("none", "renormalise", "mirror")
 CONTACT_STEPS = 12
 # the paper's Table 2 contact (references/paper_tables.yaml), the one `cfd_dem` uses
 CONTACT = {"E": 4.0e5, "nu": 0.5, "e": 0.75, "mu": 0.4}
@@ -133,7 +135,7 @@ def render_spheres(scene, case_dir, spheres, d, packing_C_s=None):
     # periodic along x only: no sphere image across the wall
     wall = wall_correction_of(scene)
     eps[fluid] = porosity(pos[fluid], spheres, d, c.hc, box=(p.length, 1e30, 1e30), eps_min=c.eps_min,
-                          cylinder_R=p.R if wall == "renormalise" else None)
+                          cylinder_R=None if wall == "none" else p.R, wall=wall)
     n_wall_types = int(types.max()) - 1
     solid_type = n_wall_types + 2
     xi = np.minimum(np.hypot(pos[:, 1], pos[:, 2]) / p.R, 1.0)
@@ -202,7 +204,7 @@ def input_text(scene, p, c, n_wall_types, solid_type):
     lines += neighbor_lines(p, style="bin")
     wall = wall_correction_of(scene)
     # the fluid domain for the porosity kernel: the pipe, axis x through the section's centre
-    cylinder = f" wall_cylinder x 0 0 {num(p.R)}" if wall == "renormalise" else ""
+    cylinder = f" wall_cylinder x 0 0 {num(p.R)}" if wall != "none" else ""
     lines += [f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
               f"eps_min {num(c.eps_min)} self_correction {correction(c)} wall_correction {wall}{cylinder}"]
     lines += fluid_motion_lines(p)

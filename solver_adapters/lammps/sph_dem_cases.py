@@ -65,18 +65,28 @@ def kernel(r, hc):
     return W3D / hc**3 * u**4 * (2.0 * q + 1.0)
 
 
-def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2, cylinder_R=None):
+def porosity(points, spheres, diameters, hc, box=None, eps_min=0.2, cylinder_R=None, wall="renormalise"):
     """eps = 1 - sum_p V_p W(r, hc) at points (minimum image in a periodic box of sides `box`),
-    clamped at eps_min as the plugin does; with `cylinder_R` (the plugin's `wall_correction
-    renormalise` about the x axis) the sum is divided by the kernel's part inside r < R."""
+    clamped at eps_min as the plugin does; with `cylinder_R` the plugin's `wall_correction` about
+    the x axis: `renormalise` divides the sum by the kernel's part inside r < R, `mirror` adds
+    each sphere within 2 hc inside the wall again at the radially mirrored distance 2 R - r
+    beyond it, with its volume times (2 R - r) / r."""
     points = np.asarray(points, dtype=float)
+    spheres = np.asarray(spheres, dtype=float).reshape(-1, 3)
+    volumes = math.pi / 6.0 * np.broadcast_to(np.atleast_1d(diameters), len(spheres)) ** 3
+    if cylinder_R is not None and wall == "mirror":
+        r = np.hypot(spheres[:, 1], spheres[:, 2])
+        near = (r > cylinder_R - 2.0 * hc) & (r < cylinder_R)
+        k = (2.0 * cylinder_R - r[near]) / r[near]
+        images = spheres[near] * np.c_[np.ones(len(k)), k, k]
+        spheres, volumes = np.vstack([spheres, images]), np.r_[volumes, volumes[near] * k]
     solid = np.zeros(len(points))
-    for s, d in zip(np.asarray(spheres, dtype=float), np.atleast_1d(diameters)):
+    for s, v in zip(spheres, volumes):
         dx = points - s
         if box is not None:
             dx -= np.asarray(box) * np.round(dx / np.asarray(box))
-        solid += math.pi / 6.0 * d**3 * kernel(np.linalg.norm(dx, axis=1), hc)
-    if cylinder_R is not None:
+        solid += v * kernel(np.linalg.norm(dx, axis=1), hc)
+    if cylinder_R is not None and wall == "renormalise":
         solid /= kernel_inside_cylinder(np.hypot(points[:, 1], points[:, 2]), cylinder_R, hc)
     return np.maximum(1.0 - solid, eps_min)
 

@@ -245,9 +245,22 @@ void FixSPHDEMCouple::wall_table()
 
 // The kernel's part inside the cylinder at point p: 1 in the core, the table near the wall,
 // and the table's value at the wall for a point beyond it.
+bool FixSPHDEMCouple::image_of(const double *p, double img[3], double &scale) const
+{
+  const int a = (wall_axis + 1) % 3, b = (wall_axis + 2) % 3;
+  const double da = p[a] - wall_c[0], db = p[b] - wall_c[1], rho = std::hypot(da, db);
+  if (rho <= wall_r - cut || rho >= wall_r) return false;    // beyond the wall (a periodic copy): none
+  const double k = (2.0 * wall_r - rho) / rho;
+  img[wall_axis] = p[wall_axis];
+  img[a] = wall_c[0] + da * k;
+  img[b] = wall_c[1] + db * k;
+  scale = k;
+  return true;
+}
+
 double FixSPHDEMCouple::inside_fraction(const double *p) const
 {
-  if (wall_correction == WALL_NONE) return 1.0;
+  if (wall_correction != WALL_RENORMALISE) return 1.0;
   const int a = (wall_axis + 1) % 3, b = (wall_axis + 2) % 3;
   const double rho = std::hypot(p[a] - wall_c[0], p[b] - wall_c[1]);
   if (rho <= wall_lo) return 1.0;
@@ -285,7 +298,8 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
       const std::string v = arg[iarg + 1];
       if (v == "none") wall_correction = WALL_NONE;
       else if (v == "renormalise") wall_correction = WALL_RENORMALISE;
-      else error->all(FLERR, "fix sph/dem/couple wall_correction must be none or renormalise, got {}", v);
+      else if (v == "mirror") wall_correction = WALL_MIRROR;
+      else error->all(FLERR, "fix sph/dem/couple wall_correction must be none, renormalise or mirror, got {}", v);
     } else if (kw == "fluid" || kw == "solid") {
       const int g = group->find(arg[iarg + 1]);
       if (g < 0) error->all(FLERR, "fix sph/dem/couple {}: no group {}", kw, arg[iarg + 1]);
@@ -311,10 +325,11 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   if (rho_f <= 0.0) error->all(FLERR, "fix sph/dem/couple needs rho_f > 0, got {}", rho_f);
   if (eps_min <= 0.0 || eps_min >= 1.0)
     error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
-  if (wall_correction == WALL_RENORMALISE && wall_axis < 0)
-    error->all(FLERR, "fix sph/dem/couple wall_correction renormalise needs wall_cylinder x|y|z C1 C2 R");
-  if (wall_correction == WALL_RENORMALISE && wall_r <= 2.0 * hc)
-    error->all(FLERR, "fix sph/dem/couple wall_correction renormalise needs a wall_cylinder radius above the "
+  if (wall_correction != WALL_NONE && wall_axis < 0)
+    error->all(FLERR, "fix sph/dem/couple wall_correction {} needs wall_cylinder x|y|z C1 C2 R",
+               wall_correction == WALL_MIRROR ? "mirror" : "renormalise");
+  if (wall_correction != WALL_NONE && wall_r <= 2.0 * hc)
+    error->all(FLERR, "fix sph/dem/couple wall_correction needs a wall_cylinder radius above the "
                "support 2 hc = {}, got {}", 2.0 * hc, wall_r);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
     error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
@@ -405,6 +420,8 @@ void FixSPHDEMCouple::init()
         "oseen phi(Re_h 0.1 1 10 100) {:.10g} {:.10g} {:.10g} {:.10g}\n",
         hc, cut, names[self_correction], kappa, 6.0 * M_PI * u0_table, oseen_factor(0.1), oseen_factor(1.0),
         oseen_factor(10.0), oseen_factor(100.0));
+    if (wall_correction == WALL_MIRROR)
+      utils::logmesg(lmp, "sph/dem/couple: wall_correction mirror cylinder radius {:.8g}\n", wall_r);
     if (wall_correction == WALL_RENORMALISE) {
       // the table's last point is the wall, its point 3/4 lies 0.5 hc inside (support 2 hc)
       utils::logmesg(lmp,
@@ -518,6 +535,21 @@ void FixSPHDEMCouple::porosity()
   double lo[3], hi[3];
   bounds(lo, hi);
   solid_cells.build(x, nall, mask, solid_bit, cut, lo, hi);
+  const bool mirror = wall_correction == WALL_MIRROR;
+  if (mirror) {
+    img_x.clear();
+    img_v.clear();
+    for (int p = 0; p < nall; p++) {
+      double im[3], k;
+      if (!(mask[p] & solid_bit) || !image_of(x[p], im, k)) continue;
+      img_x.insert(img_x.end(), im, im + 3);
+      img_v.push_back(4.0 / 3.0 * M_PI * radius[p] * radius[p] * radius[p] * k);
+    }
+    img_rows.resize(img_v.size());
+    for (size_t n = 0; n < img_v.size(); n++) img_rows[n] = &img_x[3 * n];
+    const std::vector<int> all(img_v.size(), 1);
+    image_cells.build(img_rows.data(), static_cast<int>(img_v.size()), all.data(), 1, cut, lo, hi);
+  }
   const double cutsq = cut * cut;
   double emin = 1.0, emax = 0.0, clamped = 0.0;
   for (int i = 0; i < nall; i++) eps[i] = 1.0;
@@ -532,6 +564,14 @@ void FixSPHDEMCouple::porosity()
            const double r3 = radius[p] * radius[p] * radius[p];
            solid += 4.0 / 3.0 * M_PI * r3 * w(std::sqrt(rsq));
          });
+    if (mirror && !img_v.empty())
+      near(this, x[i], image_cells.n, image_cells.lo, image_cells.size, image_cells.head, image_cells.next,
+           [&](int n) {
+             const double *q = img_rows[n];
+             double rsq = 0.0;
+             for (int k = 0; k < 3; k++) rsq += (x[i][k] - q[k]) * (x[i][k] - q[k]);
+             if (rsq < cutsq) solid += img_v[n] * w(std::sqrt(rsq));
+           });
     double e = 1.0 - solid / inside_fraction(x[i]);
     if (e < eps_min) {
       e = eps_min;
@@ -609,6 +649,8 @@ void FixSPHDEMCouple::post_force(int)
     nb.clear();
     wt.clear();
     double S = 0.0, uf[3] = {0, 0, 0}, fd[3] = {0, 0, 0}, e = 0.0, mu = 0.0, own = 0.0;
+    double img[3], img_scale = 0.0;
+    const bool has_image = wall_correction == WALL_MIRROR && image_of(x[p], img, img_scale);
     near(this, x[p], fluid_cells.n, fluid_cells.lo, fluid_cells.size, fluid_cells.head, fluid_cells.next,
          [&](int b) {
            double rsq = 0.0;
@@ -616,7 +658,13 @@ void FixSPHDEMCouple::post_force(int)
            if (rsq >= cutsq) return;
            const double wr = w(std::sqrt(rsq)), wb = fvol[b] * wr;
            nb.push_back(b);
-           own += wb * wr / inside_fraction(x[b]);    // the sphere's share of eps_b
+           double share = wr / inside_fraction(x[b]);    // the sphere's share of eps_b
+           if (has_image) {
+             double isq = 0.0;
+             for (int k = 0; k < 3; k++) isq += (img[k] - x[b][k]) * (img[k] - x[b][k]);
+             if (isq < cutsq) share += img_scale * w(std::sqrt(isq));
+           }
+           own += wb * share;
            wt.push_back(wb);
            S += wb;
            for (int k = 0; k < 3; k++) {

@@ -2,13 +2,14 @@
 // model A, as Yang et al. 2024 eq. 19-24, porosity after Robinson, Ramaioli & Luding 2014).
 //   fix ID all sph/dem/couple fluid FLUID solid SOLID hc HC rho_f RHO_F
 //       [eps_min E] [self_correction suspension|own|yes|no]
-//       [wall_correction none|renormalise] [wall_cylinder x|y|z C1 C2 R]
+//       [wall_correction none|renormalise|mirror] [wall_cylinder x|y|z C1 C2 R]
 // Before the pair force (pre_force) it sets each fluid particle's volume fraction
 // eps_a = 1 - sum_p V_p W(r_ap, hc) (custom d_sph_eps, read by pair sph/wendland porosity yes),
 // clamped at eps_min; with `wall_correction renormalise` the sum is divided by the fraction of
 // the kernel's volume inside the fluid domain (the cylinder `wall_cylinder`), so that a uniform
 // solid fraction reads the same up to the wall (the cut kernel otherwise counts the solid beyond
-// the wall as fluid). After it (post_force) it gives each sphere
+// the wall as fluid); with `mirror` each sphere within 2 hc of the wall adds an image beyond it
+// instead. After it (post_force) it gives each sphere
 //   f_p = V_p (-grad P + div tau) + f_d   (Di Felice drag, eq. 21-24)
 // from the fluid's force density, velocity, porosity and apparent viscosity interpolated at the
 // sphere with Shepard-normalised weights V_b W(r_pb, hc) (the drag's voidage without the
@@ -74,7 +75,7 @@ class FixSPHDEMCouple : public Fix {
   static constexpr int PSI_N = 55;       // suspension table: solid fraction 0 to 0.55 in steps of 0.01
   std::vector<double> psi;               // (PSI_N + 1) x (PHI_N + 1): u_S(phi, Re_h) / u0
   double psi_d;                          // the sphere diameter the table was built for (0: none)
-  enum WallCorrection { WALL_NONE, WALL_RENORMALISE };
+  enum WallCorrection { WALL_NONE, WALL_RENORMALISE, WALL_MIRROR };
   // wall_correction renormalise: the fluid domain is the cylinder of radius wall_r about the
   // axis wall_axis through (wall_c[0], wall_c[1]) in the other two coordinates, and each fluid
   // particle's solid sum is divided by the part of its kernel inside it, a table over the
@@ -85,6 +86,12 @@ class FixSPHDEMCouple : public Fix {
   std::vector<double> wall_frac;
   void wall_table();
   double inside_fraction(const double *p) const;
+  // wall_correction mirror: a sphere within 2 hc inside the wall has an image at the mirrored distance
+  // beyond it (radially), of its volume times the radius ratio (so that a uniform solid stays
+  // uniform across the wall); returns false where it has none
+  bool image_of(const double *p, double img[3], double &scale) const;
+  std::vector<double> img_x, img_v;
+  std::vector<double *> img_rows;
   int ieps, stage, nmax;
   class PairSPHWendland *pair;
   double **fdens, *fmu, *fvol, **react;
@@ -98,7 +105,7 @@ class FixSPHDEMCouple : public Fix {
     void build(double **x, int nall, const int *mask, int bit, double cell, double *blo, double *bhi);
     int index(const double *p, int d[3]) const;
   };
-  Cells solid_cells, fluid_cells;
+  Cells solid_cells, fluid_cells, image_cells;
   void bounds(double *lo, double *hi) const;
   double w(double r) const;
   double oseen_table();
