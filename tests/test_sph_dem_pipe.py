@@ -46,12 +46,14 @@ def test_render_holds_the_coupled_scene_and_only_it(config, tmp_path):
     rows = np.array([r.split() for r in data.strip().splitlines()], dtype=float)
     fluid = rows[rows[:, 1] == 1]
     p, c = sph_dem.numbers(scene)
-    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30))
+    eps = porosity(fluid[:, 2:5], spheres, [0.004, 0.004], c.hc, box=(p.length, 1e30, 1e30), cylinder_R=p.R,
+                   wall="mirror")
     np.testing.assert_allclose(fluid[:, 9], eps * p.rho0 * p.dp**3, rtol=1e-12)
     assert eps.min() < 0.95 and rows[rows[:, 1] == rows[:, 1].max()].shape[0] == 2
     assert p.dt_limit == "contact" and p.dt == min(p.dt_bounds.values())
+    # the porosity's spheres are mirrored at the pipe wall, whose geometry the adapter writes
     fix = next(line for line in lines if line.startswith("fix couple "))
-    assert fix.endswith(" wall_correction none")
+    assert fix.endswith(f" wall_correction mirror wall_cylinder x 0 0 {p.R!r}")
 
 
 def test_render_with_the_wall_correction_passes_the_pipe(config, tmp_path):

@@ -49,9 +49,10 @@ from .sph_dem_cases import timestep as coupled_bounds
 PACKING_BUDGET_S = 300
 HC_DP = 1.5  # coupling smoothing length over d_p (README, "SPH-DEM pipe adapter": the averaging length)
 SELF_CORRECTION = "suspension"  # the fix's correction of the averaged fluid velocity (README, hindered settling)
-# the fix's porosity kernel at the pipe wall: `renormalise` reads the packing's porosity unbiased up
-# to the wall but makes C_s 30 % unstable sooner (README, "SPH-DEM pipe adapter": the wall correction)
-WALL_CORRECTION = "none"
+# the fix's porosity kernel at the pipe wall: `mirror` holds C_s 30 % at hc 1.5 d_p, where `none`
+# and `renormalise` let fluid cross the wall (README, "SPH-DEM pipe adapter": why a fluid particle
+# crosses the wall)
+WALL_CORRECTION = "mirror"
 WALL_CORRECTIONS = ("none", "renormalise", "mirror")
 CONTACT_STEPS = 12
 # the paper's Table 2 contact (references/paper_tables.yaml), the one `cfd_dem` uses
@@ -72,7 +73,7 @@ def coupled_of(scene, p):
 
 
 def wall_correction_of(scene):
-    """The preset's `wall_correction` (none | renormalise), checked: it goes into the input."""
+    """The preset's `wall_correction` (one of WALL_CORRECTIONS), checked: it goes into the input."""
     value = scene.settings.get("wall_correction", WALL_CORRECTION)
     if value not in WALL_CORRECTIONS:
         raise ValueError(f"case {scene.case!r}: field 'wall_correction' = {value!r}: must be one of "
