@@ -10,8 +10,10 @@ superficial mass eps rho0 dp^3 of its start porosity (the plugin's formula), so 
 P = 0; the spheres start at the reference profile's velocity at their radius.
 
 The physics each scene holds: the pipe wall for the spheres (`fix wall/gran/region` on the
-cylinder r = R, the contact law of `dem_contact`); the flux-controlled body force on the fluid
-(the mean pressure gradient G = rho_f a) and V_p G on each sphere; gravity on the spheres less
+cylinder r = R, the contact law of `dem_contact`) and for the porosity (the fix's
+`wall_correction`, `mirror` by default, about the same cylinder); the flux-controlled body
+force on the fluid (the mean pressure gradient G = rho_f a) and V_p G on each sphere; gravity on
+the spheres less
 their buoyancy, and none on the fluid, whose hydrostatic pressure would only balance that
 buoyancy (an exact split for a constant-density fluid, and it keeps the WCSPH density variation
 below 1 % without raising c0 to 10 sqrt(g D)).

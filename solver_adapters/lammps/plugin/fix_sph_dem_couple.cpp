@@ -273,8 +273,8 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(SUSPENSION), hc(0.0), rho_f(0.0),
     eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
     phi_hi(std::log(1e4)), psi_d(0.0), wall_correction(WALL_NONE), wall_axis(-1), wall_c{0.0, 0.0},
-    wall_r(0.0), wall_lo(0.0), ieps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr),
-    fmu(nullptr), fvol(nullptr), react(nullptr), out{}
+    wall_r(0.0), wall_lo(0.0), ieps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr), fmu(nullptr),
+    fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
     if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple {}: missing value", kw);
@@ -284,7 +284,8 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     need(iarg, arg[iarg]);
     if (kw == "wall_cylinder") {
       // axis, the two centre coordinates across it, radius
-      if (iarg + 4 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple wall_cylinder: needs x|y|z C1 C2 R");
+      if (iarg + 4 >= narg)
+        error->all(FLERR, "Illegal fix sph/dem/couple wall_cylinder: needs x|y|z C1 C2 R");
       const std::string ax = arg[iarg + 1];
       if (ax != "x" && ax != "y" && ax != "z")
         error->all(FLERR, "fix sph/dem/couple wall_cylinder axis must be x, y or z, got {}", ax);
@@ -292,14 +293,17 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
       wall_c[0] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
       wall_c[1] = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
       wall_r = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
-      if (wall_r <= 0.0) error->all(FLERR, "fix sph/dem/couple wall_cylinder needs a radius > 0, got {}", wall_r);
+      if (wall_r <= 0.0)
+        error->all(FLERR, "fix sph/dem/couple wall_cylinder needs a radius > 0, got {}", wall_r);
       iarg += 3;
     } else if (kw == "wall_correction") {
       const std::string v = arg[iarg + 1];
       if (v == "none") wall_correction = WALL_NONE;
       else if (v == "renormalise") wall_correction = WALL_RENORMALISE;
       else if (v == "mirror") wall_correction = WALL_MIRROR;
-      else error->all(FLERR, "fix sph/dem/couple wall_correction must be none, renormalise or mirror, got {}", v);
+      else
+        error->all(FLERR, "fix sph/dem/couple wall_correction must be none, renormalise or mirror, got {}",
+                   v);
     } else if (kw == "fluid" || kw == "solid") {
       const int g = group->find(arg[iarg + 1]);
       if (g < 0) error->all(FLERR, "fix sph/dem/couple {}: no group {}", kw, arg[iarg + 1]);
@@ -329,8 +333,10 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "fix sph/dem/couple wall_correction {} needs wall_cylinder x|y|z C1 C2 R",
                wall_correction == WALL_MIRROR ? "mirror" : "renormalise");
   if (wall_correction != WALL_NONE && wall_r <= 2.0 * hc)
-    error->all(FLERR, "fix sph/dem/couple wall_correction needs a wall_cylinder radius above the "
-               "support 2 hc = {}, got {}", 2.0 * hc, wall_r);
+    error->all(FLERR,
+               "fix sph/dem/couple wall_correction needs a wall_cylinder radius above the "
+               "support 2 hc = {}, got {}",
+               2.0 * hc, wall_r);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
     error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
   cut = 2.0 * hc;
