@@ -8,8 +8,9 @@
 // clamped at eps_min; with `wall_correction renormalise` the sum is divided by the fraction of
 // the kernel's volume inside the fluid domain (the cylinder `wall_cylinder`), so that a uniform
 // solid fraction reads the same up to the wall (the cut kernel otherwise counts the solid beyond
-// the wall as fluid); with `mirror` each sphere within 2 hc of the wall adds an image beyond it
-// instead. After it (post_force) it gives each sphere
+// the wall as fluid); with `mirror` each sphere within 2 hc inside the wall adds an image at the
+// radially mirrored distance beyond it (volume times the radius ratio) instead, which also keeps
+// eps from rising across the wall. After it (post_force) it gives each sphere
 //   f_p = V_p (-grad P + div tau) + f_d   (Di Felice drag, eq. 21-24)
 // from the fluid's force density, velocity, porosity and apparent viscosity interpolated at the
 // sphere with Shepard-normalised weights V_b W(r_pb, hc) (the drag's voidage without the
@@ -32,7 +33,8 @@
 // fraction goes to 0. `no` corrects nothing. The fix must come before every other fix that adds
 // a force: it reads the pair's force on the fluid. Output vector: min eps, max eps, fluid
 // particles clamped, the total coupling force on the spheres (x y z), the largest slip, the
-// spheres whose slip the self-correction could not correct.
+// spheres whose slip the self-correction could not correct. Per-atom output (3 columns): the
+// coupling force on each sphere, the reaction on each fluid particle.
 #ifndef PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 #define PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 
