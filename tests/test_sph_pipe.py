@@ -6,8 +6,10 @@ but on shared cores the smoke run may still end `over_budget`; what is asserted 
 hold either way.
 """
 
+import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -52,6 +54,24 @@ def test_input_holds_only_what_the_scene_needs(config, tmp_path):
     # one type per wall layer (own wall-fluid cutoff), per-type neighbour stencils
     assert "wall mdbc wall_type 2 wall_type 3 wall_type 4 wall_type 5" in newt
     assert "group wall type 2:5" in newt and " multi\n" in newt
+
+
+def test_deltaplus_scene_renders_its_shifting_and_rejects_bad_settings(config, tmp_path):
+    """scheme deltaplus: the WCSPH keywords plus the shift at the scene's u_max with the regime
+    defaults, the predicted update; a bad setting names case, field and allowed range."""
+    sc = scene(config, "newt_re20")
+    plus = dataclasses.replace(sc, settings={**sc.settings, "scheme": "deltaplus"})
+    render(plus, tmp_path / "plus")
+    text = (tmp_path / "plus" / "in.lmp").read_text()
+    p = pipe_numbers(plus)
+    assert (f"diffusion fourtakas delta 0.1 scheme deltaplus shift_velocity {p.u_max!r} shift_factor 1.0 "
+            f"shift_cap 0.5 shift_ale gradient") in text
+    assert "sph/wendland/integrate predict" in text and "edac" not in text
+    for key, value, allowed in (("shift_cap", 2.0, "(0, 1]"), ("shift_factor", 0, "(0, 10]"),
+                                ("shift_ale", "eulerian", "gradient, conservative, none")):
+        bad = dataclasses.replace(sc, settings={**sc.settings, "scheme": "deltaplus", key: value})
+        with pytest.raises(ValueError, match=rf"case 'newt_re20': field '{key}' = .* {re.escape(allowed)}"):
+            pipe_numbers(bad)
 
 
 def test_wall_layers_get_their_own_types(config, tmp_path):

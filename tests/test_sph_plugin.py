@@ -255,6 +255,9 @@ STANDING_WAVE_CASES = {
     "no_diffusion_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, diffusion="none"),
     "edac_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="edac"),
     "edac_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="edac", integrator="predict"),
+    # the shift velocity's scale: the wave's velocity amplitude 1e-3 c0
+    "deltaplus_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="deltaplus", integrator="predict",
+                                  deltaplus=(1e-3, 1.0, 0.5, "gradient")),
 }
 
 
@@ -268,6 +271,33 @@ def test_standing_wave_decays_as_the_linear_theory_of_its_integrator(name, tmp_p
     scale = max(r["diffusion_decay"], abs(r["diffusion_decay"] - r["decay_theory"]))
     assert abs(r["decay"] - r["decay_theory"]) <= 0.1 * scale, r
     assert abs(r["omega"] / r["omega_theory"] - 1) < 0.03, r
+
+
+def test_deltaplus_shift_removes_the_start_disorder_and_keeps_the_pipe_profile(tmp_path):
+    """The R = 8 dp pipe started 0.1 dp off the lattice, 0.3 R^2/nu: with scheme deltaplus the
+    cross-stream velocity RMS ends below half the paper WCSPH's (measured 1.4e-4 against 5.3e-4
+    of u_max; with shift_factor 1e-4 deltaplus gives WCSPH's to 4 digits), and the profile keeps
+    the mDBC pipe's bounds, RMS error <= 3 % and slip <= 2.5 % of u_max (measured 2.2 / 2.0 %)."""
+    paper = sph_verify.pipe_poiseuille(8, "mdbc", tmp_path / "paper", jitter=0.1)
+    plus = sph_verify.pipe_poiseuille(8, "mdbc", tmp_path / "plus", jitter=0.1, scheme="deltaplus",
+                                      integrator="predict")
+    assert plus["cross_rms"] < 0.5 * paper["cross_rms"], (plus, paper)
+    assert plus["rms_error"] <= 0.03 and plus["slip"] <= 0.025, plus
+
+
+@pytest.mark.parametrize("change,message", [
+    ((" shift_velocity 1.0", ""), "scheme deltaplus needs shift_velocity > 0"),
+    (("shift_ale gradient", "shift_ale eulerian"), "shift_ale eulerian: use gradient, conservative or none"),
+    (("shift_cap 0.5", "shift_cap 0"), "needs shift_cap > 0, got 0"),
+    (("scheme deltaplus", "scheme deltaplus porosity yes"), "porosity yes is coupled to scheme wcsph only"),
+])
+def test_deltaplus_bad_input_is_a_lammps_error_naming_the_keyword(change, message, tmp_path):
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, scheme="deltaplus", integrator="predict")
+    text = pipe(fluid, 4, 4, 1, body_force=1.0)
+    assert change[0] in text
+    with pytest.raises(RuntimeError) as err:
+        run_input(text.replace(change[0], change[1], 1), tmp_path)
+    assert message in str(err.value)
 
 
 def test_compact_lists_match_the_full_lists(tmp_path):

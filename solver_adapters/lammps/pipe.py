@@ -45,8 +45,10 @@ CFL, VISCOUS, BODY = 0.2, 0.125, 0.25
 DEFAULT_AXIAL_SPACINGS = 12
 # the SPH schemes the plugin offers: `paper` (WCSPH, Tait EOS with Fourtakas density
 # diffusion, as Yang et al. 2024) and `edac` (entropically damped artificial compressibility
-# with a transport velocity, Ramachandran & Puri 2019; plugin/pair_sph_wendland_edac.cpp)
-SCHEMES = ("paper", "edac")
+# with a transport velocity, Ramachandran & Puri 2019; plugin/pair_sph_wendland_edac.cpp) and
+# `deltaplus` (the paper's WCSPH with the delta+-SPH shifting velocity and its ALE terms, Sun et
+# al. 2017, 2019; plugin/pair_sph_wendland_deltaplus.cpp)
+SCHEMES = ("paper", "edac", "deltaplus")
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,8 @@ class PipeNumbers:
     # edac only: pressure-diffusion factor (nu_e = alpha h c0 / 8), background pressure over
     # rho0 c0^2 of the transport velocity (0: none), the average-pressure correction
     edac: tuple = ()
+    # deltaplus only: shifting scale over 2h u_max, cap over u_max, form of the ALE terms
+    deltaplus: tuple = ()
     integrator: str = "half"
 
     @property
@@ -160,7 +164,7 @@ def pipe_numbers(scene):
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
-        integrator=integrator_of(scene))
+        deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene))
 
 
 def dt_factor(scene):
@@ -187,7 +191,11 @@ EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 # diffusion (delta 0.1 at CFL 0.2) just outweighs; EDAC's pressure diffusion does not, so it
 # takes `predict` (lammps README, "Standing wave")
 INTEGRATORS = ("half", "predict")
-DEFAULT_INTEGRATOR = {"paper": "half", "edac": "predict"}
+DEFAULT_INTEGRATOR = {"paper": "half", "edac": "predict", "deltaplus": "predict"}
+# Sun et al. 2019's shifting velocity 2h u_max sum [..] grad W V, capped at u_max / 2, with the
+# ALE terms as the convective change of a fixed-mass particle (lammps README, "SPH schemes")
+DELTAPLUS_DEFAULTS = {"shift_factor": 1.0, "shift_cap": 0.5, "shift_ale": "gradient"}
+SHIFT_ALE_FORMS = ("gradient", "conservative", "none")
 
 
 def edac_settings(scene):
@@ -196,6 +204,21 @@ def edac_settings(scene):
         return ()
     s = {k: scene.settings.get(k, v) for k, v in EDAC_DEFAULTS.items()}
     return (float(s["edac_alpha"]), float(s["background"]), bool(s["bql"]))
+
+
+def deltaplus_settings(scene):
+    """(shift_factor, shift_cap, shift_ale) of a deltaplus scene from its regime settings, else ()."""
+    if scheme_of(scene) != "deltaplus":
+        return ()
+    s = {k: scene.settings.get(k, v) for k, v in DELTAPLUS_DEFAULTS.items()}
+    for key, top in (("shift_factor", 10.0), ("shift_cap", 1.0)):
+        value = s[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= top:
+            raise ValueError(f"case {scene.case!r}: field {key!r} = {value!r} is not a number in (0, {top:g}]")
+    if s["shift_ale"] not in SHIFT_ALE_FORMS:
+        raise ValueError(f"case {scene.case!r}: field 'shift_ale' = {s['shift_ale']!r} is not one of "
+                         f"{', '.join(SHIFT_ALE_FORMS)}")
+    return (float(s["shift_factor"]), float(s["shift_cap"]), s["shift_ale"])
 
 
 def scheme_of(scene):

@@ -24,7 +24,8 @@ DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz",
 DIFFUSIONS = ("none", "molteni", "fourtakas")
 WALLS = ("dbc", "mdbc")
 ATOM_STYLES = ("sph", "hybrid sph sphere")
-SCHEMES = ("wcsph", "edac")
+SCHEMES = ("wcsph", "edac", "deltaplus")
+SHIFT_ALE_FORMS = ("gradient", "conservative", "none")
 INTEGRATORS = ("half", "predict")
 
 
@@ -47,6 +48,8 @@ class SPHFluid:
     scheme: str = "wcsph"
     # edac_alpha, background, bql, mean pressure held at zero (closed or periodic domains)
     edac: tuple[float, float, bool, bool] = (0.5, 1.0, True, True)
+    # deltaplus: shift_velocity (the flow's largest velocity), shift_factor, shift_cap, shift_ale
+    deltaplus: tuple[float, float, float, str] = (1.0, 1.0, 0.5, "gradient")
     integrator: str = "half"  # fix sph/wendland/integrate: half-step or predicted density
 
     def h(self, dim: int) -> float:
@@ -75,11 +78,18 @@ def pair_style(fluid: SPHFluid, wall_types: int = 1) -> str:
             f"coefh {num(fluid.coefh)} delta {num(fluid.delta)} diffusion {fluid.diffusion} "
             f"gravity {g} {visc} sps {'yes' if fluid.sps else 'no'} shear_rate yes shepard yes "
             f"wall {fluid.wall} " + " ".join(f"wall_type {t}" for t in range(2, 2 + int(wall_types)))
-            + edac_keywords(fluid))
+            + scheme_keywords(fluid))
 
 
-def edac_keywords(fluid: SPHFluid) -> str:
-    """The scheme edac keywords, or nothing for the paper's WCSPH (inputs unchanged there)."""
+def scheme_keywords(fluid: SPHFluid) -> str:
+    """The scheme edac or deltaplus keywords, or nothing for the paper's WCSPH (inputs unchanged
+    there)."""
+    if fluid.scheme == "deltaplus":
+        u, factor, cap, ale = fluid.deltaplus
+        if ale not in SHIFT_ALE_FORMS:
+            raise ValueError(f"shift_ale {ale!r} not in {SHIFT_ALE_FORMS}")
+        return (f" scheme deltaplus shift_velocity {num(u)} shift_factor {num(factor)} shift_cap {num(cap)}"
+                f" shift_ale {ale}")
     if fluid.scheme != "edac":
         return ""
     alpha, background, bql, zero_mean = fluid.edac
@@ -229,12 +239,14 @@ def _initial_velocity(fluid: SPHFluid, init: str, H: float, body_force: float, w
     raise ValueError(f"init {init!r} is not rest, linear, parabola or bingham")
 
 
-def pipe(fluid: SPHFluid, n_radius: int, n_long: int, steps: int, body_force: float) -> str:
+def pipe(fluid: SPHFluid, n_radius: int, n_long: int, steps: int, body_force: float,
+         jitter: float = 0.0) -> str:
     """3D pipe of radius R = n_radius dp along x, periodic in x, driven by body_force along x.
 
     Lattice particles with r < R are fluid, R <= r < R + 2h walls; each wall particle's mDBC
     ghost node is its mirror image across the cylinder r = R along the radial direction.
-    Starts from the Newtonian Poiseuille profile.
+    Starts from the Newtonian Poiseuille profile; jitter > 0 displaces each fluid particle from
+    the lattice by up to jitter dp along each axis (uniform, fixed seed).
     """
     dp, dim = fluid.dp, 3
     R, L = n_radius * dp, n_long * dp
@@ -260,6 +272,9 @@ def pipe(fluid: SPHFluid, n_radius: int, n_long: int, steps: int, body_force: fl
     nu = fluid.mu / fluid.rho0
     lines += [f"variable u0 atom {num(body_force / (4 * nu))}*(v_R*v_R-y*y-z*z)",
               "velocity fluid set v_u0 0 0 units box"]
+    if jitter > 0:
+        j = num(jitter * dp)
+        lines.append(f"displace_atoms fluid random {j} {j} {j} 4711 units box")
     lines += _run(fluid, wall_types=layers)
     lines.append(f"fix drive fluid gravity {num(body_force)} vector 1 0 0")
     dt = timestep(fluid, dim, body_force * R * R / (4 * nu))

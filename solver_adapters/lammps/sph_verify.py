@@ -38,16 +38,19 @@ def poiseuille(n_across: int, wall: str, workdir: Path, viscous_times: float = 0
             "steps": steps, "wall_s": out["wall_s"]}
 
 
-def pipe_poiseuille(n_radius: int, wall: str, workdir: Path, viscous_times: float = 0.3) -> dict:
+def pipe_poiseuille(n_radius: int, wall: str, workdir: Path, viscous_times: float = 0.3,
+                    jitter: float = 0.0, **scheme) -> dict:
     """3D pipe R = 1, u_max = 1, nu = 0.625 h c0, mDBC or DBC walls with radial ghost-node
     vectors, started from the parabola and run for viscous_times R^2/nu. Returns rms_error and
-    slip (parabola in r^2 fitted to the particles, at r = R) relative to u_max."""
+    slip (parabola in r^2 fitted to the particles, at r = R) relative to u_max, and the fluid's
+    cross-stream velocity RMS over u_max. jitter: the start's displacement from the lattice in dp
+    (sph_cases.pipe); scheme: further SPHFluid fields (scheme, integrator, ...)."""
     R, dp, c0 = 1.0, 1.0 / n_radius, 10.0
     nu = 0.625 * SPHFluid(rho0=1.0, c0=c0, dp=dp).h(3) * c0
-    fluid = SPHFluid(rho0=1.0, c0=c0, dp=dp, mu=nu, wall=wall)
+    fluid = SPHFluid(rho0=1.0, c0=c0, dp=dp, mu=nu, wall=wall, **scheme)
     g = 4 * nu / R**2
     steps = math.ceil(viscous_times * R**2 / nu / timestep(fluid, 3, 1.0))
-    out = run_input(pipe(fluid, n_radius, 4, steps, g), workdir)
+    out = run_input(pipe(fluid, n_radius, 4, steps, g, jitter), workdir)
     f = out["type"] == 1
     r2 = out["y"][f] ** 2 + out["z"][f] ** 2
     u = out["vx"][f]
@@ -55,6 +58,7 @@ def pipe_poiseuille(n_radius: int, wall: str, workdir: Path, viscous_times: floa
     fit = np.polyfit(r2, u, 1)
     return {"rms_error": float(np.sqrt(np.mean((u - exact) ** 2))),
             "slip": float(abs(np.polyval(fit, R**2))), "n_fluid": int(f.sum()),
+            "cross_rms": float(np.sqrt(np.mean(out["vy"][f] ** 2 + out["vz"][f] ** 2))),
             "steps": steps, "wall_s": out["wall_s"]}
 
 

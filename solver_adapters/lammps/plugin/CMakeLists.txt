@@ -30,6 +30,7 @@ add_library(sphwendlandplugin MODULE
   plugin.cpp
   pair_sph_wendland.cpp
   pair_sph_wendland_edac.cpp
+  pair_sph_wendland_deltaplus.cpp
   fix_sph_wendland_integrate.cpp
   fix_sph_dem_couple.cpp
   compute_sph_wendland_atom.cpp)

@@ -10,7 +10,8 @@
 // lags the pressure of the force by dt/2, which amplifies a sound wave of frequency omega at
 // omega^2 dt/4 (tests/test_sph_plugin.py, standing wave): the density diffusion must outweigh
 // it. `predict` removes the lag. With scheme edac a transport velocity, where the pair has one,
-// drifts the position by dt^2 ahat(n) on top (Adami et al. 2013: advection velocity v + dt ahat).
+// drifts the position by dt^2 ahat(n) on top (Adami et al. 2013: advection velocity v + dt ahat);
+// with scheme deltaplus the particle moves with v + du(n), the pair's shifting velocity.
 #include "fix_sph_wendland_integrate.h"
 
 #include "atom.h"
@@ -69,6 +70,7 @@ void FixSPHWendlandIntegrate::initial_integrate(int)
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   double **ahat = edac ? pair->transport_acceleration() : nullptr;
+  double **dshift = pair ? pair->shifting_velocity() : nullptr;
   const double shift = dtv * dtv;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -89,6 +91,8 @@ void FixSPHWendlandIntegrate::initial_integrate(int)
     }
     if (ahat)
       for (int k = 0; k < 3; k++) x[i][k] += shift * ahat[i][k];
+    if (dshift)
+      for (int k = 0; k < 3; k++) x[i][k] += dtv * dshift[i][k];
   }
 }
 

@@ -63,11 +63,12 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
     scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5),
-    pb_factor(1.0), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3),
-    ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr),
-    vol(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr),
-    ahat(nullptr), comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
-    compact(1), lists_built(-1)
+    pb_factor(1.0), shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0),
+    alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0),
+    pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr),
+    grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
+    comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1),
+    lists_built(-1)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -93,6 +94,7 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(pavg);
   memory->destroy(nsum);
   memory->destroy(ahat);
+  memory->destroy(dshift);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -209,7 +211,30 @@ void PairSPHWendland::settings(int narg, char **arg)
       const std::string v = arg[iarg + 1];
       if (v == "wcsph") scheme = SCHEME_WCSPH;
       else if (v == "edac") scheme = SCHEME_EDAC;
-      else error->all(FLERR, "Illegal pair_style sph/wendland scheme {}: use wcsph or edac", v);
+      else if (v == "deltaplus") scheme = SCHEME_DELTAPLUS;
+      else error->all(FLERR, "Illegal pair_style sph/wendland scheme {}: use wcsph, edac or deltaplus", v);
+      iarg += 2;
+    } else if (kw == "shift_velocity") {
+      need(iarg, 1, "shift_velocity");
+      shift_u = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "shift_factor") {
+      need(iarg, 1, "shift_factor");
+      shift_factor = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "shift_cap") {
+      need(iarg, 1, "shift_cap");
+      shift_cap = num(iarg + 1);
+      iarg += 2;
+    } else if (kw == "shift_ale") {
+      need(iarg, 1, "shift_ale");
+      const std::string v = arg[iarg + 1];
+      if (v == "gradient") ale_form = ALE_GRADIENT;
+      else if (v == "conservative") ale_form = ALE_CONSERVATIVE;
+      else if (v == "none") ale_form = ALE_NONE;
+      else
+        error->all(FLERR, "Illegal pair_style sph/wendland shift_ale {}: use gradient, conservative or none",
+                   v);
       iarg += 2;
     } else if (kw == "edac_alpha") {
       need(iarg, 1, "edac_alpha");
@@ -246,6 +271,14 @@ void PairSPHWendland::settings(int narg, char **arg)
     error->all(FLERR, "pair_style sph/wendland needs edac_alpha >= 0, got {}", edac_alpha);
   if (pb_factor < 0.0) error->all(FLERR, "pair_style sph/wendland needs background >= 0, got {}", pb_factor);
   tvf = scheme == SCHEME_EDAC && pb_factor > 0.0;
+  if (scheme == SCHEME_DELTAPLUS && shift_u <= 0.0)
+    error->all(FLERR,
+               "pair_style sph/wendland scheme deltaplus needs shift_velocity > 0 (the flow's largest "
+               "velocity), got {}",
+               shift_u);
+  if (shift_factor < 0.0)
+    error->all(FLERR, "pair_style sph/wendland needs shift_factor >= 0, got {}", shift_factor);
+  if (shift_cap <= 0.0) error->all(FLERR, "pair_style sph/wendland needs shift_cap > 0, got {}", shift_cap);
   if (hbp && (n_index <= 0.0 || tau_y < 0.0 || m_papa < 0.0 || mu_max <= 0.0))
     error->all(FLERR, "pair_style sph/wendland viscosity hbp needs n > 0, tau_y >= 0, m >= 0, mu_max > 0");
 }
@@ -326,10 +359,10 @@ void PairSPHWendland::init_style()
         FLERR,
         "pair_style sph/wendland scheme edac needs wall mdbc (its wall pressure is the mDBC extrapolation)");
   if (porosity) {
-    if (scheme == SCHEME_EDAC)
+    if (scheme != SCHEME_WCSPH)
       error->all(FLERR,
                  "pair_style sph/wendland porosity yes is coupled to scheme wcsph only: "
-                 "the EDAC pressure equation has no porosity-rate source yet");
+                 "the EDAC pressure equation and the delta+ ALE terms have no porosity form yet");
     int flag, cols;
     ieps = atom->find_custom("sph_eps", flag, cols);
     if (ieps < 0 || flag != 1 || cols != 0)
@@ -497,6 +530,10 @@ void PairSPHWendland::grow_work()
     // columns 3 and 4: the average pressure's sums, beside G_a so that a pair scatters one row
     memory->create(ahat, nmax_work, 5, "sph/wendland:ahat");
   }
+  if (scheme == SCHEME_DELTAPLUS) {
+    memory->destroy(dshift);
+    memory->create(dshift, nmax_work, 3, "sph/wendland:dshift");
+  }
 }
 
 void PairSPHWendland::compute(int eflag, int vflag)
@@ -532,6 +569,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
   if (hbp || sps || rate_output || shepard_output) velocity_gradients();
   pack_state(true);
   pair_forces();
+  if (scheme == SCHEME_DELTAPLUS) deltaplus_compute();
 
   pvector[0] = ncapped;
   pvector[1] = nfallback;
@@ -699,7 +737,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
   // stored components: 2D xx yy xy (slots 0 1 3), 3D all six
   constexpr int NC = DIM == 2 ? 3 : 6;
   constexpr int slot[6] = {0, 1, DIM == 2 ? 3 : 2, 3, 4, 5};
-  pack_state(scheme == SCHEME_WCSPH);
+  pack_state(scheme != SCHEME_EDAC);
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
   for (int i = 0; i < nall; i++) std::memset(grad[i], 0, GRAD * sizeof(double));
@@ -1081,6 +1119,8 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
       buf[m++] = atom->rho[j];
     } else if (comm_stage == FWD_USED) {
       buf[m++] = wall_used[j];
+    } else if (comm_stage == FWD_SHIFT) {
+      for (int k = 0; k < 3; k++) buf[m++] = dshift[j][k];
     } else {
       if (hbp) buf[m++] = mu[j];
       if (sps)
@@ -1101,6 +1141,8 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
       atom->rho[i] = buf[m++];
     } else if (comm_stage == FWD_USED) {
       wall_used[i] = buf[m++];
+    } else if (comm_stage == FWD_SHIFT) {
+      for (int k = 0; k < 3; k++) dshift[i][k] = buf[m++];
     } else {
       if (hbp) mu[i] = buf[m++];
       if (sps)
@@ -1120,6 +1162,8 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
       for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) buf[m++] = ahat[i][k];
     else if (comm_stage == REV_RATE) buf[m++] = atom->desph[i];
+    else if (comm_stage == REV_SHIFT)
+      for (int k = 0; k < 3; k++) buf[m++] = dshift[i][k];
     else
       for (int k = 0; k < GRAD; k++) buf[m++] = grad[i][k];
   }
@@ -1138,6 +1182,8 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
       for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) ahat[j][k] += buf[m++];
     else if (comm_stage == REV_RATE) atom->desph[j] += buf[m++];
+    else if (comm_stage == REV_SHIFT)
+      for (int k = 0; k < 3; k++) dshift[j][k] += buf[m++];
     else
       for (int k = 0; k < GRAD; k++) grad[j][k] += buf[m++];
   }
@@ -1170,7 +1216,7 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
 double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
-  const int edac_cols = scheme == SCHEME_EDAC ? 7 : 0;
+  const int edac_cols = scheme == SCHEME_EDAC ? 7 : (scheme == SCHEME_DELTAPLUS ? 3 : 0);
   return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
       lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
       static_cast<double>(wall_used.capacity()) * sizeof(double);

@@ -5,7 +5,9 @@
 // Smagorinsky stress, and DBC or mDBC wall particles. `scheme edac` replaces the Tait EOS and
 // continuity by the entropically damped artificial-compressibility pressure equation with a
 // summation density, the Basa-Quinlan-Lastiwka average-pressure correction and a transport
-// velocity (pair_sph_wendland_edac.cpp). `porosity yes` (WCSPH) reads a per-atom fluid volume
+// velocity (pair_sph_wendland_edac.cpp). `scheme deltaplus` keeps the WCSPH passes and adds the
+// delta+-SPH particle shifting velocity with its ALE terms in continuity and momentum
+// (pair_sph_wendland_deltaplus.cpp). `porosity yes` (WCSPH) reads a per-atom fluid volume
 // fraction eps (custom d_sph_eps, set each step by fix sph/dem/couple) and treats rho as the
 // superficial density eps rho: the Tait EOS, the density diffusion and the mDBC extrapolation
 // see the true density rho/eps, the viscous and SPS terms are scaled to the full div tau, so
@@ -46,11 +48,15 @@ class PairSPHWendland : public Pair {
   // EDAC transport velocity: the background-pressure acceleration of each local atom at the
   // last force evaluation, which fix sph/wendland/integrate adds to the drift as dt^2 ahat
   double **transport_acceleration() const { return tvf ? ahat : nullptr; }
+  // delta+ shifting velocity of each local atom at the last force evaluation, which fix
+  // sph/wendland/integrate adds to the drift as dt dshift (zero for wall particles)
+  double **shifting_velocity() const { return scheme == SCHEME_DELTAPLUS ? dshift : nullptr; }
   double kernel_w(double r) const;
   double kernel_f(double r) const;
 
  private:
-  enum Scheme { SCHEME_WCSPH, SCHEME_EDAC };
+  enum Scheme { SCHEME_WCSPH, SCHEME_EDAC, SCHEME_DELTAPLUS };
+  enum AleForm { ALE_NONE, ALE_GRADIENT, ALE_CONSERVATIVE };
   enum Diffusion { DIFF_NONE, DIFF_MOLTENI, DIFF_FOURTAKAS };
   enum Wall { WALL_DBC, WALL_MDBC };
   enum CommStage {
@@ -64,7 +70,9 @@ class PairSPHWendland : public Pair {
     REV_GSUM,
     REV_RATE,
     REV_USED,
-    FWD_USED
+    FWD_USED,
+    REV_SHIFT,
+    FWD_SHIFT
   };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
   static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
@@ -80,6 +88,8 @@ class PairSPHWendland : public Pair {
   int porosity, ieps;    // `porosity yes`: index of the custom d_sph_eps
   const double *eps;     // its array, fetched at each compute (atoms may have grown)
   double edac_alpha, pb_factor;
+  double shift_u, shift_factor, shift_cap;    // deltaplus: reference velocity, scale, cap / shift_u
+  int ale_form;
 
   // derived
   double h, cut, alpha, fscale, B, hdiff, reach;
@@ -93,6 +103,7 @@ class PairSPHWendland : public Pair {
   double *pressure, *mu, *gammadot, *shepard, *vol;
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
+  double **dshift;                // deltaplus: the shifting sum, then the shifting velocity
   int comm_stage;
   // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
   // ghost), so that a neighbour costs two cache lines instead of one per array; filled once
@@ -172,6 +183,11 @@ class PairSPHWendland : public Pair {
   void summation_density();
   void remove_mean_rate();
   template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void edac_forces_t();
+
+  // scheme deltaplus (pair_sph_wendland_deltaplus.cpp)
+  void deltaplus_compute();
+  void shifting_velocities();
+  template <int FORM> void ale_terms_t();
 };
 
 }    // namespace LAMMPS_NS
