@@ -7,7 +7,8 @@ same cutoff 2h = 2 sqrt(3) dp (coefh 1) for every style, so every style sees the
     of 0.01, Lo-Shao viscosity), the same with Molteni-Colagrossi diffusion, and HBP (+ the
     velocity-gradient pass), with fix sph/wendland/integrate; and Newtonian `scheme edac` (the
     default preset's scheme: summation density, average pressure, transport velocity, mean
-    pressure held at zero, predicted integrator)
+    pressure held at zero, predicted integrator), and Newtonian `scheme deltaplus` (the WCSPH
+    passes plus the shifting velocity and its ALE terms, predicted integrator)
   - sph/taitwater/morris with fix sph (LAMMPS SPH package)
   - RHEO: pair rheo with rho/damp, fix rheo quintic, constant viscosity, tait/water pressure
 Prints pairs_per_s (unique pairs within the cutoff times steps over loop time, Newtonian
@@ -52,14 +53,16 @@ def lattice_lines(n: int, atom_style: str) -> list[str]:
 
 
 def wendland_input(n: int, steps: int, hbp: bool, diffusion: str = "fourtakas", edac: bool = False,
-                   library: Path | None = None) -> str:
+                   library: Path | None = None, deltaplus: bool = False) -> str:
     visc = "viscosity hbp 0.1 0.8 0.05 10.0 5.0" if hbp else "viscosity newtonian 0.1"
     scheme = " scheme edac background 8.0 bql yes mean_pressure zero" if edac else ""
+    if deltaplus:  # shift scale: about the largest of the lattice's random velocities
+        scheme = " scheme deltaplus shift_velocity 0.03"
     return "\n".join([f"plugin load {library or plugin.plugin_path()}"] + lattice_lines(n, "sph") + [
         "set group all sph/rho 1.0",
         f"pair_style sph/wendland rho0 1.0 c0 10.0 dp 1.0 coefh 1.0 delta 0.1 diffusion {diffusion} "
         f"gravity 0.0 0.0 -0.01 {visc}{scheme}",
-        "pair_coeff * *", "fix integrate all sph/wendland/integrate" + (" predict" if edac else ""),
+        "pair_coeff * *", "fix integrate all sph/wendland/integrate" + (" predict" if edac or deltaplus else ""),
         f"run {steps}"]) + "\n"
 
 
@@ -130,6 +133,7 @@ def main() -> int:
         "wendland_newtonian_molteni": (wendland_input(args.n, args.steps, False, "molteni", library=lib), 1),
         "wendland_hbp": (wendland_input(args.n, args.steps, True, library=lib), 1),
         "wendland_edac": (wendland_input(args.n, args.steps, False, edac=True, library=lib), 1),
+        "wendland_deltaplus": (wendland_input(args.n, args.steps, False, library=lib, deltaplus=True), 1),
         "sph_taitwater_morris": (taitwater_input(args.n, args.steps), 1),
         "rheo": (rheo_input(args.n, args.rheo_steps), 1),
         "wendland_newtonian_np2": (wendland_input(args.n, args.steps, False, library=lib), 2),
@@ -169,6 +173,8 @@ def main() -> int:
     # same ratio as the cost per step
     print(f"particle_steps_per_s_edac {args.n ** 3 / per_step['wendland_edac']:.4g}")
     print(f"edac_cost_per_step_vs_paper {per_step['wendland_edac'] / base:.3f} (same dt: the same ratio per R^2/nu)")
+    print(f"particle_steps_per_s_deltaplus {args.n ** 3 / per_step['wendland_deltaplus']:.4g}")
+    print(f"deltaplus_cost_per_step_vs_paper {per_step['wendland_deltaplus'] / base:.3f} (same dt)")
     tait = per_step["sph_taitwater_morris"]
     values = {"ratio_vs_sph_taitwater_morris": tait / base,
               "ratio_vs_sph_taitwater_morris_hbp": tait / per_step["wendland_hbp"],

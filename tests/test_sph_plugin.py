@@ -249,6 +249,28 @@ def test_two_mpi_ranks_reproduce_serial_edac(tmp_path):
     assert abs(serial["pressure"][f].mean()) < 1e-9 * np.abs(serial["pressure"][f]).max()  # held at zero
 
 
+def test_two_mpi_ranks_reproduce_serial_deltaplus(tmp_path):
+    """scheme deltaplus (shifting sums back to their owners, shifting velocities out to ghosts,
+    ALE terms, the mean density rate removed) with HBP, started 0.1 dp off the lattice: the 1 x 2
+    split agrees with the serial run to 1e-8 relative, and the fluid's mean density stays at its
+    start to 1e-9."""
+    fluid = SPHFluid(rho0=1.0, c0=5.0, dp=0.05, hbp=(0.1, 0.8, 0.2, 100.0, 2.0), scheme="deltaplus",
+                     integrator="predict")
+    text = channel(fluid, 20, 8, 200, body_force=1.0).replace("shift_ale gradient", "shift_ale gradient mean_density zero")
+    text = text.replace("\nrun ", "\ndisplace_atoms fluid random 0.005 0.005 0.0 4711 units box\nrun ", 1)
+    assert "mean_density zero" in text and "displace_atoms" in text
+    serial = run_input(text, tmp_path / "np1")
+    parallel = run_input(text, tmp_path / "np2", nprocs=2)
+    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
+    for key in ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"):
+        scale = np.abs(serial[key]).max()
+        diff = np.abs(serial[key] - parallel[key]).max()
+        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    f = serial["type"] == 1
+    assert np.abs(serial["vx"]).max() > 0.01
+    assert abs(serial["rho"][f].mean() - 1.0) < 1e-9, serial["rho"][f].mean()
+
+
 STANDING_WAVE_CASES = {
     "paper_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0),
     "paper_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, integrator="predict"),

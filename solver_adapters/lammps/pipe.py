@@ -75,7 +75,8 @@ class PipeNumbers:
     # edac only: pressure-diffusion factor (nu_e = alpha h c0 / 8), background pressure over
     # rho0 c0^2 of the transport velocity (0: none), the average-pressure correction
     edac: tuple = ()
-    # deltaplus only: shifting scale over 2h u_max, cap over u_max, form of the ALE terms
+    # deltaplus only: shifting scale over 2h u_max, cap over u_max, form of the ALE terms,
+    # whether the fluid's mean density rate is removed
     deltaplus: tuple = ()
     integrator: str = "half"
 
@@ -193,9 +194,11 @@ EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 INTEGRATORS = ("half", "predict")
 DEFAULT_INTEGRATOR = {"paper": "half", "edac": "predict", "deltaplus": "predict"}
 # Sun et al. 2019's shifting velocity 2h u_max sum [..] grad W V, capped at u_max / 2, with the
-# ALE terms as the convective change of a fixed-mass particle (lammps README, "SPH schemes")
-DELTAPLUS_DEFAULTS = {"shift_factor": 1.0, "shift_cap": 0.5, "shift_ale": "gradient"}
+# ALE terms as the convective change of a fixed-mass particle, and the mean density held (the
+# shift otherwise drifts it upwards at a steady rate; lammps README, "SPH schemes")
+DELTAPLUS_DEFAULTS = {"shift_factor": 1.0, "shift_cap": 0.5, "shift_ale": "gradient", "mean_density": "zero"}
 SHIFT_ALE_FORMS = ("gradient", "conservative", "none")
+MEAN_DENSITY = ("zero", "free")
 
 
 def edac_settings(scene):
@@ -207,7 +210,8 @@ def edac_settings(scene):
 
 
 def deltaplus_settings(scene):
-    """(shift_factor, shift_cap, shift_ale) of a deltaplus scene from its regime settings, else ()."""
+    """(shift_factor, shift_cap, shift_ale, mean_density) of a deltaplus scene from its regime
+    settings, else ()."""
     if scheme_of(scene) != "deltaplus":
         return ()
     s = {k: scene.settings.get(k, v) for k, v in DELTAPLUS_DEFAULTS.items()}
@@ -215,10 +219,10 @@ def deltaplus_settings(scene):
         value = s[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= top:
             raise ValueError(f"case {scene.case!r}: field {key!r} = {value!r} is not a number in (0, {top:g}]")
-    if s["shift_ale"] not in SHIFT_ALE_FORMS:
-        raise ValueError(f"case {scene.case!r}: field 'shift_ale' = {s['shift_ale']!r} is not one of "
-                         f"{', '.join(SHIFT_ALE_FORMS)}")
-    return (float(s["shift_factor"]), float(s["shift_cap"]), s["shift_ale"])
+    for key, allowed in (("shift_ale", SHIFT_ALE_FORMS), ("mean_density", MEAN_DENSITY)):
+        if s[key] not in allowed:
+            raise ValueError(f"case {scene.case!r}: field {key!r} = {s[key]!r} is not one of {', '.join(allowed)}")
+    return (float(s["shift_factor"]), float(s["shift_cap"]), s["shift_ale"], s["mean_density"])
 
 
 def scheme_of(scene):

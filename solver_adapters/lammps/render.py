@@ -92,9 +92,9 @@ def pair_style(p, n_wall_types=1, porosity=False):
         pressure = (f"scheme edac edac_alpha {num(alpha)} background {num(background)} "
                     f"bql {'yes' if bql else 'no'} mean_pressure zero")
     elif p.scheme == "deltaplus":
-        factor, cap, ale = p.deltaplus
+        factor, cap, ale, mean = p.deltaplus
         pressure += (f" scheme deltaplus shift_velocity {num(p.u_max)} shift_factor {num(factor)} "
-                     f"shift_cap {num(cap)} shift_ale {ale}")
+                     f"shift_cap {num(cap)} shift_ale {ale} mean_density {mean}")
     words = [f"pair_style sph/wendland rho0 {num(p.rho0)} c0 {num(p.c0)} dp {num(p.dp)}",
              f"coefh {num(p.h / (3 ** 0.5 * p.dp))} {pressure}", visc,
              "wall mdbc " + " ".join(f"wall_type {t}" for t in range(2, 2 + n_wall_types))]

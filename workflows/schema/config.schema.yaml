@@ -159,6 +159,7 @@ $defs:
       bql: {description: "SPH edac: subtract the neighbours' average pressure in the pressure force (Basa, Quinlan & Lastiwka 2009)", type: boolean}
       shift_factor: {description: "SPH deltaplus: shifting velocity over Sun et al. 2019's 2h u_max sum [1 + 0.2 (W/W(dp))^4] grad W V", type: number, exclusiveMinimum: 0, maximum: 10}
       shift_cap: {description: "SPH deltaplus: largest shifting velocity over u_max", type: number, exclusiveMinimum: 0, maximum: 1}
+      mean_density: {description: "SPH deltaplus: zero removes the fluid's mean density rate each step (a closed periodic pipe's mean density is its mass over its volume; the shift otherwise drifts it), free keeps it", enum: [zero, free]}
       shift_ale: {description: "SPH deltaplus: ALE terms of the shift in continuity and momentum: gradient (du.grad rho, (du.grad) v), conservative (Antuono et al. 2021's divergence forms) or none (plain shifting)", enum: [gradient, conservative, none]}
       section_length_R: {description: "CFD-DEM periodic section length in pipe radii", type: number, minimum: 0.5, maximum: 100}
       axial_cell_dp: {description: "CFD-DEM axial cell length in particle diameters", type: number, minimum: 0.5, maximum: 20}

@@ -244,12 +244,12 @@ void PairSPHWendland::settings(int narg, char **arg)
       need(iarg, 1, "background");
       pb_factor = num(iarg + 1);
       iarg += 2;
-    } else if (kw == "mean_pressure") {
-      need(iarg, 1, "mean_pressure");
+    } else if (kw == "mean_pressure" || kw == "mean_density") {
+      need(iarg, 1, kw.c_str());
       const std::string v = arg[iarg + 1];
       if (v == "zero") zero_mean = 1;
       else if (v == "free") zero_mean = 0;
-      else error->all(FLERR, "Illegal pair_style sph/wendland mean_pressure {}: use zero or free", v);
+      else error->all(FLERR, "Illegal pair_style sph/wendland {} {}: use zero or free", kw, v);
       iarg += 2;
     } else if (kw == "porosity") {
       need(iarg, 1, "porosity");
@@ -1161,7 +1161,7 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
     else if (comm_stage == REV_USED) buf[m++] = wall_used[i];
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
       for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) buf[m++] = ahat[i][k];
-    else if (comm_stage == REV_RATE) buf[m++] = atom->desph[i];
+    else if (comm_stage == REV_RATE) buf[m++] = (scheme == SCHEME_EDAC ? atom->desph : atom->drho)[i];
     else if (comm_stage == REV_SHIFT)
       for (int k = 0; k < 3; k++) buf[m++] = dshift[i][k];
     else
@@ -1181,7 +1181,7 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
     else if (comm_stage == REV_USED) wall_used[j] += buf[m++];
     else if (comm_stage == REV_AHAT || comm_stage == REV_GSUM)
       for (int k = 0; k < (comm_stage == REV_GSUM ? 5 : 3); k++) ahat[j][k] += buf[m++];
-    else if (comm_stage == REV_RATE) atom->desph[j] += buf[m++];
+    else if (comm_stage == REV_RATE) (scheme == SCHEME_EDAC ? atom->desph : atom->drho)[j] += buf[m++];
     else if (comm_stage == REV_SHIFT)
       for (int k = 0; k < 3; k++) dshift[j][k] += buf[m++];
     else

@@ -15,6 +15,9 @@
 //     sum_b m_b/rho_a (v_b - v_a)(du_b . grad_a W_ab), the density part keeps a term
 //     2 rho_a du_a . sum_b grad_a W_ab V_b that a fixed-mass particle cannot conserve;
 //   shift_ale none: plain shifting (the control).
+// `mean_density zero` then removes the fluid's mean density rate: the mean density of a closed
+// or periodic domain is its mass over its volume, and the shift (plain or with either ALE form)
+// otherwise lets it drift upwards at a steady rate while the density spread stays put.
 // Walls are never shifted and get no ALE terms; their no-slip velocity (mDBC mirror) enters
 // the velocity gradient as in the viscous term.
 #include "pair_sph_wendland.h"
@@ -39,6 +42,7 @@ void PairSPHWendland::deltaplus_compute()
   shifting_velocities();
   if (ale_form == ALE_GRADIENT) ale_terms_t<ALE_GRADIENT>();
   else if (ale_form == ALE_CONSERVATIVE) ale_terms_t<ALE_CONSERVATIVE>();
+  if (zero_mean) remove_mean_rate();
 }
 
 // dshift of every local fluid atom, then forwarded to ghosts; reads the state packed for the

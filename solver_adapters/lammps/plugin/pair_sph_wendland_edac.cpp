@@ -89,12 +89,13 @@ void PairSPHWendland::edac_compute()
 }
 
 // The ghosts' rates are reverse-communicated after the pair (newton on): fold them in first,
-// then clear them so that the atom style's reverse comm adds nothing twice.
+// then clear them so that the atom style's reverse comm adds nothing twice. The rate is the
+// pressure's (edac) or the density's (deltaplus, pair_sph_wendland_deltaplus.cpp).
 void PairSPHWendland::remove_mean_rate()
 {
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
-  double *dp_dt = atom->desph;
+  double *dp_dt = scheme == SCHEME_EDAC ? atom->desph : atom->drho;
   if (force->newton_pair) {
     comm_stage = REV_RATE;
     comm->reverse_comm(this, 1);
