@@ -36,9 +36,9 @@ plan: $(STAMP)
 sph-cost: $(STAMP)
 	$(PY) scripts/sph_cost.py --preset $(or $(PRESET),default)
 
-# the SPH scheme probe (lammps README, "SPH schemes"): about 40 CPU minutes at these sizes
+# the SPH scheme probe (lammps README, "SPH schemes"): about 60 CPU minutes at these sizes
 sph-probe: setup
-	nice -n 10 $(PY) scripts/sph_probe.py --scheme paper edac --re-dp 2 10 25 --d-dp 10 20 --fraction 0.1 \
+	nice -n 10 $(PY) scripts/sph_probe.py --scheme paper edac deltaplus --re-dp 2 10 25 --d-dp 10 20 --fraction 0.1 \
 		--out results/tables/sph_probe.csv
 	$(PY) scripts/sph_probe.py --plot results/tables/sph_probe.csv --out results/tables/sph_probe.csv
 
