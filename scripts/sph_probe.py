@@ -178,7 +178,7 @@ def plot(rows, png):
         pts = sorted(((float(r["u_dp_nu"]), r) for r in rows
                       if r["scheme"] == scheme and int(float(r["d_dp"])) == d), key=lambda t: t[0])
         ok = [(u, float(r["rms_error"]), float(r["cross_velocity_rms"])) for u, r in pts if r["status"] == "ok"]
-        style = "-o" if scheme.startswith("edac") else "--s"
+        style = {"edac": "-o", "deltaplus": ":^"}.get(scheme.split(":")[0], "--s")
         if ok:
             line = ax.plot([p[0] for p in ok], [100 * p[1] for p in ok], style, ms=4, label=f"{scheme}, D/dp {d}")[0]
             bx.plot([p[0] for p in ok], [100 * p[2] for p in ok], style, ms=4, color=line.get_color())
