@@ -174,6 +174,7 @@ def plot(rows, png):
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6))
     keys = sorted({(r["scheme"], int(float(r["d_dp"]))) for r in rows})
+    failed = []
     for scheme, d in keys:
         pts = sorted(((float(r["u_dp_nu"]), r) for r in rows
                       if r["scheme"] == scheme and int(float(r["d_dp"])) == d), key=lambda t: t[0])
@@ -185,7 +186,9 @@ def plot(rows, png):
         for u, r in pts:
             if r["status"] != "ok":
                 ax.plot([u], [40], "rx", ms=7)
-                ax.annotate(f"{scheme} D/dp {d}: {r['status']}", (u, 40), fontsize=6, color="red")
+                failed.append(f"{scheme}, D/dp {d}, U dp/nu {u:g}: {r['status']}")
+    if failed:  # listed in the corner: several variants may fail at one point
+        ax.text(0.02, 0.98, "\n".join(failed), transform=ax.transAxes, va="top", fontsize=5, color="red")
     ax.axhline(3, color="grey", lw=0.5)
     ax.axhline(5, color="grey", lw=0.5, ls=":")
     from matplotlib.ticker import NullFormatter, ScalarFormatter
@@ -201,7 +204,7 @@ def plot(rows, png):
         a_.tick_params(labelsize=7)
     ax.set_yscale("log")
     bx.set_yscale("log")
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="lower right")
     fig.suptitle("SPH probe: laminar pipe from the analytical profile, fixed analytical drive, "
                  "0.03-0.2 R^2/nu (table: fraction)", fontsize=8)
     fig.tight_layout()
