@@ -249,12 +249,37 @@ def test_two_mpi_ranks_reproduce_serial_edac(tmp_path):
     assert abs(serial["pressure"][f].mean()) < 1e-9 * np.abs(serial["pressure"][f]).max()  # held at zero
 
 
+def test_two_mpi_ranks_reproduce_serial_deltaplus(tmp_path):
+    """scheme deltaplus (shifting sums back to their owners, shifting velocities out to ghosts,
+    ALE terms, the mean density rate removed) with HBP, started 0.1 dp off the lattice: the 1 x 2
+    split agrees with the serial run to 1e-8 relative, and the fluid's mean density stays at its
+    start to 1e-9."""
+    fluid = SPHFluid(rho0=1.0, c0=5.0, dp=0.05, hbp=(0.1, 0.8, 0.2, 100.0, 2.0), scheme="deltaplus",
+                     integrator="predict")
+    text = channel(fluid, 20, 8, 200, body_force=1.0).replace("shift_ale gradient", "shift_ale gradient mean_density zero")
+    text = text.replace("\nrun ", "\ndisplace_atoms fluid random 0.005 0.005 0.0 4711 units box\nrun ", 1)
+    assert "mean_density zero" in text and "displace_atoms" in text
+    serial = run_input(text, tmp_path / "np1")
+    parallel = run_input(text, tmp_path / "np2", nprocs=2)
+    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
+    for key in ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"):
+        scale = np.abs(serial[key]).max()
+        diff = np.abs(serial[key] - parallel[key]).max()
+        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    f = serial["type"] == 1
+    assert np.abs(serial["vx"]).max() > 0.01
+    assert abs(serial["rho"][f].mean() - 1.0) < 1e-9, serial["rho"][f].mean()
+
+
 STANDING_WAVE_CASES = {
     "paper_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0),
     "paper_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, integrator="predict"),
     "no_diffusion_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, diffusion="none"),
     "edac_half": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="edac"),
     "edac_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="edac", integrator="predict"),
+    # the shift velocity's scale: the wave's velocity amplitude 1e-3 c0
+    "deltaplus_predict": SPHFluid(rho0=1.0, c0=1.0, dp=1.0, scheme="deltaplus", integrator="predict",
+                                  deltaplus=(1e-3, 1.0, 0.5, "gradient")),
 }
 
 
@@ -268,6 +293,33 @@ def test_standing_wave_decays_as_the_linear_theory_of_its_integrator(name, tmp_p
     scale = max(r["diffusion_decay"], abs(r["diffusion_decay"] - r["decay_theory"]))
     assert abs(r["decay"] - r["decay_theory"]) <= 0.1 * scale, r
     assert abs(r["omega"] / r["omega_theory"] - 1) < 0.03, r
+
+
+def test_deltaplus_shift_removes_the_start_disorder_and_keeps_the_pipe_profile(tmp_path):
+    """The R = 8 dp pipe started 0.1 dp off the lattice, 0.3 R^2/nu: with scheme deltaplus the
+    cross-stream velocity RMS ends below half the paper WCSPH's (measured 1.4e-4 against 5.3e-4
+    of u_max; with shift_factor 1e-4 deltaplus gives WCSPH's to 4 digits), and the profile keeps
+    the mDBC pipe's bounds, RMS error <= 3 % and slip <= 2.5 % of u_max (measured 2.2 / 2.0 %)."""
+    paper = sph_verify.pipe_poiseuille(8, "mdbc", tmp_path / "paper", jitter=0.1)
+    plus = sph_verify.pipe_poiseuille(8, "mdbc", tmp_path / "plus", jitter=0.1, scheme="deltaplus",
+                                      integrator="predict")
+    assert plus["cross_rms"] < 0.5 * paper["cross_rms"], (plus, paper)
+    assert plus["rms_error"] <= 0.03 and plus["slip"] <= 0.025, plus
+
+
+@pytest.mark.parametrize("change,message", [
+    ((" shift_velocity 1.0", ""), "scheme deltaplus needs shift_velocity > 0"),
+    (("shift_ale gradient", "shift_ale eulerian"), "shift_ale eulerian: use gradient, conservative or none"),
+    (("shift_cap 0.5", "shift_cap 0"), "needs shift_cap > 0, got 0"),
+    (("scheme deltaplus", "scheme deltaplus porosity yes"), "porosity yes is coupled to scheme wcsph only"),
+])
+def test_deltaplus_bad_input_is_a_lammps_error_naming_the_keyword(change, message, tmp_path):
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, scheme="deltaplus", integrator="predict")
+    text = pipe(fluid, 4, 4, 1, body_force=1.0)
+    assert change[0] in text
+    with pytest.raises(RuntimeError) as err:
+        run_input(text.replace(change[0], change[1], 1), tmp_path)
+    assert message in str(err.value)
 
 
 def test_compact_lists_match_the_full_lists(tmp_path):

@@ -45,8 +45,10 @@ CFL, VISCOUS, BODY = 0.2, 0.125, 0.25
 DEFAULT_AXIAL_SPACINGS = 12
 # the SPH schemes the plugin offers: `paper` (WCSPH, Tait EOS with Fourtakas density
 # diffusion, as Yang et al. 2024) and `edac` (entropically damped artificial compressibility
-# with a transport velocity, Ramachandran & Puri 2019; plugin/pair_sph_wendland_edac.cpp)
-SCHEMES = ("paper", "edac")
+# with a transport velocity, Ramachandran & Puri 2019; plugin/pair_sph_wendland_edac.cpp) and
+# `deltaplus` (the paper's WCSPH with the delta+-SPH shifting velocity and its ALE terms, Sun et
+# al. 2017, 2019; plugin/pair_sph_wendland_deltaplus.cpp)
+SCHEMES = ("paper", "edac", "deltaplus")
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,9 @@ class PipeNumbers:
     # edac only: pressure-diffusion factor (nu_e = alpha h c0 / 8), background pressure over
     # rho0 c0^2 of the transport velocity (0: none), the average-pressure correction
     edac: tuple = ()
+    # deltaplus only: shifting scale over 2h u_max, cap over u_max, form of the ALE terms,
+    # whether the fluid's mean density rate is removed
+    deltaplus: tuple = ()
     integrator: str = "half"
 
     @property
@@ -160,7 +165,7 @@ def pipe_numbers(scene):
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
-        integrator=integrator_of(scene))
+        deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene))
 
 
 def dt_factor(scene):
@@ -187,7 +192,13 @@ EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 # diffusion (delta 0.1 at CFL 0.2) just outweighs; EDAC's pressure diffusion does not, so it
 # takes `predict` (lammps README, "Standing wave")
 INTEGRATORS = ("half", "predict")
-DEFAULT_INTEGRATOR = {"paper": "half", "edac": "predict"}
+DEFAULT_INTEGRATOR = {"paper": "half", "edac": "predict", "deltaplus": "predict"}
+# Sun et al. 2019's shifting velocity 2h u_max sum [..] grad W V, capped at u_max / 2, with the
+# ALE terms as the convective change of a fixed-mass particle, and the mean density held (the
+# shift otherwise drifts it upwards at a steady rate; lammps README, "SPH schemes")
+DELTAPLUS_DEFAULTS = {"shift_factor": 1.0, "shift_cap": 0.5, "shift_ale": "gradient", "mean_density": "zero"}
+SHIFT_ALE_FORMS = ("gradient", "conservative", "none")
+MEAN_DENSITY = ("zero", "free")
 
 
 def edac_settings(scene):
@@ -196,6 +207,22 @@ def edac_settings(scene):
         return ()
     s = {k: scene.settings.get(k, v) for k, v in EDAC_DEFAULTS.items()}
     return (float(s["edac_alpha"]), float(s["background"]), bool(s["bql"]))
+
+
+def deltaplus_settings(scene):
+    """(shift_factor, shift_cap, shift_ale, mean_density) of a deltaplus scene from its regime
+    settings, else ()."""
+    if scheme_of(scene) != "deltaplus":
+        return ()
+    s = {k: scene.settings.get(k, v) for k, v in DELTAPLUS_DEFAULTS.items()}
+    for key, top in (("shift_factor", 10.0), ("shift_cap", 1.0)):
+        value = s[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= top:
+            raise ValueError(f"case {scene.case!r}: field {key!r} = {value!r} is not a number in (0, {top:g}]")
+    for key, allowed in (("shift_ale", SHIFT_ALE_FORMS), ("mean_density", MEAN_DENSITY)):
+        if s[key] not in allowed:
+            raise ValueError(f"case {scene.case!r}: field {key!r} = {s[key]!r} is not one of {', '.join(allowed)}")
+    return (float(s["shift_factor"]), float(s["shift_cap"]), s["shift_ale"], s["mean_density"])
 
 
 def scheme_of(scene):
