@@ -150,6 +150,8 @@ POPEN_ALLOWED = {"pipebench/runner.py", "tests/test_faults.py"}
 # per sweep point; a solver is never started this way.
 RUN_ALLOWED = {"pipebench/result.py", "solver_adapters/lammps/plugin.py", "reports/build.py",
                "reports/pictures.py", "scripts/sph_probe.py"}
+# a developer script that re-executes itself with the LAMMPS loader path: it starts no other program
+EXEC_SELF_ALLOWED = {"scripts/sph_dem_wall_diag.py"}
 SPAWNERS = {"os": {"system", "popen", "fork", "forkpty", "posix_spawn", "posix_spawnp", "spawnl",
                    "spawnle", "spawnlp", "spawnv", "spawnve", "spawnvp", "execv", "execve", "execvp"},
             "subprocess": {"Popen", "run", "call", "check_call", "check_output", "getoutput",
@@ -190,7 +192,8 @@ def test_only_the_runner_starts_a_solver():
         rel = path.relative_to(ROOT).as_posix()
         for line, call in process_starts(path.read_text()):
             allowed = ((call == "subprocess.Popen" and rel in POPEN_ALLOWED)
-                       or (call == "subprocess.run" and (rel in RUN_ALLOWED or rel.startswith("tests/"))))
+                       or (call == "subprocess.run" and (rel in RUN_ALLOWED or rel.startswith("tests/")))
+                       or (call == "os.execve" and rel in EXEC_SELF_ALLOWED))
             if not allowed:
                 bad.append(f"{rel}:{line}: {call} (start solvers with pipebench.runner.run_logged)")
     assert bad == []
