@@ -3,6 +3,7 @@ and stored in each result.nc when it was written (pipebench.result.with_referenc
 
 from __future__ import annotations
 
+import json
 import math
 
 from pipebench import tables
@@ -12,6 +13,7 @@ from pipebench.provenance import stale_reason
 from pipebench.result import read_result
 from pipebench.status import LEGACY, OK, STALE
 from references.measured import measured_profile
+from references.turbulent import friction_factor
 
 from .errors import profile_errors
 
@@ -79,10 +81,32 @@ def binned_measured(attrs):
     return label, mean
 
 
+def stored_case(attrs):
+    """The case entry the run was written with (its config_settings), or {}."""
+    try:
+        return json.loads(attrs["config_settings"])[0]
+    except (KeyError, TypeError, ValueError, IndexError):
+        return {}
+
+
+def friction_from_wall_stress(a):
+    """Darcy friction factor 8 tau_w/(rho U^2) and its smooth-pipe correlations at the run's Re,
+    for a run that stores its wall shear stress but no friction factor (SPH: the drive's mean)."""
+    rho = stored_case(a).get("fluid", {}).get("rho")
+    tau = a.get("wall_shear_stress", math.nan)
+    if rho is None or not math.isfinite(tau):
+        return {}
+    return {"friction_factor": 8 * tau / (rho * a["U_target"] ** 2),
+            "friction_factor_colebrook": friction_factor(a["Re"], "colebrook"),
+            "friction_factor_blasius": friction_factor(a["Re"], "blasius")}
+
+
 def turbulent_columns(ds):
     a = ds.attrs
     out = {k: a.get(k, math.nan) for k in ("friction_factor", "friction_factor_colebrook",
                                             "friction_factor_blasius", "y_plus_first_cell")}
+    if not math.isfinite(out["friction_factor"]):
+        out.update(friction_from_wall_stress(a))
     out["friction_error"] = out["friction_factor"] / out["friction_factor_colebrook"] - 1
     measured = binned_measured(a)
     if measured is not None:

@@ -73,3 +73,20 @@ def test_map_of_the_archived_default_runs(tmp_path):
     assert all(0 < r["error"] < 0.5 and r["u_dp_nu"] > 0 for r in laminar)
     paper_re20 = by_case(summary)["paper", "newt_re20"]
     assert paper_re20["verdict"] == "pass" and paper_re20["finest_ok_d_dp"] == 20
+
+
+def test_sph_friction_factor_from_its_stored_wall_stress():
+    """An SPH run stores the drive's wall shear stress, not a friction factor: the table derives
+    8 tau_w/(rho U^2) with rho from the case it was written with, and Colebrook at its Re."""
+    import json
+
+    from analysis.summary import friction_from_wall_stress
+    from references.turbulent import friction_factor
+
+    attrs = {"wall_shear_stress": 1.2846, "U_target": 0.42323, "Re": 4500.0,
+             "config_settings": json.dumps([{"fluid": {"mu": 0.0043, "rho": 1143}}, {}, 10])}
+    f = friction_from_wall_stress(attrs)
+    assert f["friction_factor"] == pytest.approx(8 * 1.2846 / (1143 * 0.42323**2))
+    assert f["friction_factor_colebrook"] == pytest.approx(friction_factor(4500.0, "colebrook"))
+    assert 0.035 < f["friction_factor_colebrook"] < 0.042
+    assert friction_from_wall_stress({"U_target": 1.0, "Re": 1e4}) == {}
