@@ -52,13 +52,14 @@ def physics_steps(attrs, preset):
 
 
 def row_of(path):
-    """The archive row of one result.nc, or None when it is no solver run of a known preset."""
+    """The archive row of one result.nc, or None when it is no ladder run of a known preset
+    (a stability point runs a named variant of a case with its own settings: no ladder cost)."""
     from pipebench.result import read_result
 
     path = Path(path)
     parts = path.parts
     preset = next((p for p in reversed(parts[:-4]) if p in PRESETS), None)
-    if preset is None or len(parts) < 5:
+    if preset is None or len(parts) < 5 or "stability" in parts[parts.index(preset):]:
         return None
     a = read_result(path).attrs
     solver = a["solver"]

@@ -105,6 +105,8 @@ def test_plan_refuses_a_bad_preset_and_core_count():
 
 def test_harvest_reads_an_archived_result_and_openfoam_cpu_time(tmp_path):
     rows = cost_archive.harvest([ROOT / "campaign"])
+    assert not any(r["case"].startswith(("sph_", "openfoam_", "cfd_dem_")) for r in rows)  # no stability point
+    assert any((ROOT / "campaign" / "default" / "stability").rglob("result.nc"))
     sph_dem = next(r for r in rows if r["solver"] == "sph_dem")
     assert sph_dem["preset"] == "default" and sph_dem["steps"] > 0 and sph_dem["particles"] > 0
     assert sph_dem["elements"] > sph_dem["particles"]  # fluid + wall SPH particles
