@@ -199,6 +199,65 @@ def test_sps_stress_adds_the_eddy_viscosity(tmp_path):
     assert abs(r["laminar_stress_ratio"] - 1) < 0.03, f"laminar wall stress ratio {r['laminar_stress_ratio']:.4f}"
 
 
+VAN_DRIEST = "sps_damping van_driest 26.0 12.5 wall_cylinder x 0 0 1.0"
+
+
+def damped_pipe(fluid, damping):
+    """A tiny SPS pipe (R = 4 dp = 1, nu = 0.1) after one step (the strain rate is of the
+    integrator's velocity), with the per-atom SPS eddy viscosity (column 6 of compute
+    sph/wendland/atom) dumped beside the shear rate."""
+    text = pipe(fluid, 4, 4, 1, body_force=1.0)
+    assert "sps yes" in text
+    text = text.replace("sps yes", f"sps yes {damping}", 1)
+    return text + "write_dump all custom nut.dump id type y z c_out[4] c_out[6] modify sort id format float %.17g\n"
+
+
+def test_van_driest_damps_the_sps_length_at_the_wall_only(tmp_path):
+    """nu_t = (C_s dp)^2 (1 - exp(-y+/A+))^2 |S| per fluid particle, y = R - r and y+ = y u_tau / nu
+    (A+ 26, u_tau 12.5, so y+ runs 5-100), to round-off; without the keyword the factor is 1 and
+    wall particles carry none."""
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
+    rows = {}
+    for name, damping in (("none", ""), ("van_driest", VAN_DRIEST)):
+        run_input(damped_pipe(fluid, damping), tmp_path / name)
+        lines = (tmp_path / name / "nut.dump").read_text().splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+        rows[name] = np.loadtxt(lines[start:], ndmin=2)
+    _, types, y, z, rate, nut = rows["van_driest"].T
+    fluid_rows = types == 1
+    base = 0.12**2 * fluid.dp**2 * rate[fluid_rows]
+    assert np.all(rate[fluid_rows] > 0)
+    factor = nut[fluid_rows] / base
+    expected = np.expm1(-(1.0 - np.hypot(y, z)[fluid_rows]) * 12.5 / 0.1 / 26.0)**2
+    assert np.max(np.abs(factor - expected)) < 1e-12, np.max(np.abs(factor - expected))
+    assert factor.min() < 0.5 < 0.9 < factor.max(), (factor.min(), factor.max())
+    assert np.all(nut[~fluid_rows] == 0.0)
+    undamped = rows["none"].T
+    assert np.max(np.abs(undamped[5][fluid_rows] / (0.12**2 * fluid.dp**2 * undamped[4][fluid_rows]) - 1)) < 1e-12
+
+
+@pytest.mark.parametrize("damping,message", [
+    (VAN_DRIEST.replace("26.0", "0"), "sps_damping van_driest needs A+ > 0, got 0"),
+    (VAN_DRIEST.replace("12.5", "-1"), "sps_damping van_driest needs u_tau > 0, got -1"),
+    (VAN_DRIEST.replace("wall_cylinder x", "wall_cylinder q"), "wall_cylinder axis q: use x, y or z"),
+    (VAN_DRIEST.replace(" 1.0", " 0"), "wall_cylinder needs a radius > 0, got 0"),
+    (VAN_DRIEST.split(" wall_cylinder")[0], "sps_damping van_driest needs wall_cylinder x|y|z C1 C2 R"),
+    ("sps_damping smagorinsky", "sps_damping smagorinsky: use none or van_driest"),
+])
+def test_sps_damping_bad_input_is_a_lammps_error_naming_the_keyword(damping, message, tmp_path):
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
+    with pytest.raises(RuntimeError) as err:
+        run_input(damped_pipe(fluid, damping), tmp_path)
+    assert message in str(err.value)
+
+
+def test_sps_damping_needs_sps(tmp_path):
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
+    with pytest.raises(RuntimeError) as err:
+        run_input(damped_pipe(fluid, VAN_DRIEST).replace("sps yes", "sps no", 1), tmp_path)
+    assert "sps_damping van_driest needs sps yes" in str(err.value)
+
+
 def test_bingham_channel_plug_width(tmp_path):
     """Bingham channel at 20 across: the yield surface lies at tau_y/(rho g) from the centre
     within one particle spacing, the sheared layer's shear-rate slope is rho g/K within 5 %, and

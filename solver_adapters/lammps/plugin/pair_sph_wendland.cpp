@@ -61,11 +61,12 @@ double solve_small(double a[4][4], double b[4][4], int n, int nrhs)
 PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
-    tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
-    scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5),
-    pb_factor(1.0), shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0),
-    alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0),
-    pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), vstar(nullptr),
+    tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3), sps_damping(0),
+    wall_axis(-1), damp_aplus(26.0), damp_utau(0.0), wall_c{0.0, 0.0}, wall_r(0.0), scheme(SCHEME_WCSPH),
+    bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0),
+    shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0),
+    fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr),
+    mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr),
     grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
     comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1),
     lists_built(-1)
@@ -87,6 +88,7 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(gammadot);
   memory->destroy(shepard);
   memory->destroy(vol);
+  memory->destroy(damp);
   memory->destroy(vstar);
   memory->destroy(grad);
   memory->destroy(tau);
@@ -176,6 +178,37 @@ void PairSPHWendland::settings(int narg, char **arg)
       need(iarg, 1, "sps_ci");
       ci_sps = num(iarg + 1);
       iarg += 2;
+    } else if (kw == "sps_damping") {
+      need(iarg, 1, "sps_damping");
+      const std::string v = arg[iarg + 1];
+      if (v == "none") {
+        sps_damping = 0;
+        iarg += 2;
+      } else if (v == "van_driest") {
+        need(iarg, 3, "sps_damping van_driest");
+        sps_damping = 1;
+        damp_aplus = num(iarg + 2);
+        damp_utau = num(iarg + 3);
+        if (damp_aplus <= 0.0)
+          error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs A+ > 0, got {}",
+                     damp_aplus);
+        if (damp_utau <= 0.0)
+          error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs u_tau > 0, got {}",
+                     damp_utau);
+        iarg += 4;
+      } else error->all(FLERR, "Illegal pair_style sph/wendland sps_damping {}: use none or van_driest", v);
+    } else if (kw == "wall_cylinder") {
+      need(iarg, 4, "wall_cylinder");
+      const std::string ax = arg[iarg + 1];
+      if (ax != "x" && ax != "y" && ax != "z")
+        error->all(FLERR, "Illegal pair_style sph/wendland wall_cylinder axis {}: use x, y or z", ax);
+      wall_axis = ax[0] - 'x';
+      wall_c[0] = num(iarg + 2);
+      wall_c[1] = num(iarg + 3);
+      wall_r = num(iarg + 4);
+      if (wall_r <= 0.0)
+        error->all(FLERR, "pair_style sph/wendland wall_cylinder needs a radius > 0, got {}", wall_r);
+      iarg += 5;
     } else if (kw == "shear_rate") {
       need(iarg, 1, "shear_rate");
       rate_output = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -279,6 +312,11 @@ void PairSPHWendland::settings(int narg, char **arg)
   if (shift_factor < 0.0)
     error->all(FLERR, "pair_style sph/wendland needs shift_factor >= 0, got {}", shift_factor);
   if (shift_cap <= 0.0) error->all(FLERR, "pair_style sph/wendland needs shift_cap > 0, got {}", shift_cap);
+  if (sps_damping && !sps) error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs sps yes");
+  if (sps_damping && mu0 <= 0.0)
+    error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs a viscosity > 0 for y+");
+  if (sps_damping && wall_axis < 0)
+    error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs wall_cylinder x|y|z C1 C2 R");
   if (hbp && (n_index <= 0.0 || tau_y < 0.0 || m_papa < 0.0 || mu_max <= 0.0))
     error->all(FLERR, "pair_style sph/wendland viscosity hbp needs n > 0, tau_y >= 0, m >= 0, mu_max > 0");
 }
@@ -508,10 +546,12 @@ void PairSPHWendland::grow_work()
   memory->destroy(gammadot);
   memory->destroy(shepard);
   memory->destroy(vol);
+  memory->destroy(damp);
   memory->destroy(vstar);
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
+  memory->create(damp, nmax_work, "sph/wendland:damp");
   memory->create(pressure, nmax_work, "sph/wendland:pressure");
   memory->create(mu, nmax_work, "sph/wendland:mu");
   memory->create(gammadot, nmax_work, "sph/wendland:gammadot");
@@ -713,6 +753,7 @@ void PairSPHWendland::velocity_gradients()
     comm->reverse_comm(this, GRAD);
   }
   const int *type = atom->type;
+  if (sps) sps_damping_factors();
   for (int i = 0; i < atom->nlocal; i++) {
     shepard[i] = grad[i][6];
     if (!is_wall[type[i]]) effective_viscosity(i);
@@ -804,6 +845,25 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
   }
 }
 
+// (1 - exp(-y+/A+))^2 per local atom, y the distance inside the wall cylinder (0 beyond it) and
+// y+ = y u_tau / nu with the laminar viscosity mu0 / rho0: once per step, not per pair
+void PairSPHWendland::sps_damping_factors()
+{
+  const int nlocal = atom->nlocal;
+  if (!sps_damping) {
+    for (int i = 0; i < nlocal; i++) damp[i] = 1.0;
+    return;
+  }
+  double **x = atom->x;
+  const int a1 = (wall_axis + 1) % 3, a2 = (wall_axis + 2) % 3;
+  const double scale = damp_utau * rho0 / (mu0 * damp_aplus);
+  for (int i = 0; i < nlocal; i++) {
+    const double r = std::hypot(x[i][a1] - wall_c[0], x[i][a2] - wall_c[1]);
+    const double f = -std::expm1(-std::max(wall_r - r, 0.0) * scale);
+    damp[i] = f * f;
+  }
+}
+
 void PairSPHWendland::effective_viscosity(int i)
 {
   const double *g = grad[i];
@@ -830,9 +890,14 @@ void PairSPHWendland::effective_viscosity(int i)
   }
   if (sps) {
     // eq. 18 with nu_SPS = (C_s dp)^2 |S|, |S| = sqrt(2 S:S); Voigt order xx yy zz xy xz yz
-    const double nut = cs_smag * cs_smag * dp * dp * rate;
+    // the van Driest factor damps the length of both: nu_SPS and the isotropic C_I l^2 |S|^2
+    double nut = cs_smag * cs_smag * dp * dp * rate;
     const double tr = (D[0][0] + D[1][1] + D[2][2]) / 3.0;
-    const double iso = 2.0 / 3.0 * ci_sps * dp * dp * rate * rate;
+    double iso = 2.0 / 3.0 * ci_sps * dp * dp * rate * rate;
+    if (sps_damping) {
+      nut *= damp[i];
+      iso *= damp[i];
+    }
     const double r = atom->rho[i] / (porosity ? atom->dvector[ieps][i] : 1.0);
     tau[i][0] = r * (2.0 * nut * (D[0][0] - tr) - iso);
     tau[i][1] = r * (2.0 * nut * (D[1][1] - tr) - iso);
@@ -1198,6 +1263,8 @@ double PairSPHWendland::output(int i, int which) const
     case PRESSURE: return pressure[i];
     case MU_EFF: return is_wall[atom->type[i]] ? 0.0 : mu[i];
     case SHEAR_RATE: return gammadot[i];
+    case SPS_NUT:
+      return (!sps || is_wall[atom->type[i]]) ? 0.0 : cs_smag * cs_smag * dp * dp * damp[i] * gammadot[i];
     default: return shepard[i];
   }
 }
@@ -1209,6 +1276,7 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
   if (strcmp(name, "mu_eff") == 0) return mu;
   if (strcmp(name, "shear_rate") == 0) return gammadot;
   if (strcmp(name, "shepard") == 0) return shepard;
+  if (strcmp(name, "sps_damping") == 0) return damp;
   if (strcmp(name, "pressure_average") == 0) return pavg;
   return nullptr;
 }
@@ -1217,7 +1285,7 @@ double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
   const int edac_cols = scheme == SCHEME_EDAC ? 7 : (scheme == SCHEME_DELTAPLUS ? 3 : 0);
-  return static_cast<double>(nmax_work) * (5 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
+  return static_cast<double>(nmax_work) * (6 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
       lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
       static_cast<double>(wall_used.capacity()) * sizeof(double);
 }

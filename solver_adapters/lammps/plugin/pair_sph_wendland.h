@@ -12,7 +12,9 @@
 // superficial density eps rho: the Tait EOS, the density diffusion and the mDBC extrapolation
 // see the true density rho/eps, the viscous and SPS terms are scaled to the full div tau, so
 // that the coupling's reaction V_p (-grad P + div tau) leaves the fluid with eps of each
-// (Anderson-Jackson model A). Syntax: solver_adapters/lammps/README.md.
+// (Anderson-Jackson model A). `sps_damping van_driest A+ u_tau` with `wall_cylinder x|y|z C1 C2
+// R` damps the Smagorinsky length near a cylindrical wall, l = C_s dp (1 - exp(-y+/A+)).
+// Syntax: solver_adapters/lammps/README.md.
 #ifndef PIPEBENCH_PAIR_SPH_WENDLAND_H
 #define PIPEBENCH_PAIR_SPH_WENDLAND_H
 
@@ -25,7 +27,7 @@ namespace LAMMPS_NS {
 class PairSPHWendland : public Pair {
  public:
   // per-atom outputs, valid for local atoms after a force evaluation
-  enum Output { RHO, PRESSURE, MU_EFF, SHEAR_RATE, SHEPARD, NOUTPUT };
+  enum Output { RHO, PRESSURE, MU_EFF, SHEAR_RATE, SHEPARD, SPS_NUT, NOUTPUT };
 
   PairSPHWendland(class LAMMPS *);
   ~PairSPHWendland() override;
@@ -83,6 +85,10 @@ class PairSPHWendland : public Pair {
   int diffusion, wall_model, hbp, sps;
   double mu0, K, n_index, tau_y, m_papa, mu_max;
   double cs_smag, ci_sps, det_min;
+  // van Driest damping of the SPS length: A+, the friction velocity of y+ = y u_tau / nu, and
+  // the wall cylinder y is measured from (axis 0-2, centre across it, radius)
+  int sps_damping, wall_axis;
+  double damp_aplus, damp_utau, wall_c[2], wall_r;
   std::vector<int> wall_types;
   int scheme, bql, tvf, zero_mean;
   int porosity, ieps;    // `porosity yes`: index of the custom d_sph_eps
@@ -101,6 +107,7 @@ class PairSPHWendland : public Pair {
   // per-atom work arrays sized nmax, rebuilt every step
   int nmax_work;
   double *pressure, *mu, *gammadot, *shepard, *vol;
+  double *damp;    // SPS: (1 - exp(-y+/A+))^2 of each local atom (1 without damping)
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   double **dshift;                // deltaplus: the shifting sum, then the shifting velocity
@@ -173,6 +180,7 @@ class PairSPHWendland : public Pair {
   void solve_wall_node(int);
   void velocity_gradients();
   template <bool WALLS, int DIM, bool SHEP> void gradient_sums();
+  void sps_damping_factors();
   void effective_viscosity(int);
   void pair_forces();
   template <bool WALLS, bool SPS, bool POROUS> void pair_forces_diff(int);
