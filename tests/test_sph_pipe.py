@@ -75,6 +75,26 @@ def test_deltaplus_scene_renders_its_shifting_and_rejects_bad_settings(config, t
             pipe_numbers(bad)
 
 
+def test_van_driest_damping_renders_the_pipe_wall_and_rejects_bad_settings(config, tmp_path):
+    """sps_damping van_driest: A+ 26 and the correlation's u_tau = sqrt(tau_w / rho) with the pipe
+    wall (axis x, radius R) on a turbulent scene, nothing on a laminar one; a bad value names
+    case, field and the allowed values."""
+    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    for sc, name in ((turb, "turb"), (lam, "lam")):
+        damped = dataclasses.replace(sc, settings={**sc.settings, "sps_damping": "van_driest"})
+        render(damped, tmp_path / name)
+    u_tau = math.sqrt(turb.wall_shear_stress / turb.rheology.rho)
+    p = pipe_numbers(turb)
+    assert (f"sps yes sps_damping van_driest 26.0 {u_tau!r} wall_cylinder x 0 0 {p.R!r}"
+            in (tmp_path / "turb" / "in.lmp").read_text())
+    assert "sps" not in (tmp_path / "lam" / "in.lmp").read_text()
+    undamped = dataclasses.replace(turb, settings={**turb.settings, "sps_damping": "none"})
+    assert pipe_numbers(undamped).sps_damping == ()
+    bad = dataclasses.replace(turb, settings={**turb.settings, "sps_damping": "wall"})
+    with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'sps_damping' = 'wall' is not one of none, van_driest"):
+        pipe_numbers(bad)
+
+
 def test_wall_layers_get_their_own_types(config, tmp_path):
     """Type 2 + k holds the walls k dp to (k + 1) dp beyond R, so its longest ghost vector (the
     plugin's wall-fluid reach for that type) is 2 (k + 1) dp, not the deepest layer's."""

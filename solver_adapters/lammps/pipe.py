@@ -79,6 +79,8 @@ class PipeNumbers:
     # whether the fluid's mean density rate is removed
     deltaplus: tuple = ()
     integrator: str = "half"
+    # SPS only: van Driest damping (A+, u_tau) of the Smagorinsky length at the wall, or ()
+    sps_damping: tuple = ()
 
     @property
     def dt_limit(self):
@@ -165,7 +167,7 @@ def pipe_numbers(scene):
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
-        deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene))
+        deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene))
 
 
 def dt_factor(scene):
@@ -223,6 +225,23 @@ def deltaplus_settings(scene):
         if s[key] not in allowed:
             raise ValueError(f"case {scene.case!r}: field {key!r} = {s[key]!r} is not one of {', '.join(allowed)}")
     return (float(s["shift_factor"]), float(s["shift_cap"]), s["shift_ale"], s["mean_density"])
+
+
+# van Driest's A+ of the damped Smagorinsky length l = C_s dp (1 - exp(-y+/A+))
+VAN_DRIEST_A_PLUS = 26.0
+SPS_DAMPING = ("none", "van_driest")
+
+
+def sps_damping_of(scene):
+    """(A+, u_tau) of a turbulent scene with regime setting `sps_damping: van_driest`, else ().
+    u_tau is the correlation's sqrt(tau_w / rho) at the case's Re: fixed before the run, so the
+    damping does not follow the flux controller's transient drive."""
+    value = scene.settings.get("sps_damping", "none")
+    if value not in SPS_DAMPING:
+        raise ValueError(f"case {scene.case!r}: field 'sps_damping' = {value!r} is not one of {', '.join(SPS_DAMPING)}")
+    if value == "none" or scene.turbulence is None:
+        return ()
+    return (VAN_DRIEST_A_PLUS, math.sqrt(scene.wall_shear_stress / scene.rheology.rho))
 
 
 def scheme_of(scene):

@@ -157,6 +157,7 @@ $defs:
       edac_alpha: {description: "SPH edac: pressure diffusion nu_e = edac_alpha h c0 / 8", type: number, minimum: 0, maximum: 10}
       background: {description: "SPH edac: background pressure of the transport velocity over rho0 c0^2 (0: none)", type: number, minimum: 0, maximum: 10}
       bql: {description: "SPH edac: subtract the neighbours' average pressure in the pressure force (Basa, Quinlan & Lastiwka 2009)", type: boolean}
+      sps_damping: {description: "SPH turbulent (SPS): the Smagorinsky length near the wall, none (C_s dp everywhere) or van_driest (C_s dp (1 - exp(-y+/26)), y+ from the correlation's friction velocity at the case's Re; lammps README, SPS)", enum: [none, van_driest]}
       shift_factor: {description: "SPH deltaplus: shifting velocity over Sun et al. 2019's 2h u_max sum [1 + 0.2 (W/W(dp))^4] grad W V", type: number, exclusiveMinimum: 0, maximum: 10}
       shift_cap: {description: "SPH deltaplus: largest shifting velocity over u_max", type: number, exclusiveMinimum: 0, maximum: 1}
       mean_density: {description: "SPH deltaplus: zero removes the fluid's mean density rate each step (a closed periodic pipe's mean density is its mass over its volume; the shift otherwise drifts it), free keeps it", enum: [zero, free]}
