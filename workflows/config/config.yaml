@@ -50,7 +50,9 @@ presets:
       # and D/dp 30 is the edac ladder's cost (lammps/README.md, "Particle Reynolds number")
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac,
                 schemes: {paper: {ladder: [10, 15, 20], cases: [newt_re20, newt_re100]}}}
-      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac}
+      # van Driest damping of the SPS length: lower profile and friction errors at D/dp 10
+      # (lammps/README.md, "Known limits")
+      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac, sps_damping: van_driest}
     cfd_dem:
       # waits for the sedimentation to level off (0.01 R/s over 5 s). The smoke cells (N = 4, about
       # d_p or larger) on a section twice as long: cells finer than d_p make the turbulent C_s 0.3
