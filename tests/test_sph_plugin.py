@@ -272,6 +272,15 @@ def test_bingham_channel_plug_width(tmp_path):
 # --------------------------------------------------------------------------- parallel
 
 
+def assert_two_ranks_agree(serial, parallel, keys):
+    """The 1 x 2 split ran and every field in keys agrees with the serial run to 1e-8 relative."""
+    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
+    for key in keys:
+        scale = np.abs(serial[key]).max()
+        diff = np.abs(serial[key] - parallel[key]).max()
+        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+
+
 def test_two_mpi_ranks_reproduce_serial(tmp_path):
     """HBP + SPS + mDBC channel, 200 steps, split across the channel (1 x 2 ranks): ghost
     exchange of wall density, no-slip velocity, viscosity and SPS stress is complete when the
@@ -280,11 +289,7 @@ def test_two_mpi_ranks_reproduce_serial(tmp_path):
     text = channel(fluid, 20, 8, 200, body_force=1.0)
     serial = run_input(text, tmp_path / "np1")
     parallel = run_input(text, tmp_path / "np2", nprocs=2)
-    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
-    for key in ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff", "shear_rate"):
-        scale = np.abs(serial[key]).max()
-        diff = np.abs(serial[key] - parallel[key]).max()
-        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    assert_two_ranks_agree(serial, parallel, ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff", "shear_rate"))
     assert np.abs(serial["vx"]).max() > 0.01  # the flow did develop
 
 
@@ -298,11 +303,7 @@ def test_two_mpi_ranks_reproduce_serial_edac(tmp_path):
     assert "scheme edac" in text and "sph/wendland/integrate predict" in text
     serial = run_input(text, tmp_path / "np1")
     parallel = run_input(text, tmp_path / "np2", nprocs=2)
-    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
-    for key in ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"):
-        scale = np.abs(serial[key]).max()
-        diff = np.abs(serial[key] - parallel[key]).max()
-        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    assert_two_ranks_agree(serial, parallel, ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"))
     f = serial["type"] == 1
     assert np.abs(serial["vx"]).max() > 0.01 and np.abs(serial["pressure"][f]).max() > 0
     assert abs(serial["pressure"][f].mean()) < 1e-9 * np.abs(serial["pressure"][f]).max()  # held at zero
@@ -320,11 +321,7 @@ def test_two_mpi_ranks_reproduce_serial_deltaplus(tmp_path):
     assert "mean_density zero" in text and "displace_atoms" in text
     serial = run_input(text, tmp_path / "np1")
     parallel = run_input(text, tmp_path / "np2", nprocs=2)
-    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
-    for key in ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"):
-        scale = np.abs(serial[key]).max()
-        diff = np.abs(serial[key] - parallel[key]).max()
-        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    assert_two_ranks_agree(serial, parallel, ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff"))
     f = serial["type"] == 1
     assert np.abs(serial["vx"]).max() > 0.01
     assert abs(serial["rho"][f].mean() - 1.0) < 1e-9, serial["rho"][f].mean()
