@@ -77,6 +77,9 @@ def test_settled_allows_scatter_but_not_a_trend():
     # only the last `window` seconds count: an early transient is forgotten
     y = np.where(t < 1.5, -0.05 * R * t, -0.075 * R)
     assert chunks.settled(t, y, R, 0.01, 1.2) and not chunks.settled(t, y, R, 0.01, 3.0)
+    # a run shorter than the window is never judged, however flat
+    assert not chunks.settled(t[:8], np.zeros(8), R, 0.01, 3.0)
+    assert chunks.settled(t[:8], np.zeros(8), R, 0.01, 2.4)
 
 
 @pytest.mark.solver

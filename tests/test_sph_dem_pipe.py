@@ -180,3 +180,8 @@ def test_developed_test_waits_for_the_particle_height(config, tmp_path):
     windows = [{"height": 9.0}] + [{"height": 0.3 - 0.05 * span * k} for k in range(12)]
     assert drive.settle_trend(windows[:2], ctl) != drive.settle_trend(windows[:2], ctl)    # NaN: one window
     assert drive.settle_trend(windows, ctl) == pytest.approx(-0.05, rel=1e-9)
+    # a stretch shorter than settle_window_s is never judged, however flat
+    longer = dict(ctl, settle_window_s=3.5 * span)  # four windows
+    flat = [{"height": 9.0}] + [{"height": 0.3}] * 12
+    assert math.isnan(drive.settle_trend(flat[:4], longer))
+    assert drive.settle_trend(flat[:5], longer) == pytest.approx(0.0, abs=1e-12)

@@ -135,9 +135,10 @@ def developed(run, U, tol, exponent, R, settle_rate=0.07, settle_window=0.9):
 def settled(times, heights, R, rate, window):
     """The mean particle height's trend over the last `window` seconds (least squares, at
     least three chunks) below `rate` R per second, or within two standard errors of it: the
-    turbulent sections' chunk means scatter by about 0.02 R."""
+    turbulent sections' chunk means scatter by about 0.02 R. False before the run has lasted
+    `window` seconds (a slow sedimentation is never judged on a shorter stretch)."""
     t = np.asarray(times, dtype=float)
-    if len(t) < 3:
+    if len(t) < 3 or t[-1] < window - 1e-9:
         return False
     keep = t >= t[-1] - window - 1e-9
     keep[-3:] = True

@@ -348,11 +348,13 @@ def sphere_height(snap, ctl):
 
 def settle_trend(windows, ctl):
     """The least-squares trend of the window mean sphere height, R per s, over the windows of the
-    last settle_window_s (at least two, the first window excluded); NaN until there are two."""
+    last settle_window_s (at least two, the first window excluded); NaN until the windows after
+    the first span settle_window_s, so that a slow sedimentation is never judged on a shorter
+    stretch than the setting names."""
     span = ctl["window_steps"] * ctl["dt"]
     n = max(2, math.ceil(ctl["settle_window_s"] / span - 1e-9))
     h = np.array([w["height"] for w in windows[1:]][-n:])
-    if len(h) < 2 or not np.all(np.isfinite(h)):
+    if len(h) < n or not np.all(np.isfinite(h)):
         return math.nan
     return float(np.polyfit(np.arange(len(h)) * span, h, 1)[0])
 
