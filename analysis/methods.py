@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipebench.binning import N_RINGS, N_SECTIONS, r_signed
+from pipebench.binning import N_RINGS, N_SECTIONS, r_signed, wall_layer_sections
 from pipebench.config import level_index, split_run_key
 from pipebench.provenance import stale_reason
 from pipebench.result import key_numbers, read_result
@@ -32,7 +32,8 @@ HALVES = {"lower": slice(0, N_RINGS), "upper": slice(N_RINGS, N_SECTIONS)}
 
 RMS_COLUMNS = [f"rms_{p}{h}" for p in PROFILES for h in ("", "_lower", "_upper")]
 SIDE_COLUMNS = ["level", "resolution", "status", "wall_s", "cores", "c_over_cs_lower_mean",
-                "c_over_cs_upper_mean", "c_over_cs_asymmetry", "stale"]
+                "c_over_cs_upper_mean", "c_over_cs_asymmetry", "c_over_cs_wall_layer_lower",
+                "c_over_cs_wall_layer_upper", "particle_y_mean_over_R", "simulated_time_s", "stale"]
 COLUMNS = (["figure", "family", "case", "method_a", "method_b", "scheme_a", "scheme_b", "status",
             "verdict", "liquid_rms_bar", "U"] + RMS_COLUMNS
            + [f"n_sections_{p}" for p in PROFILES]
@@ -116,6 +117,22 @@ def asymmetry(ds):
             "c_over_cs_asymmetry": lower / upper if upper else math.nan}
 
 
+def wall_layer(ds):
+    """Mean c/C_s of each half over the rings within one d_p of the wall (the layer of spheres in
+    contact with it), the mean sphere height over R, and the simulated time: the numbers that say
+    whether two methods' concentrations are compared at the same stage of the sedimentation.
+    The layer is a d_p deep, not the outermost occupied section, because where the contact puts
+    the centres depends on the wall's shape (the O-grid's flat faces hold them further in)."""
+    a = ds.attrs
+    out = {"particle_y_mean_over_R": a.get("particle_y_mean_over_R", math.nan),
+           "simulated_time_s": a.get("simulated_time", a.get("n_steps", math.nan) * a.get("dt", math.nan))}
+    if "c_over_cs" in ds and "d_p" in a:
+        c = ds["c_over_cs"].values
+        for half, idx in zip(("lower", "upper"), wall_layer_sections(a["R"], a["d_p"])):
+            out[f"c_over_cs_wall_layer_{half}"] = float(np.mean(c[idx])) if idx.size else math.nan
+    return out
+
+
 def _side(key, status, reason, **found):
     """One method of a pair as pair_row reads it; ds is its Dataset where it is ok."""
     side = {"method": key, "scheme": "", "level": "", "resolution": "", "wall_s": "", "cores": "",
@@ -172,6 +189,7 @@ def pair_row(config, case, a, b):
         row.update({f"{k}_{tag}": side[k] for k in SIDE_COLUMNS if k in side})
         if side["ds"] is not None:
             row.update({f"{k}_{tag}": v for k, v in asymmetry(side["ds"]).items()})
+            row.update({f"{k}_{tag}": v for k, v in wall_layer(side["ds"]).items()})
     not_ok = [s for s in (a, b) if s["status"] != OK]
     row["status"] = not_ok[0]["status"] if not_ok else OK
     row["reason"] = " | ".join(f"{s['method']} {s['level'] or '-'} {s['status']}: {s['reason']}"
@@ -238,10 +256,15 @@ def pair_notes(datasets):
         a, b = best[ka], best[kb]
         n = pair_numbers(a, b, a.attrs["U_target"], ka, kb)
         ra, rb = asymmetry(a), asymmetry(b)
+        wa, wb = wall_layer(a), wall_layer(b)
         lines.append(
             f"{ka} {a.attrs['level']} vs {kb} {b.attrs['level']}: liquid RMS "
             f"{100 * n['rms_u_liquid']:.1f} % U (lower {100 * n['rms_u_liquid_lower']:.1f}, upper "
             f"{100 * n['rms_u_liquid_upper']:.1f}), particles {100 * n['rms_u_particle']:.1f} % U\n"
             f"c/C_s RMS {n['rms_c_over_cs']:.2f}; lower/upper c/C_s {ka} "
-            f"{ra['c_over_cs_asymmetry']:.2f}, {kb} {rb['c_over_cs_asymmetry']:.2f}")
+            f"{ra['c_over_cs_asymmetry']:.2f}, {kb} {rb['c_over_cs_asymmetry']:.2f}\n"
+            f"wall layer c/C_s {ka} {wa.get('c_over_cs_wall_layer_lower', math.nan):.2f} / "
+            f"{wa.get('c_over_cs_wall_layer_upper', math.nan):.2f} at {wa['simulated_time_s']:.1f} s, "
+            f"{kb} {wb.get('c_over_cs_wall_layer_lower', math.nan):.2f} / "
+            f"{wb.get('c_over_cs_wall_layer_upper', math.nan):.2f} at {wb['simulated_time_s']:.1f} s")
     return lines

@@ -36,6 +36,15 @@ def r_signed(R, n_rings=N_RINGS):
     return np.concatenate([-rc[::-1], rc])
 
 
+def wall_layer_sections(R, depth, n_rings=N_RINGS):
+    """(lower, upper) section indices of the rings that lie wholly within `depth` (m) of the wall:
+    inner edge r >= R - depth. The rings are of equal area, so the plain mean of a profile over
+    them is its area mean over that layer."""
+    inner = ring_edges(R, n_rings)[:-1]
+    rings = np.flatnonzero(inner >= R - depth - 1e-12 * R)
+    return n_rings - 1 - rings, n_rings + rings
+
+
 def section_index(y, z, R, n_rings=N_RINGS):
     """Section (0..2 n_rings - 1) of points at cross-section coordinates y (up), z; -1 outside.
 

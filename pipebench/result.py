@@ -67,6 +67,8 @@ def base_attrs(scene):
         "wall_shear_stress_ref": scene.wall_shear_stress,
         "plug_radius_ref": scene.plug_radius,
     }
+    if scene.particles is not None:
+        attrs["d_p"] = scene.particles.d_p
     for name, re in scene.reynolds.items():
         attrs[name] = re.value
         attrs[f"{name}_definition"] = re.definition

@@ -11,7 +11,7 @@ import pytest
 
 from analysis.methods import (COLUMNS, LAMINAR_LIQUID_RMS_BAR, pair_notes, particle_method_rows,
                               profile_rms)
-from pipebench.binning import N_RINGS, N_SECTIONS, r_signed
+from pipebench.binning import N_RINGS, N_SECTIONS, r_signed, wall_layer_sections
 from pipebench.campaign import workflow_config
 from pipebench.result import base_attrs, make_result, read_result, write_atomic
 from pipebench.scene import build_scene
@@ -63,6 +63,16 @@ def test_identical_profiles_give_zero_and_pass(cfg, tmp_path):
     assert row["n_sections_c_over_cs"] == 36  # both 0 in the four outer rings
     assert row["c_over_cs_asymmetry_a"] == row["c_over_cs_asymmetry_b"] == pytest.approx(3.0)
     assert row["verdict"].startswith("pass") and row["liquid_rms_bar"] == LAMINAR_LIQUID_RMS_BAR
+    # the wall layer: the 7 rings within d_p = 0.2 R of the wall (inner edges from sqrt(13/20) R)
+    assert row["c_over_cs_wall_layer_lower_a"] == pytest.approx(5 * 1.5 / 7)
+    assert row["c_over_cs_wall_layer_upper_b"] == pytest.approx(5 * 0.5 / 7)
+
+
+def test_wall_layer_sections_are_the_rings_within_the_depth_of_the_wall():
+    lower, upper = wall_layer_sections(1.0, 0.2)
+    assert list(upper) == list(range(N_SECTIONS - 7, N_SECTIONS)) and list(lower) == list(range(6, -1, -1))
+    assert all(r_signed(1.0)[i] >= 0.8 for i in upper)
+    assert wall_layer_sections(1.0, 0.02)[1].size == 0  # thinner than the outer ring
 
 
 def test_a_known_offset_gives_its_rms_and_the_bar_judges_it(cfg, tmp_path):

@@ -70,7 +70,9 @@ def field(name):
 
 def cell_layout(scene):
     """Cells and their sizes over d_p: {n_t, n_r, n_x, core, ring_radial, ring_tangential_wall,
-    axial} (sizes as multiples of d_p)."""
+    axial} (sizes as multiples of d_p), and the radius over R of the wall's face centres: the
+    wall is 4 n_t flat faces between nodes on the circle, so a sphere in contact sits up to
+    R (1 - cos(pi / 4 n_t)) further in than against the true cylinder."""
     R, d = scene.geometry.R, scene.particles.d_p
     n_t, n_r = ogrid_cells(scene.resolution)
     L = scene.geometry.length
@@ -79,7 +81,8 @@ def cell_layout(scene):
             "core_over_dp": math.sqrt(2) * CORE_CORNER_RADIUS * R / n_t / d,
             "ring_radial_over_dp": (1 - CORE_CORNER_RADIUS) * R / n_r / d,
             "ring_tangential_wall_over_dp": 0.5 * math.pi * R / n_t / d,
-            "axial_over_dp": L / n_x / d}
+            "axial_over_dp": L / n_x / d,
+            "wall_face_radius_over_R": math.cos(math.pi / (4 * n_t))}
 
 
 def render(scene, case_dir, packing):
