@@ -56,13 +56,38 @@ def case_keys(case):
     return [k for s in c["solvers"] for k in (run_keys(config, s, c["family"]) or [s])]
 
 
-def case_runs(case):
+def present(paths):
+    """The paths a target needs: all of them, or with `archived_only` those already under
+    results/runs (a restored archive), so that no solver job is scheduled."""
+    if not config.get("archived_only"):
+        return list(paths)
+    return [p for p in paths if Path(p).exists()]
+
+
+def case_key_runs(case, key):
     c = config["cases"][case]
-    return [
-        run_path(k, case, lv)
+    return [run_path(key, case, lv) for lv in levels(config, key, c["family"])]
+
+
+def case_runs(case):
+    return present(
+        p
         for k in case_keys(case)
         if selected(k) and preset_runs(k, case)
-        for lv in levels(config, k, c["family"])
+        for p in case_key_runs(case, k)
+    )
+
+
+def archived_missing(case):
+    """(case, key, not_run, why) for run keys of which `archived_only` finds no level."""
+    if not config.get("archived_only"):
+        return []
+    return [
+        (case, k, NOT_RUN, f"not in results/runs (archived_only): `snakemake {paths[0]}` runs it")
+        for k in case_keys(case)
+        if selected(k) and preset_runs(k, case)
+        for paths in [case_key_runs(case, k)]
+        if not present(paths)
     ]
 
 
@@ -75,7 +100,7 @@ def case_pending(case):
         (case, s, NOT_RUN if available(s) else NOT_AVAILABLE, pending_reason(s, case))
         for s in c["solvers"]
         if not (selected(s) and preset_runs(s, case))
-    ]
+    ] + archived_missing(case)
 
 
 def cases_pending(cases):
@@ -188,17 +213,25 @@ def agreement_levels(case):
 
 
 def agreement_runs():
-    return [
+    return present(
         run_path("openfoam", case, level)
         for pair in MESH_PAIRS
         for case in pair
         for level in agreement_levels(pair[0])
-    ]
+    )
 
 
 def agreement_pairs():
-    """The compared levels of each (wedge case, O-grid case) pair."""
-    return {pair: agreement_levels(pair[0]) for pair in MESH_PAIRS}
+    """The compared levels of each (wedge case, O-grid case) pair (with `archived_only`, those
+    both meshes have)."""
+    return {
+        pair: [
+            lv
+            for lv in agreement_levels(pair[0])
+            if len(present(run_path("openfoam", c, lv) for c in pair)) == 2
+        ]
+        for pair in MESH_PAIRS
+    }
 
 
 def table3_cases():
@@ -305,16 +338,23 @@ def stability_runs():
     return {
         n: stability_run_path(n)
         for n, p in stability_points(config).items()
-        if selected(p["solver"])
+        if selected(p["solver"]) and present([stability_run_path(n)])
     }
 
 
 def stability_pending():
-    return {
+    out = {
         n: (NOT_RUN if available(p["solver"]) else NOT_AVAILABLE, pending_reason(p["solver"]))
         for n, p in stability_points(config).items()
         if not selected(p["solver"])
     }
+    for n, p in stability_points(config).items():
+        if selected(p["solver"]) and not present([stability_run_path(n)]):
+            why = (
+                f"not in results/runs (archived_only): `snakemake {stability_run_path(n)}` runs it"
+            )
+            out[n] = (NOT_RUN, why)
+    return out
 
 
 def stability_point_settings(w):

@@ -20,6 +20,10 @@ properties:
     minItems: 1
     uniqueItems: true
     items: {enum: [openfoam, sph, cfd_dem, sph_dem]}
+  archived_only:
+    description: "build figures and tables from the runs already in results/runs (e.g. after `make restore`) and run no solver: a missing run is a not_run row naming the command that runs it"
+    type: boolean
+    default: false
   pept:
     description: "user PEPT (or tracer) results per case, overlaid in its figure: result.nc files written by `python -m analysis.pept`"
     type: object
