@@ -6,7 +6,7 @@ SNAKE    := $(VENV)/bin/snakemake
 STAMP    := $(VENV)/.pipebench-installed
 CORES    ?= 2
 
-.PHONY: setup system lint smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore
+.PHONY: setup system lint smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore report-archive
 
 setup: system $(STAMP) sph-plugin
 
@@ -52,6 +52,12 @@ archive: $(STAMP)
 
 restore: $(STAMP)
 	$(PY) -m pipebench.campaign restore --preset $(or $(PRESET),default) $(if $(CONFIGFILES),--configfile $(CONFIGFILES))
+
+# the preset's figures, tables and report from its archive alone (campaign/{preset}/): no solver
+# runs, every run the archive lacks a not_run row naming the command that runs it
+report-archive: restore
+	$(SNAKE) all --config preset=$(or $(PRESET),default) archived_only=True --cores $(CORES)
+	$(SNAKE) all --config preset=$(or $(PRESET),default) archived_only=True --cores $(CORES) --report results/report_$(or $(PRESET),default).html
 
 smoke: setup
 	$(SNAKE) smoke --config preset=smoke --cores $(CORES)

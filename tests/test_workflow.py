@@ -1,6 +1,7 @@
 """The Snakemake path end to end: a case added by --configfile runs like a built-in one."""
 
 import csv
+import shutil
 import subprocess
 import sys
 
@@ -56,4 +57,15 @@ def test_solvers_to_run_leaves_the_others_as_not_run_rows(tmp_path):
     sph = [r for r in rows if r["solver"] == "sph"]
     assert len(sph) == 1 and sph[0]["status"] == "not_run" and "solvers_to_run" in sph[0]["reason"]
     assert (tmp_path / "results" / "runs" / "smoke" / "openfoam").is_dir()
+    assert not (tmp_path / "results" / "runs" / "smoke" / "sph").exists()
+    # archived_only builds from the runs present alone: the SPH runs stay unrun, each a not_run
+    # row naming the command, and the OpenFOAM rows are the same runs
+    for made in ("tables", "figures"):
+        shutil.rmtree(tmp_path / "results" / made)
+    run_custom(tmp_path, "water_re40", 0.001, "archived_only=True")
+    again = list(csv.DictReader(open(tmp_path / "results" / "tables" / "custom.csv")))
+    assert [r for r in again if r["solver"] == "openfoam"] == [r for r in rows if r["solver"] == "openfoam"]
+    (sph,) = [r for r in again if r["solver"] == "sph"]
+    assert sph["status"] == "not_run" and "archived_only" in sph["reason"]
+    assert "snakemake results/runs/smoke/sph/water_re40/L0/result.nc" in sph["reason"]
     assert not (tmp_path / "results" / "runs" / "smoke" / "sph").exists()
