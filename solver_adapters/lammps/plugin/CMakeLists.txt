@@ -48,6 +48,28 @@ check_cxx_compiler_flag("-march=native" PIPEBENCH_HAS_MARCH_NATIVE)
 if(PIPEBENCH_NATIVE AND PIPEBENCH_HAS_MARCH_NATIVE)
   target_compile_options(sphwendlandplugin PRIVATE -march=native)
 endif()
+# OpenMP threads inside a rank (pair_style sph/wendland threads N). Without OpenMP the plugin
+# builds serial and refuses threads > 1. The wheel's LAMMPS carries its own libgomp: the plugin
+# links that one where it is there, so that one OpenMP runtime serves the process.
+option(PIPEBENCH_OPENMP "OpenMP threads in the pair passes" ON)
+if(PIPEBENCH_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+if(PIPEBENCH_OPENMP AND OpenMP_CXX_FOUND)
+  file(GLOB _wheel_gomp "${LAMMPS_WHEEL_DIR}/../lammps.libs/libgomp-*.so*")
+  if(_wheel_gomp)
+    list(GET _wheel_gomp 0 _wheel_gomp)
+    separate_arguments(_omp_flags UNIX_COMMAND "${OpenMP_CXX_FLAGS}")
+    target_compile_options(sphwendlandplugin PRIVATE ${_omp_flags})
+    target_link_libraries(sphwendlandplugin PRIVATE "${_wheel_gomp}")
+    message(STATUS "OpenMP: ${OpenMP_CXX_FLAGS}, runtime ${_wheel_gomp}")
+  else()
+    target_link_libraries(sphwendlandplugin PRIVATE OpenMP::OpenMP_CXX)
+    message(STATUS "OpenMP: ${OpenMP_CXX_FLAGS}")
+  endif()
+else()
+  message(STATUS "OpenMP: not used, the plugin runs one thread per rank")
+endif()
 # LAMMPS autoloads files named *plugin.so from LAMMPS_PLUGIN_PATH
 set_target_properties(sphwendlandplugin PROPERTIES PREFIX "" SUFFIX ".so"
   OUTPUT_NAME "sphwendlandplugin")

@@ -1,6 +1,7 @@
 // pair_style sph/wendland: see pair_sph_wendland.h and solver_adapters/lammps/README.md.
 // Equation numbers refer to Yang et al. 2024 (Chem. Eng. Sci. 288, 119788).
 #include "pair_sph_wendland.h"
+#include "pair_sph_wendland_threads.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -68,7 +69,7 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr),
     mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr),
     grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
-    comm_stage(FWD_WALL), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1),
+    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1),
     lists_built(-1)
 {
   restartinfo = 0;
@@ -288,6 +289,19 @@ void PairSPHWendland::settings(int narg, char **arg)
       need(iarg, 1, "porosity");
       porosity = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (kw == "threads") {
+      need(iarg, 1, "threads");
+      nthreads = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (nthreads < 1 || nthreads > MAX_THREADS)
+        error->all(FLERR, "Illegal pair_style sph/wendland threads {}: use 1 to {}", nthreads, MAX_THREADS);
+#ifndef _OPENMP
+      if (nthreads != 1)
+        error->all(FLERR,
+                   "Illegal pair_style sph/wendland threads {}: this build of the plugin has no OpenMP, "
+                   "use 1",
+                   nthreads);
+#endif
+      iarg += 2;
     } else if (kw == "bql") {
       need(iarg, 1, "bql");
       bql = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -411,8 +425,8 @@ void PairSPHWendland::init_style()
   neighbor->add_request(this);
   if (comm->me == 0)
     utils::logmesg(
-        lmp, "sph/wendland: dim {} h {:.8g} support {:.8g} B {:.8g} mDBC reach {:.8g}{}\n", dim, h, cut, B,
-        reach,
+        lmp, "sph/wendland: dim {} h {:.8g} support {:.8g} B {:.8g} mDBC reach {:.8g} threads {}{}\n", dim, h,
+        cut, B, reach, nthreads,
         hbp ? fmt::format(" HBP K {} n {} tau_y {} m {} viscosity cap {}", K, n_index, tau_y, m_papa, mu_max)
             : std::string());
 }
@@ -599,6 +613,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
 
   const double *rho = atom->rho;
   eps = porosity ? atom->dvector[ieps] : nullptr;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
   for (int i = 0; i < nall; i++) {
     const double x = rho[i] / (rho0 * (eps ? eps[i] : 1.0)), x2 = x * x, x4 = x2 * x2;
     pressure[i] = B * (x4 * x2 * x - 1.0);    // eq. 14, gamma = 7 without pow()
@@ -644,7 +659,10 @@ void PairSPHWendland::wall_density_and_velocity()
     std::memset(node[i], 0, NODE * sizeof(double));
     vol[i] = (rmass ? rmass[i] : mass[type[i]]) / rho[i];
   }
-  for (int ii = 0; ii < list->inum; ii++) {
+  const SumTarget sums[1] = {{node[0], NODE, true}};
+  threaded_rows(node_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
+  double *nodes = out[0];
+  for (int ii = ii0; ii < ii1; ii++) {
     const int i = list->ilist[ii];
     const int iwall = is_wall[type[i]];
     // a wall row sums into its own node locally; a fluid row adds to each wall neighbour's
@@ -666,7 +684,7 @@ void PairSPHWendland::wall_density_and_velocity()
       const double wv = alpha * u3 * u * (2.0 * q + 1.0) * vol[f];
       // scaled by h so every matrix entry is O(1) and det_min is dimensionless
       const double fg = -fscale * u3 * h * vol[f];
-      double *s = iwall ? own : node[w];
+      double *s = iwall ? own : nodes + static_cast<size_t>(w) * NODE;
       const double ff = e ? field[f] / e[f] : field[f];
       const double *vf = vest[f];
       s[0] += wv;
@@ -682,8 +700,9 @@ void PairSPHWendland::wall_density_and_velocity()
       }
     }
     if (iwall)
-      for (int k = 0; k < NODE; k++) node[i][k] += own[k];
+      for (int k = 0; k < NODE; k++) nodes[static_cast<size_t>(i) * NODE + k] += own[k];
   }
+  });
   if (force->newton_pair) {
     comm_stage = REV_NODE;
     comm->reverse_comm(this, NODE);
@@ -754,10 +773,14 @@ void PairSPHWendland::velocity_gradients()
   }
   const int *type = atom->type;
   if (sps) sps_damping_factors();
-  for (int i = 0; i < atom->nlocal; i++) {
+  const int nlocal = atom->nlocal;
+  int capped = 0;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static) reduction(+ : capped)
+  for (int i = 0; i < nlocal; i++) {
     shepard[i] = grad[i][6];
-    if (!is_wall[type[i]]) effective_viscosity(i);
+    if (!is_wall[type[i]]) capped += effective_viscosity(i);
   }
+  ncapped += capped;
   // ghosts need only what the force pass reads: the HBP viscosity and the SPS stress
   const int nvisc = (hbp ? 1 : 0) + (sps ? 6 : 0);
   if (nvisc == 0) return;
@@ -783,10 +806,13 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
   const unsigned char *wall = wall_atom.data();
   for (int i = 0; i < nall; i++) std::memset(grad[i], 0, GRAD * sizeof(double));
 
+  const SumTarget sums[1] = {{grad[0], GRAD, false}};
+  threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
+  double *grads = out[0];
   alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
   alignas(64) double volj[BLOCK], use[BLOCK], p[NC + 1][BLOCK];
   int jidx[BLOCK];
-  for (int ii = 0; ii < list->inum; ii++) {
+  for (int ii = ii0; ii < ii1; ii++) {
     const int i = list->ilist[ii];
     const State &si = st[i];
     const int iwall = WALLS ? wall[i] : 0;
@@ -833,16 +859,17 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
         for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
         const int j = jidx[k];
         if (newton || j < nlocal) {
-          double *gj = grad[j];
+          double *gj = grads + static_cast<size_t>(j) * GRAD;
           for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
           if (SHEP) gj[6] += voli * p[NC][k];
         }
       }
     }
-    double *g = grad[i];
+    double *g = grads + static_cast<size_t>(i) * GRAD;
     for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
     g[6] += gi[NC];
   }
+  });
 }
 
 // (1 - exp(-y+/A+))^2 per local atom, y the distance inside the wall cylinder (0 beyond it) and
@@ -864,8 +891,10 @@ void PairSPHWendland::sps_damping_factors()
   }
 }
 
-void PairSPHWendland::effective_viscosity(int i)
+// returns 1 where the HBP viscosity was capped at mu_max
+int PairSPHWendland::effective_viscosity(int i)
 {
+  int capped = 0;
   const double *g = grad[i];
   const double D[3][3] = {{g[0], g[3], g[4]}, {g[3], g[1], g[5]}, {g[4], g[5], g[2]}};
   double dd = 0.0;
@@ -884,7 +913,7 @@ void PairSPHWendland::effective_viscosity(int i)
           tau_y * m_papa;
     if (visc > mu_max) {
       visc = mu_max;
-      ncapped += 1.0;
+      capped = 1;
     }
     mu[i] = visc;
   }
@@ -906,6 +935,7 @@ void PairSPHWendland::effective_viscosity(int i)
     tau[i][4] = r * 2.0 * nut * D[0][2];
     tau[i][5] = r * 2.0 * nut * D[1][2];
   }
+  return capped;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -993,6 +1023,7 @@ void PairSPHWendland::pack_state(bool wcsph)
     state.resize(nall);
     wall_atom.resize(nall);
   }
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
   for (int i = 0; i < nall; i++) {
     State &s = state[i];
     const int w = is_wall[type[i]];
@@ -1027,8 +1058,6 @@ void PairSPHWendland::pack_state(bool wcsph)
 template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
 {
   const int nlocal = atom->nlocal;
-  double **f = atom->f;
-  double *drho = atom->drho;
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
   const int newton = force->newton_pair;
@@ -1038,12 +1067,15 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
   const double fs = fscale, hd = hdiff;
 
+  const SumTarget sums[2] = {{atom->f[0], 3, false}, {atom->drho, 1, false}};
+  threaded_rows(near_offsets(), 2, sums, [&](int ii0, int ii1, double *const *out) {
+  double *f = out[0], *drho = out[1];
   Block b;
   alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
   alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
   alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
 
-  for (int ii = 0; ii < list->inum; ii++) {
+  for (int ii = ii0; ii < ii1; ii++) {
     const int i = list->ilist[ii];
     const State &si = st[i];
     const int iwall = WALLS ? wall[i] : 0;
@@ -1156,18 +1188,21 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
         drhoi += odi[k];
         const int j = b.jidx[k];
         if (newton || j < nlocal) {
-          f[j][0] -= ofx[k];
-          f[j][1] -= ofy[k];
-          f[j][2] -= ofz[k];
+          double *fj = f + 3 * static_cast<size_t>(j);
+          fj[0] -= ofx[k];
+          fj[1] -= ofy[k];
+          fj[2] -= ofz[k];
           drho[j] += odj[k];
         }
       }
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
+    double *fi = f + 3 * static_cast<size_t>(i);
+    fi[0] += fxi;
+    fi[1] += fyi;
+    fi[2] += fzi;
     drho[i] += drhoi;
   }
+  });
 }
 
 /* ---------------------------------------------------------------------- */

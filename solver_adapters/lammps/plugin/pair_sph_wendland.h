@@ -112,6 +112,19 @@ class PairSPHWendland : public Pair {
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   double **dshift;                // deltaplus: the shifting sum, then the shifting velocity
   int comm_stage;
+  // OpenMP threads of the pair passes (pair_sph_wendland_threads.h): `threads N`, 1 = serial
+  int nthreads;
+  static constexpr int MAX_THREADS = 64;
+  static constexpr int MAX_TARGETS = 3;
+  struct SumTarget {
+    double *base;    // nall rows of ncol doubles, contiguous
+    int ncol;
+    bool walls_only;
+  };
+  std::vector<std::vector<double>> thread_sums;    // thread t > 0: its copies of a pass's sums
+  template <class Body> void threaded_rows(const int *first, int ntargets, const SumTarget *targets, Body body);
+  const int *near_offsets() const { return compact ? near_first.data() : nullptr; }
+  const int *node_offsets() const { return compact ? node_first.data() : nullptr; }
   // per-atom state of the pair passes packed into one 128-byte record per atom (owned and
   // ghost), so that a neighbour costs two cache lines instead of one per array; filled once
   // per pass from the fields that pass reads (aux: 1/(P + B) for WCSPH, the volume for EDAC;
@@ -181,7 +194,7 @@ class PairSPHWendland : public Pair {
   void velocity_gradients();
   template <bool WALLS, int DIM, bool SHEP> void gradient_sums();
   void sps_damping_factors();
-  void effective_viscosity(int);
+  int effective_viscosity(int);
   void pair_forces();
   template <bool WALLS, bool SPS, bool POROUS> void pair_forces_diff(int);
   template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void pair_forces_t();

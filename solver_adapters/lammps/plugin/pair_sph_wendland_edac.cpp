@@ -17,6 +17,7 @@
 // The pressure lives in atom_style sph's esph (communicated every step with rho) and its rate
 // in desph (reverse-communicated with drho); wall pressures are the mDBC extrapolation.
 #include "pair_sph_wendland.h"
+#include "pair_sph_wendland_threads.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -131,9 +132,12 @@ void PairSPHWendland::summation_density()
   const int newton = force->newton_pair;
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, a = alpha;
   for (int i = 0; i < nall; i++) nsum[i] = 0.0;
+  const SumTarget sums[1] = {{nsum, 1, false}};
+  threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
+  double *ns = out[0];
   alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], use[BLOCK], w[BLOCK];
   int jidx[BLOCK], toj[BLOCK];
-  for (int ii = 0; ii < list->inum; ii++) {
+  for (int ii = ii0; ii < ii1; ii++) {
     const int i = list->ilist[ii];
     const int iwall = wall[type[i]];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
@@ -161,11 +165,12 @@ void PairSPHWendland::summation_density()
       }
       for (int k = 0; k < nb; k++) {
         si += mj[k] * w[k];
-        if (toj[k]) nsum[jidx[k]] += mi * w[k];
+        if (toj[k]) ns[jidx[k]] += mi * w[k];
       }
     }
-    if (!iwall) nsum[i] += si;
+    if (!iwall) ns[i] += si;
   }
+  });
   if (force->newton_pair) {
     comm_stage = REV_SUM;
     comm->reverse_comm(this, 1);
@@ -183,8 +188,6 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  double **f = atom->f;
-  double *dp_dt = atom->desph;
   const int newton = force->newton_pair;
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
@@ -198,6 +201,10 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
 
+  // ahat: G_a (columns 0-2) and the average pressure's sums (3, 4)
+  const SumTarget sums[3] = {{atom->f[0], 3, false}, {atom->desph, 1, false}, {GSUM ? ahat[0] : nullptr, 5, false}};
+  threaded_rows(near_offsets(), GSUM ? 3 : 2, sums, [&](int ii0, int ii1, double *const *out) {
+  double *f = out[0], *dp_dt = out[1], *ah = GSUM ? out[2] : nullptr;
   Block b;
   alignas(64) double imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
   alignas(64) double dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
@@ -205,7 +212,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
   alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
   int jfluid[BLOCK];
 
-  for (int ii = 0; ii < list->inum; ii++) {
+  for (int ii = ii0; ii < ii1; ii++) {
     const int i = list->ilist[ii];
     const State &si = st[i];
     const int iwall = wall[i];
@@ -297,12 +304,13 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
         }
         const int j = b.jidx[k];
         if (jfluid[k] && (newton || j < nlocal)) {
-          f[j][0] -= ofx[k];
-          f[j][1] -= ofy[k];
-          f[j][2] -= ofz[k];
+          double *fj = f + 3 * static_cast<size_t>(j);
+          fj[0] -= ofx[k];
+          fj[1] -= ofy[k];
+          fj[2] -= ofz[k];
           dp_dt[j] += odj[k];
           if (GSUM) {
-            double *aj = ahat[j];
+            double *aj = ah + 5 * static_cast<size_t>(j);
             aj[0] -= ogx[k];
             aj[1] -= ogy[k];
             aj[2] -= ogz[k];
@@ -315,18 +323,21 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
       }
     }
     if (iwall) continue;    // wall particles carry no force, pressure rate or shift
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
+    double *fi = f + 3 * static_cast<size_t>(i);
+    fi[0] += fxi;
+    fi[1] += fyi;
+    fi[2] += fzi;
     dp_dt[i] += dpi;
     if (GSUM) {
-      ahat[i][0] += gxi;
-      ahat[i][1] += gyi;
-      ahat[i][2] += gzi;
+      double *ai = ah + 5 * static_cast<size_t>(i);
+      ai[0] += gxi;
+      ai[1] += gyi;
+      ai[2] += gzi;
       if (BQL) {
-        ahat[i][3] += pavgi;
-        ahat[i][4] += ncounti;
+        ai[3] += pavgi;
+        ai[4] += ncounti;
       }
     }
   }
+  });
 }
