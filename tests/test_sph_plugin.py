@@ -272,13 +272,15 @@ def test_bingham_channel_plug_width(tmp_path):
 # --------------------------------------------------------------------------- parallel
 
 
-def assert_two_ranks_agree(serial, parallel, keys):
-    """The 1 x 2 split ran and every field in keys agrees with the serial run to 1e-8 relative."""
-    assert "1 by 2 by 1 MPI processor grid" in parallel["log"]
+def assert_two_ranks_agree(serial, parallel, keys, layout=("1 by 2 by 1 MPI processor grid",)):
+    """The parallel run ran in its layout (the 1 x 2 rank split, or the log lines of threads) and
+    every field in keys agrees with the serial run to 1e-8 relative."""
+    for line in layout:
+        assert line in parallel["log"], line
     for key in keys:
         scale = np.abs(serial[key]).max()
         diff = np.abs(serial[key] - parallel[key]).max()
-        assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+        assert diff <= 1e-8 * scale, f"{key}: serial vs {layout} differ by {diff:.2e} (scale {scale:.2e})"
 
 
 def test_two_mpi_ranks_reproduce_serial(tmp_path):
@@ -325,6 +327,49 @@ def test_two_mpi_ranks_reproduce_serial_deltaplus(tmp_path):
     f = serial["type"] == 1
     assert np.abs(serial["vx"]).max() > 0.01
     assert abs(serial["rho"][f].mean() - 1.0) < 1e-9, serial["rho"][f].mean()
+
+
+# one thread against two (pair keyword threads 2): the per-thread sums of every threaded pass are
+# complete when the runs agree to round-off; 2 ranks x 2 threads is the layout threads are for
+THREAD_CASES = {
+    "paper_hbp_sps": (SPHFluid(rho0=1.0, c0=5.0, dp=0.05, hbp=(0.1, 0.8, 0.2, 100.0, 2.0), sps=True),
+                      lambda f: channel(f, 20, 8, 200, body_force=1.0), 1),
+    "paper_newtonian": (SPHFluid(rho0=1.0, c0=5.0, dp=0.05, mu=0.05),
+                        lambda f: channel(f, 20, 8, 200, body_force=1.0), 1),
+    "edac_hbp": (SPHFluid(rho0=1.0, c0=5.0, dp=0.05, hbp=(0.1, 0.8, 0.2, 100.0, 2.0), scheme="edac",
+                          integrator="predict"), lambda f: channel(f, 20, 8, 200, body_force=1.0), 1),
+    "edac_pipe_mdbc": (SPHFluid(rho0=1.0, c0=10.0, dp=0.2, mu=0.05, scheme="edac", integrator="predict"),
+                       lambda f: pipe(f, 5, 4, 40, body_force=2.0), 1),
+    "edac_hbp_2ranks": (SPHFluid(rho0=1.0, c0=5.0, dp=0.05, hbp=(0.1, 0.8, 0.2, 100.0, 2.0), scheme="edac",
+                                 integrator="predict"), lambda f: channel(f, 20, 8, 100, body_force=1.0), 2),
+}
+
+
+@pytest.mark.parametrize("name", sorted(THREAD_CASES))
+def test_two_threads_reproduce_one(name, tmp_path, monkeypatch):
+    """paper WCSPH (Newtonian; HBP + SPS), EDAC with HBP, the EDAC pipe with mDBC walls and EDAC
+    on 2 ranks x 2 threads agree with one thread on one rank to 1e-8 relative (measured: about
+    1e-15, the pressure rate's 1e-12 relative where its scale is near zero)."""
+    fluid, scene, ranks = THREAD_CASES[name]
+    if ranks > 1:  # 4 threads on CI's 2 cores: spinning waits would hold the cores the others need
+        monkeypatch.setenv("OMP_WAIT_POLICY", "PASSIVE")
+    serial = run_input(scene(fluid), tmp_path / "t1")
+    threaded = run_input(scene(SPHFluid(**{**fluid.__dict__, "threads": 2})), tmp_path / "t2", nprocs=ranks)
+    layout = ("threads 2",) + (("1 by 2 by 1 MPI processor grid",) if ranks > 1 else ())
+    assert "threads 1" in serial["log"]
+    assert_two_ranks_agree(serial, threaded, ("x", "y", "vx", "vy", "rho", "pressure", "mu_eff", "shear_rate"),
+                           layout)
+    assert np.abs(serial["vx"]).max() > 0.01  # the flow did develop
+
+
+@pytest.mark.parametrize("value", ["0", "65", "two"])
+def test_threads_bad_value_is_a_lammps_error_naming_the_keyword(value, tmp_path):
+    text = channel(SPHFluid(rho0=1.0, c0=5.0, dp=0.05, mu=0.05), 20, 2, 1)
+    with pytest.raises(RuntimeError) as err:
+        run_input(text.replace(" wall mdbc", f" threads {value} wall mdbc", 1), tmp_path)
+    message = "Expected integer parameter instead of 'two'" if value == "two" else (
+        f"Illegal pair_style sph/wendland threads {value}: use 1 to 64")
+    assert message in str(err.value)
 
 
 STANDING_WAVE_CASES = {

@@ -51,6 +51,7 @@ class SPHFluid:
     # deltaplus: shift_velocity (the flow's largest velocity), shift_factor, shift_cap, shift_ale
     deltaplus: tuple[float, float, float, str] = (1.0, 1.0, 0.5, "gradient")
     integrator: str = "half"  # fix sph/wendland/integrate: half-step or predicted density
+    threads: int = 1  # OpenMP threads of the pair passes (pair keyword `threads`, 1: not written)
 
     def h(self, dim: int) -> float:
         return self.coefh * math.sqrt(dim) * self.dp
@@ -78,7 +79,7 @@ def pair_style(fluid: SPHFluid, wall_types: int = 1) -> str:
             f"coefh {num(fluid.coefh)} delta {num(fluid.delta)} diffusion {fluid.diffusion} "
             f"gravity {g} {visc} sps {'yes' if fluid.sps else 'no'} shear_rate yes shepard yes "
             f"wall {fluid.wall} " + " ".join(f"wall_type {t}" for t in range(2, 2 + int(wall_types)))
-            + scheme_keywords(fluid))
+            + scheme_keywords(fluid) + (f" threads {int(fluid.threads)}" if fluid.threads != 1 else ""))
 
 
 def scheme_keywords(fluid: SPHFluid) -> str:
