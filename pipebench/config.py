@@ -327,6 +327,7 @@ def stability_config(config, name, preset=None):
     settings.update(config["stability"][preset].get("settings", {}).get(solver, {}))
     settings.update(point.get("settings", {}))
     settings.pop("ranks", None)  # stability points run serial (their rule books one core)
+    settings.pop("threads", None)
     if point["parameter"] in STABILITY_SETTINGS:
         settings[STABILITY_SETTINGS[point["parameter"]][0]] = point["value"]
     out = dict(config, preset=preset, cases={name: case})

@@ -49,8 +49,8 @@ def git_commit():
 
 def base_attrs(scene):
     """Attributes every result of this scene carries, before the run fills in its numbers."""
-    # MPI ranks (settings `ranks`) x threads per rank: every adapter runs one thread per rank
-    ranks, threads = int(scene.settings.get("ranks", 1)), 1
+    # MPI ranks (settings `ranks`) x OpenMP threads per rank (settings `threads`, solver sph only)
+    ranks, threads = int(scene.settings.get("ranks", 1)), int(scene.settings.get("threads", 1))
     attrs = {
         "solver": scene.solver, "scheme": scene.scheme, "run_key": scene.run_key,
         "solver_version": "unknown", "case": scene.case,

@@ -162,6 +162,10 @@ BAD = [
     ({"presets": {"smoke": {"sph_dem": {"particle_laden": {"ranks": 1.5}}}}}, "config: field 'presets.smoke.sph_dem.particle_laden.ranks' = 1.5 is out of range: must be of type integer"),
     (preset_ladder(2, "ranks"), "config: field 'presets.smoke.openfoam.laminar.ranks' = 2 is out of range: must be exactly 1"),
     ({"presets": {"smoke": {"cfd_dem": {"particle_laden": {"ranks": 2}}}}}, "config: field 'presets.smoke.cfd_dem.particle_laden.ranks' = 2 is out of range: must be exactly 1"),
+    # OpenMP threads per rank: solver sph only
+    ({"presets": {"smoke": {"sph": {"laminar": {"threads": 0}}}}}, "config: field 'presets.smoke.sph.laminar.threads' = 0 is out of range: must be >= 1"),
+    ({"presets": {"smoke": {"sph": {"laminar": {"threads": 65}}}}}, "config: field 'presets.smoke.sph.laminar.threads' = 65 is out of range: must be <= 64"),
+    ({"presets": {"smoke": {"sph_dem": {"particle_laden": {"threads": 2}}}}}, "config: field 'presets.smoke.sph_dem.particle_laden.threads' = 2 is out of range: must be exactly 1"),
     ({"presets": {"smoke": {"sph": {"laminar": {"max_steps": 0}}}}}, "config: field 'presets.smoke.sph.laminar.max_steps' = 0 is out of range: must be >= 1"),
 ]
 

@@ -29,9 +29,9 @@ pytestmark = [pytest.mark.solver, pytest.mark.lammps]
 TINY = {"ladder": [8], "max_steps": 200, "budget_s": 300}
 
 
-def tiny_config(config, ranks):
+def tiny_config(config, ranks, threads=1):
     cfg = copy.deepcopy(config)
-    cfg["presets"]["smoke"]["sph"]["laminar"].update(TINY, ranks=ranks)
+    cfg["presets"]["smoke"]["sph"]["laminar"].update(TINY, ranks=ranks, **({"threads": threads} if threads > 1 else {}))
     return cfg
 
 
@@ -45,26 +45,30 @@ def test_two_ranks_give_the_serial_profile_to_round_off(config, tmp_path):
     value; round-off is about 1e-16): both runs issue the same LAMMPS commands (same chunks, the
     controller fed the same gathered snapshots), so only the order of the force sums differs
     across the 1 x 1 x 2 split, which 200 steps do not amplify. A sampling error would be the
-    bound for runs whose chunks follow the wall clock (longer, loaded runs)."""
+    bound for runs whose chunks follow the wall clock (longer, loaded runs). The same holds for
+    1 rank x 2 OpenMP threads (regime setting threads), recorded as threads 2, cores 2."""
     results = {}
-    for ranks in (1, 2):
-        out = tmp_path / str(ranks) / "result.nc"
-        run_case(tiny_config(config, ranks), "sph", "newt_re20", "L0", out)
-        results[ranks] = ds = read_result(out)
+    for ranks, threads in ((1, 1), (2, 1), (1, 2)):
+        out = tmp_path / f"{ranks}x{threads}" / "result.nc"
+        run_case(tiny_config(config, ranks, threads), "sph", "newt_re20", "L0", out)
+        results[ranks, threads] = ds = read_result(out)
         assert ds.attrs["reason"].startswith("max_steps 200 reached"), ds.attrs["reason"]
         assert ds.attrs["status"] == "over_budget" and ds.attrs["n_steps"] == 200
-        assert (ds.attrs["ranks"], ds.attrs["threads"], ds.attrs["cores"]) == (ranks, 1, ranks)
-    assert "1 by 1 by 2 MPI processor grid" in (tmp_path / "2" / "log.lammps").read_text()
-    assert "mpiexec -launcher fork -bind-to none -n 2" in (tmp_path / "2" / "log.driver").read_text()
-    # rank 0 alone writes the monitor: one record per chunk, the serial run's chunks
-    assert monitored_steps(tmp_path / "2") == monitored_steps(tmp_path / "1")
-    serial, parallel = results[1]["u_liquid"].values, results[2]["u_liquid"].values
+        assert (ds.attrs["ranks"], ds.attrs["threads"], ds.attrs["cores"]) == (ranks, threads, ranks * threads)
+    assert "1 by 1 by 2 MPI processor grid" in (tmp_path / "2x1" / "log.lammps").read_text()
+    assert "mpiexec -launcher fork -bind-to none -n 2" in (tmp_path / "2x1" / "log.driver").read_text()
+    assert " threads 2" in (tmp_path / "1x2" / "log.lammps").read_text()
+    serial = results[1, 1]["u_liquid"].values
     held = np.isfinite(serial)
-    assert held.sum() >= 30 and np.array_equal(held, np.isfinite(parallel))
     scale = np.abs(serial[held]).max()
-    assert scale > 0.5 * results[1].attrs["U_target"]  # a flowing profile, not zeros
-    diff = np.abs(serial[held] - parallel[held]).max()
-    assert diff <= 1e-8 * scale, f"serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"
+    assert held.sum() >= 30 and scale > 0.5 * results[1, 1].attrs["U_target"]  # a flowing profile, not zeros
+    for layout in ((2, 1), (1, 2)):
+        # rank 0 alone writes the monitor: one record per chunk, the serial run's chunks
+        assert monitored_steps(tmp_path / "{}x{}".format(*layout)) == monitored_steps(tmp_path / "1x1")
+        parallel = results[layout]["u_liquid"].values
+        assert np.array_equal(held, np.isfinite(parallel))
+        diff = np.abs(serial[held] - parallel[held]).max()
+        assert diff <= 1e-8 * scale, f"serial vs {layout} (ranks, threads) differ by {diff:.2e} (scale {scale:.2e})"
 
 
 def test_two_rank_run_keeps_its_budget_and_records_its_last_window(config, tmp_path):

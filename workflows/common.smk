@@ -152,6 +152,16 @@ def run_ranks(wildcards):
     return run_settings(wildcards).get("ranks", 1) if solver in MPI_LAUNCHER else 1
 
 
+def run_threads(wildcards):
+    """OpenMP threads per rank: the regime setting threads of solver sph, else 1."""
+    solver, _ = split_run_key(wildcards.solver)
+    return run_settings(wildcards).get("threads", 1) if solver == "sph" else 1
+
+
+def run_cores(wildcards):
+    return run_ranks(wildcards) * run_threads(wildcards)
+
+
 def run_mpi(wildcards):
     return MPI_LAUNCHER[split_run_key(wildcards.solver)[0]] if run_ranks(wildcards) > 1 else ""
 

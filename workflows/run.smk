@@ -16,15 +16,15 @@ rule run:
         case="[a-z0-9_]+",
         level="L[0-9]+",
     priority: run_priority
-    threads: run_ranks
+    threads: run_cores
     resources:
         mem_mb=2000,
         runtime=run_minutes,
-        # MPI runs (ranks > 1): a cluster executor books `tasks` ranks of one CPU each on one
-        # node and leaves the launch to the adapter's own launcher (run_mpi)
+        # MPI runs (ranks > 1): a cluster executor books `tasks` ranks of `cpus_per_task` CPUs
+        # (the threads of each) on one node and leaves the launch to the adapter's own launcher
         mpi=run_mpi,
         tasks=run_ranks,
-        cpus_per_task=1,
+        cpus_per_task=run_threads,
         nodes=1,
     params:
         # a changed case or preset reruns the job (Snakemake's params rerun trigger)

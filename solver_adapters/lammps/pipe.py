@@ -81,6 +81,7 @@ class PipeNumbers:
     integrator: str = "half"
     # SPS only: van Driest damping (A+, u_tau) of the Smagorinsky length at the wall, or ()
     sps_damping: tuple = ()
+    threads: int = 1  # OpenMP threads per rank in the pair passes (pair keyword threads)
 
     @property
     def dt_limit(self):
@@ -167,7 +168,8 @@ def pipe_numbers(scene):
         drive=drive, gravity=tuple(scene.gravity) if g_on else None,
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
-        deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene))
+        deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene),
+        threads=threads_of(scene))
 
 
 def dt_factor(scene):
@@ -188,6 +190,7 @@ def integrator_of(scene):
 # ordered, up to an edge where its shift overshoots, and 8 keeps a factor 4 from that edge; the
 # average-pressure correction changes nothing once the mean pressure is held at zero and costs
 # a pair pass (lammps README, "SPH schemes")
+MAX_THREADS = 64  # the plugin's limit on pair_style sph/wendland threads
 EDAC_DEFAULTS = {"edac_alpha": 0.5, "background": 8.0, "bql": False}
 # fix sph/wendland/integrate's update of the density (paper) or pressure (edac): `half` lags the
 # force's pressure by dt/2, which amplifies sound at omega^2 dt/4 and which the paper's density
@@ -242,6 +245,14 @@ def sps_damping_of(scene):
     if value == "none" or scene.turbulence is None:
         return ()
     return (VAN_DRIEST_A_PLUS, math.sqrt(scene.wall_shear_stress / scene.rheology.rho))
+
+
+def threads_of(scene):
+    """OpenMP threads per MPI rank (regime setting `threads`, default 1: the serial pair passes)."""
+    value = scene.settings.get("threads", 1)
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_THREADS:
+        raise ValueError(f"case {scene.case!r}: field 'threads' = {value!r} is not an integer in 1-{MAX_THREADS}")
+    return value
 
 
 def scheme_of(scene):

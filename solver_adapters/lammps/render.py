@@ -107,6 +107,8 @@ def pair_style(p, n_wall_types=1, porosity=False):
             words.append(f"sps_damping van_driest {num(a_plus)} {num(u_tau)} wall_cylinder x 0 0 {num(p.R)}")
     if porosity:
         words.append("porosity yes")
+    if p.threads > 1:
+        words.append(f"threads {int(p.threads)}")
     return " ".join(words)
 
 
