@@ -13,10 +13,12 @@ same cutoff 2h = 2 sqrt(3) dp (coefh 1) for every style, so every style sees the
   - RHEO: pair rheo with rho/damp, fix rheo quintic, constant viscosity, tait/water pressure
 Prints pairs_per_s (unique pairs within the cutoff times steps over loop time, Newtonian
 sph/wendland), the ratios per pair interaction (equal pair counts, so ratios of step times),
-and mpi2_speedup (Newtonian sph/wendland, 2 ranks vs 1). Loop times include neighbour builds
-and communication. Headline numbers use the loop's CPU time (LAMMPS' "% CPU use" times the
-loop wall time) of the fastest of the interleaved repeats, because the development machine's
-2 cores are shared; wall and Pair-section times are printed beside.
+mpi2_speedup (Newtonian sph/wendland, 2 ranks vs 1) and omp2_speedup, omp2_speedup_edac (1 rank
+x 2 OpenMP threads, pair keyword threads 2, vs 1 x 1; Newtonian and edac). Loop times include
+neighbour builds and communication. Headline numbers use the loop's CPU time per rank and thread
+(LAMMPS' "% CPU use", which counts every thread of a rank, times the loop wall time over the
+threads) of the fastest of the interleaved repeats, because the development machine's 2 cores
+are shared; wall and Pair-section times are printed beside.
 """
 
 from __future__ import annotations
@@ -53,11 +55,13 @@ def lattice_lines(n: int, atom_style: str) -> list[str]:
 
 
 def wendland_input(n: int, steps: int, hbp: bool, diffusion: str = "fourtakas", edac: bool = False,
-                   library: Path | None = None, deltaplus: bool = False) -> str:
+                   library: Path | None = None, deltaplus: bool = False, threads: int = 1) -> str:
     visc = "viscosity hbp 0.1 0.8 0.05 10.0 5.0" if hbp else "viscosity newtonian 0.1"
     scheme = " scheme edac background 8.0 bql yes mean_pressure zero" if edac else ""
     if deltaplus:  # shift scale: about the largest of the lattice's random velocities
         scheme = " scheme deltaplus shift_velocity 0.03"
+    if threads != 1:
+        scheme += f" threads {int(threads)}"
     return "\n".join([f"plugin load {library or plugin.plugin_path()}"] + lattice_lines(n, "sph") + [
         "set group all sph/rho 1.0",
         f"pair_style sph/wendland rho0 1.0 c0 10.0 dp 1.0 coefh 1.0 delta 0.1 diffusion {diffusion} "
@@ -80,7 +84,7 @@ def rheo_input(n: int, steps: int) -> str:
         "fix pressure all rheo/pressure * tait/water", f"run {steps}"]) + "\n"
 
 
-def timed_run(text: str, workdir: Path, nprocs: int = 1) -> dict:
+def timed_run(text: str, workdir: Path, nprocs: int = 1, threads: int = 1) -> dict:
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.lmp").write_text(text)
     argv = [str(venv_bin("lmp")), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
@@ -94,10 +98,11 @@ def timed_run(text: str, workdir: Path, nprocs: int = 1) -> dict:
     loop = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", log)[-1]
     pair = re.findall(r"^Pair\s*\|\s*[0-9.eE+-]+\s*\|\s*([0-9.eE+-]+)", log, re.M)[-1]
     cpu = re.findall(r"([0-9.]+)% CPU use with", log)[-1]
-    # CPU time of the loop: on cores shared with other jobs it does not count time spent
-    # descheduled, which wall time does
+    # CPU time of the loop per rank and thread (LAMMPS' "% CPU use" counts every thread of a
+    # rank): on cores shared with other jobs it does not count time spent descheduled, which
+    # wall time does
     return {"loop_s": float(loop[0]), "steps": int(loop[2]), "pair_s": float(pair),
-            "cpu_s": float(loop[0]) * float(cpu) / 100.0}
+            "cpu_s": float(loop[0]) * float(cpu) / 100.0 / threads}
 
 
 def pairs_on_lattice(n: int) -> int:
@@ -137,12 +142,14 @@ def main() -> int:
         "sph_taitwater_morris": (taitwater_input(args.n, args.steps), 1),
         "rheo": (rheo_input(args.n, args.rheo_steps), 1),
         "wendland_newtonian_np2": (wendland_input(args.n, args.steps, False, library=lib), 2),
+        "wendland_newtonian_omp2": (wendland_input(args.n, args.steps, False, library=lib, threads=2), 1),
+        "wendland_edac_omp2": (wendland_input(args.n, args.steps, False, edac=True, library=lib, threads=2), 1),
     }
     runs: dict[str, dict] = {}
     with tempfile.TemporaryDirectory(prefix="bench_sph_") as tmp:
         for rep in range(args.repeat):
             for name, (text, nprocs) in inputs.items():
-                run = timed_run(text, Path(tmp) / f"{name}_{rep}", nprocs)
+                run = timed_run(text, Path(tmp) / f"{name}_{rep}", nprocs, 2 if name.endswith("_omp2") else 1)
                 if name not in runs or run["cpu_s"] < runs[name]["cpu_s"]:
                     runs[name] = run
     # headline numbers from CPU time per step (see timed_run); wall times are printed beside
@@ -163,11 +170,16 @@ def main() -> int:
     print(f"ratio_vs_sph_taitwater_morris_molteni "
           f"{per_step['sph_taitwater_morris'] / per_step['wendland_newtonian_molteni']:.3f}")
     print(f"mpi2_speedup {base / per_step['wendland_newtonian_np2']:.3f}")
+    # 1 rank x 2 OpenMP threads (pair keyword threads 2) against 1 x 1, the paper scheme and edac
+    print(f"omp2_speedup {base / per_step['wendland_newtonian_omp2']:.3f}")
+    print(f"omp2_speedup_edac {per_step['wendland_edac'] / per_step['wendland_edac_omp2']:.3f}")
     wall = {k: v["loop_s"] / v["steps"] for k, v in runs.items()}
     print(f"wall-clock, same runs: ratio_vs_sph_taitwater_morris "
           f"{wall['sph_taitwater_morris'] / wall['wendland_newtonian']:.3f} ratio_vs_rheo "
           f"{wall['rheo'] / wall['wendland_newtonian']:.3f} mpi2_speedup "
-          f"{wall['wendland_newtonian'] / wall['wendland_newtonian_np2']:.3f}")
+          f"{wall['wendland_newtonian'] / wall['wendland_newtonian_np2']:.3f} omp2_speedup "
+          f"{wall['wendland_newtonian'] / wall['wendland_newtonian_omp2']:.3f} omp2_speedup_edac "
+          f"{wall['wendland_edac'] / wall['wendland_edac_omp2']:.3f}")
     print(f"particle_steps_per_s {args.n ** 3 / base:.4g}")
     # both schemes step at the same acoustic bound, so the cost per simulated R^2/nu is in the
     # same ratio as the cost per step
