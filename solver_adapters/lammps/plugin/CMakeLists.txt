@@ -68,6 +68,8 @@ if(PIPEBENCH_OPENMP AND OpenMP_CXX_FOUND)
     message(STATUS "OpenMP: ${OpenMP_CXX_FLAGS}")
   endif()
 else()
+  # the serial build ignores the passes' OpenMP pragmas by design
+  target_compile_options(sphwendlandplugin PRIVATE -Wno-unknown-pragmas)
   message(STATUS "OpenMP: not used, the plugin runs one thread per rank")
 endif()
 # LAMMPS autoloads files named *plugin.so from LAMMPS_PLUGIN_PATH

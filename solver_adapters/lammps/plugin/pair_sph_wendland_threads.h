@@ -44,6 +44,9 @@ template <class Body>
 void PairSPHWendland::threaded_rows(const int *first, int ntargets, const SumTarget *targets, Body body)
 {
   const int inum = list->inum;
+#ifndef _OPENMP
+  (void)first;    // a serial build runs one thread (settings() refuses more)
+#endif
   if (nthreads <= 1) {
     double *out[MAX_TARGETS];
     for (int k = 0; k < ntargets; k++) out[k] = targets[k].base;
