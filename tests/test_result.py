@@ -22,17 +22,20 @@ def test_failed_result_has_full_shape_and_roundtrips(config, tmp_path):
     assert back["r_signed"].values[0] < 0 < back["r_signed"].values[-1]
 
 
-@pytest.mark.parametrize("solver, case, ranks", [("openfoam", "newt_re100_ogrid", 2), ("openfoam", "newt_re20", 1),
-                                                 ("sph", "newt_re20", 3), ("sph_dem", "cs10_cmc", 2),
-                                                 ("cfd_dem", "cs10_cmc", 1)])
-def test_every_result_records_ranks_threads_and_cores(config, solver, case, ranks):
-    """cores = ranks x threads (one thread per rank): OpenFOAM's ranks from the case field
-    openfoam_ranks (the O-grid sets 2), the LAMMPS solvers' from the regime setting ranks."""
-    cfg = dict(config, presets={"smoke": {k: {r: dict(v, ranks=ranks) if k in ("sph", "sph_dem") else v
+@pytest.mark.parametrize("solver, case, ranks, threads", [
+    ("openfoam", "newt_re100_ogrid", 2, 1), ("openfoam", "newt_re20", 1, 1), ("sph", "newt_re20", 3, 1),
+    ("sph", "newt_re20", 2, 2), ("sph_dem", "cs10_cmc", 2, 1), ("cfd_dem", "cs10_cmc", 1, 1)])
+def test_every_result_records_ranks_threads_and_cores(config, solver, case, ranks, threads):
+    """cores = ranks x threads: OpenFOAM's ranks from the case field openfoam_ranks (the O-grid
+    sets 2), the LAMMPS solvers' from the regime setting ranks, sph's threads from its regime
+    setting threads (one thread per rank elsewhere)."""
+    extra = {"threads": threads} if threads > 1 else {}
+    cfg = dict(config, presets={"smoke": {k: {r: dict(v, ranks=ranks, **(extra if k == "sph" else {}))
+                                              if k in ("sph", "sph_dem") else v
                                               for r, v in regimes.items()}
                                           for k, regimes in config["presets"]["smoke"].items()}})
     attrs = base_attrs(build_scene(cfg, case, solver, "L0"))
-    assert (attrs["ranks"], attrs["threads"], attrs["cores"]) == (ranks, 1, ranks)
+    assert (attrs["ranks"], attrs["threads"], attrs["cores"]) == (ranks, threads, ranks * threads)
 
 
 def test_bad_status_and_missing_attrs_are_refused(config):
