@@ -37,6 +37,7 @@ sys.path.insert(0, str(ROOT))
 
 from pipebench.runner import run_logged  # noqa: E402
 from solver_adapters.lammps import plugin  # noqa: E402
+from solver_adapters.lammps.run import lammps_env  # noqa: E402
 from solver_adapters.lammps.sph_cases import venv_bin  # noqa: E402
 
 CUT = 2 * math.sqrt(3.0)  # 2h at coefh 1, dp 1
@@ -90,7 +91,7 @@ def timed_run(text: str, workdir: Path, nprocs: int = 1, threads: int = 1) -> di
     argv = [str(venv_bin("lmp")), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
     if nprocs > 1:
         argv = [str(venv_bin("mpiexec")), "-n", str(nprocs)] + argv
-    env = {"OMP_NUM_THREADS": "1", "LD_LIBRARY_PATH": str(Path(sys.prefix) / "lib")}
+    env = lammps_env()  # the pipe adapter's: one thread for LAMMPS itself, passive OpenMP waits
     outcome = run_logged(argv, workdir, workdir / "run.log", 1800, env=env)
     log = (workdir / "log.lammps").read_text()
     if outcome.returncode != 0:

@@ -346,13 +346,11 @@ THREAD_CASES = {
 
 
 @pytest.mark.parametrize("name", sorted(THREAD_CASES))
-def test_two_threads_reproduce_one(name, tmp_path, monkeypatch):
+def test_two_threads_reproduce_one(name, tmp_path):
     """paper WCSPH (Newtonian; HBP + SPS), EDAC with HBP, the EDAC pipe with mDBC walls and EDAC
     on 2 ranks x 2 threads agree with one thread on one rank to 1e-8 relative (measured: about
     1e-15, the pressure rate's 1e-12 relative where its scale is near zero)."""
     fluid, scene, ranks = THREAD_CASES[name]
-    if ranks > 1:  # 4 threads on CI's 2 cores: spinning waits would hold the cores the others need
-        monkeypatch.setenv("OMP_WAIT_POLICY", "PASSIVE")
     serial = run_input(scene(fluid), tmp_path / "t1")
     threaded = run_input(scene(SPHFluid(**{**fluid.__dict__, "threads": 2})), tmp_path / "t2", nprocs=ranks)
     layout = ("threads 2",) + (("1 by 2 by 1 MPI processor grid",) if ranks > 1 else ())

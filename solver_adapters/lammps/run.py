@@ -30,9 +30,13 @@ class SPHRun(RunRecord):
 
 
 def lammps_env():
-    """The LAMMPS Python module loads liblammps from <venv>/lib; one OpenMP thread."""
+    """The LAMMPS Python module loads liblammps from <venv>/lib; one OpenMP thread for LAMMPS
+    itself (the SPH pair passes take theirs from the pair keyword threads). Waiting threads sleep
+    (OMP_WAIT_POLICY passive unless set) rather than spin: runs share the node's cores with other
+    jobs, and a thread spinning at the end of a pass holds a core its descheduled partner needs."""
     lib = Path(sys.prefix) / "lib"
-    return {"LD_LIBRARY_PATH": f"{lib}:{os.environ.get('LD_LIBRARY_PATH', '')}", "OMP_NUM_THREADS": "1"}
+    return {"LD_LIBRARY_PATH": f"{lib}:{os.environ.get('LD_LIBRARY_PATH', '')}", "OMP_NUM_THREADS": "1",
+            "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY", "passive")}
 
 
 def mpi_launcher(ranks):

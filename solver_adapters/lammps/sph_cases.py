@@ -9,7 +9,6 @@ is a number formatted here or a keyword checked against a fixed set, never free 
 from __future__ import annotations
 
 import math
-import os
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -18,6 +17,7 @@ import numpy as np
 
 from pipebench.runner import run_logged
 from solver_adapters.lammps.plugin import plugin_path
+from solver_adapters.lammps.run import lammps_env
 
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz",
                 "rho", "pressure", "mu_eff", "shear_rate", "shepard", "drho")
@@ -354,9 +354,7 @@ def run_input(text: str, workdir: Path, nprocs: int = 1, budget_s: float = 300.0
     argv = [str(venv_bin("lmp")), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
     if nprocs > 1:
         argv = [str(venv_bin("mpiexec")), "-n", str(int(nprocs))] + argv
-    env = dict(os.environ)
-    env["LD_LIBRARY_PATH"] = f"{Path(sys.prefix) / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
-    env["OMP_NUM_THREADS"] = "1"
+    env = lammps_env()  # an overlay on this process's environment
     outcome = run_logged(argv, workdir, workdir / "run.log", budget_s, env=env)
     log = (workdir / "log.lammps").read_text() if (workdir / "log.lammps").exists() else ""
     if outcome.returncode != 0 or outcome.timed_out:
