@@ -9,7 +9,6 @@ is a number formatted here or a keyword checked against a fixed set, never free 
 from __future__ import annotations
 
 import math
-import os
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -18,6 +17,7 @@ import numpy as np
 
 from pipebench.runner import run_logged
 from solver_adapters.lammps.plugin import plugin_path
+from solver_adapters.lammps.run import lammps_env
 
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz",
                 "rho", "pressure", "mu_eff", "shear_rate", "shepard", "drho")
@@ -51,6 +51,7 @@ class SPHFluid:
     # deltaplus: shift_velocity (the flow's largest velocity), shift_factor, shift_cap, shift_ale
     deltaplus: tuple[float, float, float, str] = (1.0, 1.0, 0.5, "gradient")
     integrator: str = "half"  # fix sph/wendland/integrate: half-step or predicted density
+    threads: int = 1  # OpenMP threads of the pair passes (pair keyword `threads`, 1: not written)
 
     def h(self, dim: int) -> float:
         return self.coefh * math.sqrt(dim) * self.dp
@@ -78,7 +79,7 @@ def pair_style(fluid: SPHFluid, wall_types: int = 1) -> str:
             f"coefh {num(fluid.coefh)} delta {num(fluid.delta)} diffusion {fluid.diffusion} "
             f"gravity {g} {visc} sps {'yes' if fluid.sps else 'no'} shear_rate yes shepard yes "
             f"wall {fluid.wall} " + " ".join(f"wall_type {t}" for t in range(2, 2 + int(wall_types)))
-            + scheme_keywords(fluid))
+            + scheme_keywords(fluid) + (f" threads {int(fluid.threads)}" if fluid.threads != 1 else ""))
 
 
 def scheme_keywords(fluid: SPHFluid) -> str:
@@ -353,9 +354,7 @@ def run_input(text: str, workdir: Path, nprocs: int = 1, budget_s: float = 300.0
     argv = [str(venv_bin("lmp")), "-in", "in.lmp", "-log", "log.lammps", "-screen", "none"]
     if nprocs > 1:
         argv = [str(venv_bin("mpiexec")), "-n", str(int(nprocs))] + argv
-    env = dict(os.environ)
-    env["LD_LIBRARY_PATH"] = f"{Path(sys.prefix) / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
-    env["OMP_NUM_THREADS"] = "1"
+    env = lammps_env()  # an overlay on this process's environment
     outcome = run_logged(argv, workdir, workdir / "run.log", budget_s, env=env)
     log = (workdir / "log.lammps").read_text() if (workdir / "log.lammps").exists() else ""
     if outcome.returncode != 0 or outcome.timed_out:
