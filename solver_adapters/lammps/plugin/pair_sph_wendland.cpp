@@ -69,8 +69,8 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr),
     mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr),
     grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
-    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1),
-    lists_built(-1)
+    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
+    compact(1), lists_built(-1)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -661,47 +661,47 @@ void PairSPHWendland::wall_density_and_velocity()
   }
   const SumTarget sums[1] = {{node[0], NODE, true}};
   threaded_rows(node_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
-  double *nodes = out[0];
-  for (int ii = ii0; ii < ii1; ii++) {
-    const int i = list->ilist[ii];
-    const int iwall = is_wall[type[i]];
-    // a wall row sums into its own node locally; a fluid row adds to each wall neighbour's
-    double own[NODE] = {};
-    const Span js = node_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      if (iwall == is_wall[type[j]]) continue;
-      const int w = iwall ? i : j;
-      const int f = iwall ? j : i;
-      if (w >= nlocal && !newton) continue;
-      double y[3], rsq = 0.0;
-      for (int k = 0; k < 3; k++) {
-        y[k] = x[f][k] - (x[w][k] + gv[k][w]);
-        rsq += y[k] * y[k];
+    double *nodes = out[0];
+    for (int ii = ii0; ii < ii1; ii++) {
+      const int i = list->ilist[ii];
+      const int iwall = is_wall[type[i]];
+      // a wall row sums into its own node locally; a fluid row adds to each wall neighbour's
+      double own[NODE] = {};
+      const Span js = node_pairs(ii, i);
+      for (int jj = 0; jj < js.n; jj++) {
+        const int j = js.j[jj] & NEIGHMASK;
+        if (iwall == is_wall[type[j]]) continue;
+        const int w = iwall ? i : j;
+        const int f = iwall ? j : i;
+        if (w >= nlocal && !newton) continue;
+        double y[3], rsq = 0.0;
+        for (int k = 0; k < 3; k++) {
+          y[k] = x[f][k] - (x[w][k] + gv[k][w]);
+          rsq += y[k] * y[k];
+        }
+        if (rsq >= cutsq_k) continue;
+        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
+        const double wv = alpha * u3 * u * (2.0 * q + 1.0) * vol[f];
+        // scaled by h so every matrix entry is O(1) and det_min is dimensionless
+        const double fg = -fscale * u3 * h * vol[f];
+        double *s = iwall ? own : nodes + static_cast<size_t>(w) * NODE;
+        const double ff = e ? field[f] / e[f] : field[f];
+        const double *vf = vest[f];
+        s[0] += wv;
+        s[16] += ff * wv;
+        for (int c = 0; c < 3; c++) s[20 + 4 * c] += vf[c] * wv;
+        for (int k = 0; k < 3; k++) {
+          const double yh = y[k] * inv_h, gk = fg * y[k];
+          s[1 + k] += yh * wv;
+          s[4 * (1 + k)] += gk;
+          s[17 + k] += ff * gk;
+          for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vf[c] * gk;
+          for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] * inv_h;
+        }
       }
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
-      const double wv = alpha * u3 * u * (2.0 * q + 1.0) * vol[f];
-      // scaled by h so every matrix entry is O(1) and det_min is dimensionless
-      const double fg = -fscale * u3 * h * vol[f];
-      double *s = iwall ? own : nodes + static_cast<size_t>(w) * NODE;
-      const double ff = e ? field[f] / e[f] : field[f];
-      const double *vf = vest[f];
-      s[0] += wv;
-      s[16] += ff * wv;
-      for (int c = 0; c < 3; c++) s[20 + 4 * c] += vf[c] * wv;
-      for (int k = 0; k < 3; k++) {
-        const double yh = y[k] * inv_h, gk = fg * y[k];
-        s[1 + k] += yh * wv;
-        s[4 * (1 + k)] += gk;
-        s[17 + k] += ff * gk;
-        for (int c = 0; c < 3; c++) s[21 + 4 * c + k] += vf[c] * gk;
-        for (int l = 0; l < 3; l++) s[4 * (1 + k) + 1 + l] += gk * y[l] * inv_h;
-      }
+      if (iwall)
+        for (int k = 0; k < NODE; k++) nodes[static_cast<size_t>(i) * NODE + k] += own[k];
     }
-    if (iwall)
-      for (int k = 0; k < NODE; k++) nodes[static_cast<size_t>(i) * NODE + k] += own[k];
-  }
   });
   if (force->newton_pair) {
     comm_stage = REV_NODE;
@@ -808,67 +808,68 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
 
   const SumTarget sums[1] = {{grad[0], GRAD, false}};
   threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
-  double *grads = out[0];
-  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
-  alignas(64) double volj[BLOCK], use[BLOCK], p[NC + 1][BLOCK];
-  int jidx[BLOCK];
-  for (int ii = ii0; ii < ii1; ii++) {
-    const int i = list->ilist[ii];
-    const State &si = st[i];
-    const int iwall = WALLS ? wall[i] : 0;
-    const double voli = si.m * si.inv_rho;
-    double gi[NC + 1] = {};
-    if (SHEP) gi[NC] = alpha * voli;
-    const Span js = near_pairs(ii, i);
-    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
-      const int nb = std::min(BLOCK, js.n - j0);
-      for (int k = 0; k < nb; k++) {
-        const int j = js.j[j0 + k] & NEIGHMASK;
-        const State &sj = st[j];
-        jidx[k] = j;
-        dx[k] = si.x - sj.x;
-        dy[k] = si.y - sj.y;
-        dz[k] = si.z - sj.z;
-        ux[k] = sj.vvx - si.vvx;
-        uy[k] = sj.vvy - si.vvy;
-        uz[k] = sj.vvz - si.vvz;
-        volj[k] = sj.m * sj.inv_rho;
-        use[k] = (WALLS && iwall && wall[j]) ? 0.0 : 1.0;
-      }
-      for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = ux[k] = uy[k] = uz[k] = volj[k] = use[k] = 0.0;
-      for (int k = 0; k < BLOCK; k++) {
-        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-        const double inside = rsq < cutsq_k ? use[k] : 0.0;
-        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u * inside;
-        const double F = fs * u3;
-        const double fx = ux[k] * F, fy = uy[k] * F;
-        p[0][k] = fx * dx[k];
-        p[1][k] = fy * dy[k];
-        if (DIM == 2) {
-          p[2][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
-        } else {
-          const double fz = uz[k] * F;
-          p[2][k] = fz * dz[k];
-          p[3][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
-          p[4][k] = 0.5 * (fx * dz[k] + fz * dx[k]);
-          p[5][k] = 0.5 * (fy * dz[k] + fz * dy[k]);
+    double *grads = out[0];
+    alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
+    alignas(64) double volj[BLOCK], use[BLOCK], p[NC + 1][BLOCK];
+    int jidx[BLOCK];
+    for (int ii = ii0; ii < ii1; ii++) {
+      const int i = list->ilist[ii];
+      const State &si = st[i];
+      const int iwall = WALLS ? wall[i] : 0;
+      const double voli = si.m * si.inv_rho;
+      double gi[NC + 1] = {};
+      if (SHEP) gi[NC] = alpha * voli;
+      const Span js = near_pairs(ii, i);
+      for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+        const int nb = std::min(BLOCK, js.n - j0);
+        for (int k = 0; k < nb; k++) {
+          const int j = js.j[j0 + k] & NEIGHMASK;
+          const State &sj = st[j];
+          jidx[k] = j;
+          dx[k] = si.x - sj.x;
+          dy[k] = si.y - sj.y;
+          dz[k] = si.z - sj.z;
+          ux[k] = sj.vvx - si.vvx;
+          uy[k] = sj.vvy - si.vvy;
+          uz[k] = sj.vvz - si.vvz;
+          volj[k] = sj.m * sj.inv_rho;
+          use[k] = (WALLS && iwall && wall[j]) ? 0.0 : 1.0;
         }
-        if (SHEP) p[NC][k] = a * u3 * u * (2.0 * q + 1.0);
-      }
-      for (int k = 0; k < nb; k++) {
-        for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
-        const int j = jidx[k];
-        if (newton || j < nlocal) {
-          double *gj = grads + static_cast<size_t>(j) * GRAD;
-          for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
-          if (SHEP) gj[6] += voli * p[NC][k];
+        for (int k = nb; k < BLOCK; k++)
+          dx[k] = dy[k] = dz[k] = ux[k] = uy[k] = uz[k] = volj[k] = use[k] = 0.0;
+        for (int k = 0; k < BLOCK; k++) {
+          const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+          const double inside = rsq < cutsq_k ? use[k] : 0.0;
+          const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u * inside;
+          const double F = fs * u3;
+          const double fx = ux[k] * F, fy = uy[k] * F;
+          p[0][k] = fx * dx[k];
+          p[1][k] = fy * dy[k];
+          if (DIM == 2) {
+            p[2][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
+          } else {
+            const double fz = uz[k] * F;
+            p[2][k] = fz * dz[k];
+            p[3][k] = 0.5 * (fx * dy[k] + fy * dx[k]);
+            p[4][k] = 0.5 * (fx * dz[k] + fz * dx[k]);
+            p[5][k] = 0.5 * (fy * dz[k] + fz * dy[k]);
+          }
+          if (SHEP) p[NC][k] = a * u3 * u * (2.0 * q + 1.0);
+        }
+        for (int k = 0; k < nb; k++) {
+          for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
+          const int j = jidx[k];
+          if (newton || j < nlocal) {
+            double *gj = grads + static_cast<size_t>(j) * GRAD;
+            for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
+            if (SHEP) gj[6] += voli * p[NC][k];
+          }
         }
       }
+      double *g = grads + static_cast<size_t>(i) * GRAD;
+      for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
+      g[6] += gi[NC];
     }
-    double *g = grads + static_cast<size_t>(i) * GRAD;
-    for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
-    g[6] += gi[NC];
-  }
   });
 }
 
@@ -1069,139 +1070,139 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
 
   const SumTarget sums[2] = {{atom->f[0], 3, false}, {atom->drho, 1, false}};
   threaded_rows(near_offsets(), 2, sums, [&](int ii0, int ii1, double *const *out) {
-  double *f = out[0], *drho = out[1];
-  Block b;
-  alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
-  alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
-  alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+    double *f = out[0], *drho = out[1];
+    Block b;
+    alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+    alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
+    alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
 
-  for (int ii = ii0; ii < ii1; ii++) {
-    const int i = list->ilist[ii];
-    const State &si = st[i];
-    const int iwall = WALLS ? wall[i] : 0;
-    // walls: no-slip velocity in the viscous term, their own velocity in continuity
-    const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p;
-    const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.aux2;
-    const double mi = si.m, voli = mi * inv_rhoi;
-    const double inv_pbi = si.aux;
-    const double mui = si.mu;
-    const double *taui = tau[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
-    const Span js = near_pairs(ii, i);
-    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
-      const int nb = std::min(BLOCK, js.n - j0);
-      for (int k = 0; k < nb; k++) {
-        const int j = js.j[j0 + k] & NEIGHMASK;
-        const State &sj = st[j];
-        const int jwall = WALLS ? wall[j] : 0;
-        b.gather(k, j, si, sj);
-        if (DIFF >= 2) auxj[k] = sj.aux;
-        // without walls or porosity the two velocities and the two densities are the same
-        if (POROUS) trj[k] = sj.aux2;
-        epj[k] = POROUS ? eps[j] : 1.0;
-        if (WALLS) {
-          dcx[k] = si.vcx - sj.vcx;
-          dcy[k] = si.vcy - sj.vcy;
-          dcz[k] = si.vcz - sj.vcz;
-        }
-        use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
-        fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
-        if (VARVISC) {
-          // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
-          const double muj = jwall ? mui : sj.mu;
-          v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
-        }
-        if (SPS) {
-          // walls carry no SPS stress
-          for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
-        }
-      }
-      for (int k = nb; k < BLOCK; k++) {
-        b.pad(k);
-        dcx[k] = dcy[k] = dcz[k] = auxj[k] = v4[k] = use[k] = fluid[k] = 0.0;
-        trj[k] = epj[k] = 1.0;
-        if (SPS)
-          for (int c = 0; c < 6; c++) t[c][k] = 0.0;
-      }
-      for (int k = 0; k < BLOCK; k++) {
-        const double r2 = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
-        const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
-        // grad_i W_ij = F (x_i - x_j)
-        const double inside = r2 < cutsq_k ? use[k] : 0.0;
-        const double F = fs * u * u * u * inside;
-        const double rr = inv_rhoi * b.irj[k];
-        // eq. 15 symmetric pressure term
-        const double fpair = -(pi + b.pj[k]) * rr * F;
-        // eq. 17 first term; POROUS: 2 / (eps_i + eps_j) turns eps div tau of the
-        // superficial sums into div tau
-        const double visc = (VARVISC ? v4[k] : visc0) * F * r2 / ((rhoi + b.rhoj[k]) * (r2 + eta2)) *
-            (POROUS ? 2.0 / (epsi + epj[k]) : 1.0);
-        double fx = fpair * b.dx[k] + visc * b.dvx[k];
-        double fy = fpair * b.dy[k] + visc * b.dvy[k];
-        double fz = fpair * b.dz[k] + visc * b.dvz[k];
-        if (SPS) {
-          // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W
-          const double sc = rr * F;
-          fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
-          fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
-          fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
-        }
-        const double mm = mi * b.mj[k];
-        ofx[k] = mm * fx;
-        ofy[k] = mm * fy;
-        ofz[k] = mm * fz;
-        // eq. 12 first term
-        const double vdx = WALLS ? dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k]
-                                 : b.dvx[k] * b.dx[k] + b.dvy[k] * b.dy[k] + b.dvz[k] * b.dz[k];
-        double drho_i = b.mj[k] * F * vdx, drho_j = mi * F * vdx;
-        if (DIFF > 0) {
-          // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
-          // The hydrostatic density step is the Tait EOS's answer to the pressure step of
-          // eq. 13, about each particle's own state: rho_a [(1 + dP/(P_a + B))^(1/gamma) - 1].
-          // A hydrostatic Tait column is then an exact fixed point; the form about rho0 pulls
-          // the density towards a linear profile.
-          double hji = 0.0, hij = 0.0;
-          if (DIFF >= 2) {
-            const double gdx = g[0] * b.dx[k] + g[1] * b.dy[k] + g[2] * b.dz[k];    // P^H_j - P^H_i = -gdx
-            if (DIFF == 2) {
-              hji = trhoi * tait_series(-gdx * inv_pbi);
-              hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
-            } else {
-              hji = trhoi * tait_step(-gdx * inv_pbi);
-              hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_step(gdx * auxj[k]);
-            }
+    for (int ii = ii0; ii < ii1; ii++) {
+      const int i = list->ilist[ii];
+      const State &si = st[i];
+      const int iwall = WALLS ? wall[i] : 0;
+      // walls: no-slip velocity in the viscous term, their own velocity in continuity
+      const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p;
+      const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.aux2;
+      const double mi = si.m, voli = mi * inv_rhoi;
+      const double inv_pbi = si.aux;
+      const double mui = si.mu;
+      const double *taui = tau[i];
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+      const Span js = near_pairs(ii, i);
+      for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+        const int nb = std::min(BLOCK, js.n - j0);
+        for (int k = 0; k < nb; k++) {
+          const int j = js.j[j0 + k] & NEIGHMASK;
+          const State &sj = st[j];
+          const int jwall = WALLS ? wall[j] : 0;
+          b.gather(k, j, si, sj);
+          if (DIFF >= 2) auxj[k] = sj.aux;
+          // without walls or porosity the two velocities and the two densities are the same
+          if (POROUS) trj[k] = sj.aux2;
+          epj[k] = POROUS ? eps[j] : 1.0;
+          if (WALLS) {
+            dcx[k] = si.vcx - sj.vcx;
+            dcy[k] = si.vcy - sj.vcy;
+            dcz[k] = si.vcz - sj.vcz;
           }
-          // POROUS: the true density diffuses; eps turns its rate into the superficial one's
-          const double volj = b.mj[k] * b.irj[k];
-          const double hdf = hd * F * fluid[k];
-          const double trhoj = POROUS ? trj[k] : b.rhoj[k];
-          drho_i -= hdf * (trhoj - trhoi - hji) * volj * epsi;
-          drho_j -= hdf * (trhoi - trhoj - hij) * voli * epj[k];
+          use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
+          fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
+          if (VARVISC) {
+            // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
+            const double muj = jwall ? mui : sj.mu;
+            v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+          }
+          if (SPS) {
+            // walls carry no SPS stress
+            for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
+          }
         }
-        odi[k] = drho_i;
-        odj[k] = drho_j;
-      }
-      for (int k = 0; k < nb; k++) {
-        fxi += ofx[k];
-        fyi += ofy[k];
-        fzi += ofz[k];
-        drhoi += odi[k];
-        const int j = b.jidx[k];
-        if (newton || j < nlocal) {
-          double *fj = f + 3 * static_cast<size_t>(j);
-          fj[0] -= ofx[k];
-          fj[1] -= ofy[k];
-          fj[2] -= ofz[k];
-          drho[j] += odj[k];
+        for (int k = nb; k < BLOCK; k++) {
+          b.pad(k);
+          dcx[k] = dcy[k] = dcz[k] = auxj[k] = v4[k] = use[k] = fluid[k] = 0.0;
+          trj[k] = epj[k] = 1.0;
+          if (SPS)
+            for (int c = 0; c < 6; c++) t[c][k] = 0.0;
+        }
+        for (int k = 0; k < BLOCK; k++) {
+          const double r2 = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+          const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
+          // grad_i W_ij = F (x_i - x_j)
+          const double inside = r2 < cutsq_k ? use[k] : 0.0;
+          const double F = fs * u * u * u * inside;
+          const double rr = inv_rhoi * b.irj[k];
+          // eq. 15 symmetric pressure term
+          const double fpair = -(pi + b.pj[k]) * rr * F;
+          // eq. 17 first term; POROUS: 2 / (eps_i + eps_j) turns eps div tau of the
+          // superficial sums into div tau
+          const double visc = (VARVISC ? v4[k] : visc0) * F * r2 / ((rhoi + b.rhoj[k]) * (r2 + eta2)) *
+              (POROUS ? 2.0 / (epsi + epj[k]) : 1.0);
+          double fx = fpair * b.dx[k] + visc * b.dvx[k];
+          double fy = fpair * b.dy[k] + visc * b.dvy[k];
+          double fz = fpair * b.dz[k] + visc * b.dvz[k];
+          if (SPS) {
+            // eq. 17 second term, (tau_a + tau_b) / (rho_a rho_b) . grad W
+            const double sc = rr * F;
+            fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
+            fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
+            fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
+          }
+          const double mm = mi * b.mj[k];
+          ofx[k] = mm * fx;
+          ofy[k] = mm * fy;
+          ofz[k] = mm * fz;
+          // eq. 12 first term
+          const double vdx = WALLS ? dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k]
+                                   : b.dvx[k] * b.dx[k] + b.dvy[k] * b.dy[k] + b.dvz[k] * b.dz[k];
+          double drho_i = b.mj[k] * F * vdx, drho_j = mi * F * vdx;
+          if (DIFF > 0) {
+            // eq. 12-13 density diffusion between fluid particles; (x_b - x_a).grad_a W = -F r^2.
+            // The hydrostatic density step is the Tait EOS's answer to the pressure step of
+            // eq. 13, about each particle's own state: rho_a [(1 + dP/(P_a + B))^(1/gamma) - 1].
+            // A hydrostatic Tait column is then an exact fixed point; the form about rho0 pulls
+            // the density towards a linear profile.
+            double hji = 0.0, hij = 0.0;
+            if (DIFF >= 2) {
+              const double gdx = g[0] * b.dx[k] + g[1] * b.dy[k] + g[2] * b.dz[k];    // P^H_j - P^H_i = -gdx
+              if (DIFF == 2) {
+                hji = trhoi * tait_series(-gdx * inv_pbi);
+                hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_series(gdx * auxj[k]);    // aux = 1 / (P_j + B)
+              } else {
+                hji = trhoi * tait_step(-gdx * inv_pbi);
+                hij = (POROUS ? trj[k] : b.rhoj[k]) * tait_step(gdx * auxj[k]);
+              }
+            }
+            // POROUS: the true density diffuses; eps turns its rate into the superficial one's
+            const double volj = b.mj[k] * b.irj[k];
+            const double hdf = hd * F * fluid[k];
+            const double trhoj = POROUS ? trj[k] : b.rhoj[k];
+            drho_i -= hdf * (trhoj - trhoi - hji) * volj * epsi;
+            drho_j -= hdf * (trhoi - trhoj - hij) * voli * epj[k];
+          }
+          odi[k] = drho_i;
+          odj[k] = drho_j;
+        }
+        for (int k = 0; k < nb; k++) {
+          fxi += ofx[k];
+          fyi += ofy[k];
+          fzi += ofz[k];
+          drhoi += odi[k];
+          const int j = b.jidx[k];
+          if (newton || j < nlocal) {
+            double *fj = f + 3 * static_cast<size_t>(j);
+            fj[0] -= ofx[k];
+            fj[1] -= ofy[k];
+            fj[2] -= ofz[k];
+            drho[j] += odj[k];
+          }
         }
       }
+      double *fi = f + 3 * static_cast<size_t>(i);
+      fi[0] += fxi;
+      fi[1] += fyi;
+      fi[2] += fzi;
+      drho[i] += drhoi;
     }
-    double *fi = f + 3 * static_cast<size_t>(i);
-    fi[0] += fxi;
-    fi[1] += fyi;
-    fi[2] += fzi;
-    drho[i] += drhoi;
-  }
   });
 }
 

@@ -122,7 +122,8 @@ class PairSPHWendland : public Pair {
     bool walls_only;
   };
   std::vector<std::vector<double>> thread_sums;    // thread t > 0: its copies of a pass's sums
-  template <class Body> void threaded_rows(const int *first, int ntargets, const SumTarget *targets, Body body);
+  template <class Body>
+  void threaded_rows(const int *first, int ntargets, const SumTarget *targets, Body body);
   const int *near_offsets() const { return compact ? near_first.data() : nullptr; }
   const int *node_offsets() const { return compact ? node_first.data() : nullptr; }
   // per-atom state of the pair passes packed into one 128-byte record per atom (owned and

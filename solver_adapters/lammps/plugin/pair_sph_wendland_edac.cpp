@@ -134,42 +134,42 @@ void PairSPHWendland::summation_density()
   for (int i = 0; i < nall; i++) nsum[i] = 0.0;
   const SumTarget sums[1] = {{nsum, 1, false}};
   threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
-  double *ns = out[0];
-  alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], use[BLOCK], w[BLOCK];
-  int jidx[BLOCK], toj[BLOCK];
-  for (int ii = ii0; ii < ii1; ii++) {
-    const int i = list->ilist[ii];
-    const int iwall = wall[type[i]];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double mi = rmass ? rmass[i] : mass[type[i]];
-    double si = 0.0;
-    const Span js = near_pairs(ii, i);
-    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
-      const int nb = std::min(BLOCK, js.n - j0);
-      for (int k = 0; k < nb; k++) {
-        const int j = js.j[j0 + k] & NEIGHMASK;
-        const int jwall = wall[type[j]];
-        jidx[k] = j;
-        toj[k] = !jwall && (newton || j < nlocal);
-        dx[k] = xi - x[j][0];
-        dy[k] = yi - x[j][1];
-        dz[k] = zi - x[j][2];
-        mj[k] = rmass ? rmass[j] : mass[type[j]];
-        use[k] = (iwall && jwall) ? 0.0 : 1.0;
+    double *ns = out[0];
+    alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], use[BLOCK], w[BLOCK];
+    int jidx[BLOCK], toj[BLOCK];
+    for (int ii = ii0; ii < ii1; ii++) {
+      const int i = list->ilist[ii];
+      const int iwall = wall[type[i]];
+      const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+      const double mi = rmass ? rmass[i] : mass[type[i]];
+      double si = 0.0;
+      const Span js = near_pairs(ii, i);
+      for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+        const int nb = std::min(BLOCK, js.n - j0);
+        for (int k = 0; k < nb; k++) {
+          const int j = js.j[j0 + k] & NEIGHMASK;
+          const int jwall = wall[type[j]];
+          jidx[k] = j;
+          toj[k] = !jwall && (newton || j < nlocal);
+          dx[k] = xi - x[j][0];
+          dy[k] = yi - x[j][1];
+          dz[k] = zi - x[j][2];
+          mj[k] = rmass ? rmass[j] : mass[type[j]];
+          use[k] = (iwall && jwall) ? 0.0 : 1.0;
+        }
+        for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = mj[k] = use[k] = 0.0;
+        for (int k = 0; k < BLOCK; k++) {
+          const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+          const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u2 = u * u;
+          w[k] = a * u2 * u2 * (2.0 * q + 1.0) * (rsq < cutsq_k ? use[k] : 0.0);
+        }
+        for (int k = 0; k < nb; k++) {
+          si += mj[k] * w[k];
+          if (toj[k]) ns[jidx[k]] += mi * w[k];
+        }
       }
-      for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = mj[k] = use[k] = 0.0;
-      for (int k = 0; k < BLOCK; k++) {
-        const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u2 = u * u;
-        w[k] = a * u2 * u2 * (2.0 * q + 1.0) * (rsq < cutsq_k ? use[k] : 0.0);
-      }
-      for (int k = 0; k < nb; k++) {
-        si += mj[k] * w[k];
-        if (toj[k]) ns[jidx[k]] += mi * w[k];
-      }
+      if (!iwall) ns[i] += si;
     }
-    if (!iwall) ns[i] += si;
-  }
   });
   if (force->newton_pair) {
     comm_stage = REV_SUM;
@@ -202,142 +202,143 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
   const unsigned char *wall = wall_atom.data();
 
   // ahat: G_a (columns 0-2) and the average pressure's sums (3, 4)
-  const SumTarget sums[3] = {{atom->f[0], 3, false}, {atom->desph, 1, false}, {GSUM ? ahat[0] : nullptr, 5, false}};
+  const SumTarget sums[3] = {
+      {atom->f[0], 3, false}, {atom->desph, 1, false}, {GSUM ? ahat[0] : nullptr, 5, false}};
   threaded_rows(near_offsets(), GSUM ? 3 : 2, sums, [&](int ii0, int ii1, double *const *out) {
-  double *f = out[0], *dp_dt = out[1], *ah = GSUM ? out[2] : nullptr;
-  Block b;
-  alignas(64) double imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
-  alignas(64) double dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
-  alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
-  alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
-  int jfluid[BLOCK];
+    double *f = out[0], *dp_dt = out[1], *ah = GSUM ? out[2] : nullptr;
+    Block b;
+    alignas(64) double imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
+    alignas(64) double dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
+    alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+    alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
+    int jfluid[BLOCK];
 
-  for (int ii = ii0; ii < ii1; ii++) {
-    const int i = list->ilist[ii];
-    const State &si = st[i];
-    const int iwall = wall[i];
-    // viscous term: the no-slip wall velocity (vv); pressure equation: the wall's own (vc)
-    const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu;
-    const double mi = si.m, voli = si.aux, inv_mi = 1.0 / mi;
-    const double *taui = tau[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
-    double pavgi = 0.0, ncounti = 0.0;
-    const Span js = near_pairs(ii, i);
-    for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
-      const int nb = std::min(BLOCK, js.n - j0);
-      for (int k = 0; k < nb; k++) {
-        const int j = js.j[j0 + k] & NEIGHMASK;
-        const State &sj = st[j];
-        const int jwall = wall[j];
-        b.gather(k, j, si, sj);
-        jfluid[k] = !jwall;
-        imj[k] = sj.aux2;
-        volj[k] = sj.aux;
-        dcx[k] = si.vcx - sj.vcx;
-        dcy[k] = si.vcy - sj.vcy;
-        dcz[k] = si.vcz - sj.vcz;
-        use[k] = (iwall && jwall) ? 0.0 : 1.0;
-        if (VARVISC) {
-          const double muj = jwall ? mui : sj.mu;
-          v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+    for (int ii = ii0; ii < ii1; ii++) {
+      const int i = list->ilist[ii];
+      const State &si = st[i];
+      const int iwall = wall[i];
+      // viscous term: the no-slip wall velocity (vv); pressure equation: the wall's own (vc)
+      const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu;
+      const double mi = si.m, voli = si.aux, inv_mi = 1.0 / mi;
+      const double *taui = tau[i];
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
+      double pavgi = 0.0, ncounti = 0.0;
+      const Span js = near_pairs(ii, i);
+      for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+        const int nb = std::min(BLOCK, js.n - j0);
+        for (int k = 0; k < nb; k++) {
+          const int j = js.j[j0 + k] & NEIGHMASK;
+          const State &sj = st[j];
+          const int jwall = wall[j];
+          b.gather(k, j, si, sj);
+          jfluid[k] = !jwall;
+          imj[k] = sj.aux2;
+          volj[k] = sj.aux;
+          dcx[k] = si.vcx - sj.vcx;
+          dcy[k] = si.vcy - sj.vcy;
+          dcz[k] = si.vcz - sj.vcz;
+          use[k] = (iwall && jwall) ? 0.0 : 1.0;
+          if (VARVISC) {
+            const double muj = jwall ? mui : sj.mu;
+            v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+          }
+          if (SPS)
+            for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
         }
-        if (SPS)
-          for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
-      }
-      for (int k = nb; k < BLOCK; k++) {
-        b.pad(k);
-        dcx[k] = dcy[k] = dcz[k] = v4[k] = use[k] = 0.0;
-        imj[k] = volj[k] = 1.0;
-        if (SPS)
-          for (int c = 0; c < 6; c++) t[c][k] = 0.0;
-      }
-      for (int k = 0; k < BLOCK; k++) {
-        const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
-        const double inside = rsq < cutsq_k ? use[k] : 0.0;
-        const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
-        const double F = fs * u * u * u * inside;    // grad_i W_ij = F (x_i - x_j)
-        const double vv = voli * voli + volj[k] * volj[k];
-        // 1/(rho_a + rho_b) and 1/(r^2 + eta^2) from one division
-        const double rsum = rhoi + b.rhoj[k], reg = rsq + eta2, inv_both = 1.0 / (rsum * reg);
-        const double inv_rsum = reg * inv_both, inv_reg = rsum * inv_both;
-        const double pij = (b.rhoj[k] * pi + rhoi * b.pj[k]) * inv_rsum;
-        const double fpair = -vv * pij * F;
-        const double mm = mi * b.mj[k];
-        const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg;
-        double fx = fpair * b.dx[k] + visc * b.dvx[k];
-        double fy = fpair * b.dy[k] + visc * b.dvy[k];
-        double fz = fpair * b.dz[k] + visc * b.dvz[k];
-        if (SPS) {
-          const double sc = mm * F * inv_rhoi * b.irj[k];
-          fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
-          fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
-          fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
+        for (int k = nb; k < BLOCK; k++) {
+          b.pad(k);
+          dcx[k] = dcy[k] = dcz[k] = v4[k] = use[k] = 0.0;
+          imj[k] = volj[k] = 1.0;
+          if (SPS)
+            for (int c = 0; c < 6; c++) t[c][k] = 0.0;
         }
-        ofx[k] = fx;
-        ofy[k] = fy;
-        ofz[k] = fz;
-        const double vdx = dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k];
-        const double damp = nu_e2 * rhoi * b.rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - b.pj[k]);
-        const double cdiv = c2 * F * vdx;
-        odi[k] = rhoi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
-        odj[k] = b.rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
-        if (GSUM) {
-          ogx[k] = vv * F * b.dx[k];
-          ogy[k] = vv * F * b.dy[k];
-          ogz[k] = vv * F * b.dz[k];
-        }
-        if (BQL) use[k] = inside;    // the average pressure's pair count
-      }
-      for (int k = 0; k < nb; k++) {
-        fxi += ofx[k];
-        fyi += ofy[k];
-        fzi += ofz[k];
-        dpi += odi[k];
-        if (BQL) {
-          pavgi += use[k] * b.pj[k];
-          ncounti += use[k];
-        }
-        if (GSUM) {
-          gxi += ogx[k];
-          gyi += ogy[k];
-          gzi += ogz[k];
-        }
-        const int j = b.jidx[k];
-        if (jfluid[k] && (newton || j < nlocal)) {
-          double *fj = f + 3 * static_cast<size_t>(j);
-          fj[0] -= ofx[k];
-          fj[1] -= ofy[k];
-          fj[2] -= ofz[k];
-          dp_dt[j] += odj[k];
+        for (int k = 0; k < BLOCK; k++) {
+          const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+          const double inside = rsq < cutsq_k ? use[k] : 0.0;
+          const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
+          const double F = fs * u * u * u * inside;    // grad_i W_ij = F (x_i - x_j)
+          const double vv = voli * voli + volj[k] * volj[k];
+          // 1/(rho_a + rho_b) and 1/(r^2 + eta^2) from one division
+          const double rsum = rhoi + b.rhoj[k], reg = rsq + eta2, inv_both = 1.0 / (rsum * reg);
+          const double inv_rsum = reg * inv_both, inv_reg = rsum * inv_both;
+          const double pij = (b.rhoj[k] * pi + rhoi * b.pj[k]) * inv_rsum;
+          const double fpair = -vv * pij * F;
+          const double mm = mi * b.mj[k];
+          const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg;
+          double fx = fpair * b.dx[k] + visc * b.dvx[k];
+          double fy = fpair * b.dy[k] + visc * b.dvy[k];
+          double fz = fpair * b.dz[k] + visc * b.dvz[k];
+          if (SPS) {
+            const double sc = mm * F * inv_rhoi * b.irj[k];
+            fx += sc * (t[0][k] * b.dx[k] + t[3][k] * b.dy[k] + t[4][k] * b.dz[k]);
+            fy += sc * (t[3][k] * b.dx[k] + t[1][k] * b.dy[k] + t[5][k] * b.dz[k]);
+            fz += sc * (t[4][k] * b.dx[k] + t[5][k] * b.dy[k] + t[2][k] * b.dz[k]);
+          }
+          ofx[k] = fx;
+          ofy[k] = fy;
+          ofz[k] = fz;
+          const double vdx = dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k];
+          const double damp = nu_e2 * rhoi * b.rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - b.pj[k]);
+          const double cdiv = c2 * F * vdx;
+          odi[k] = rhoi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
+          odj[k] = b.rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
           if (GSUM) {
-            double *aj = ah + 5 * static_cast<size_t>(j);
-            aj[0] -= ogx[k];
-            aj[1] -= ogy[k];
-            aj[2] -= ogz[k];
-            if (BQL) {
-              aj[3] += use[k] * pi;
-              aj[4] += use[k];
+            ogx[k] = vv * F * b.dx[k];
+            ogy[k] = vv * F * b.dy[k];
+            ogz[k] = vv * F * b.dz[k];
+          }
+          if (BQL) use[k] = inside;    // the average pressure's pair count
+        }
+        for (int k = 0; k < nb; k++) {
+          fxi += ofx[k];
+          fyi += ofy[k];
+          fzi += ofz[k];
+          dpi += odi[k];
+          if (BQL) {
+            pavgi += use[k] * b.pj[k];
+            ncounti += use[k];
+          }
+          if (GSUM) {
+            gxi += ogx[k];
+            gyi += ogy[k];
+            gzi += ogz[k];
+          }
+          const int j = b.jidx[k];
+          if (jfluid[k] && (newton || j < nlocal)) {
+            double *fj = f + 3 * static_cast<size_t>(j);
+            fj[0] -= ofx[k];
+            fj[1] -= ofy[k];
+            fj[2] -= ofz[k];
+            dp_dt[j] += odj[k];
+            if (GSUM) {
+              double *aj = ah + 5 * static_cast<size_t>(j);
+              aj[0] -= ogx[k];
+              aj[1] -= ogy[k];
+              aj[2] -= ogz[k];
+              if (BQL) {
+                aj[3] += use[k] * pi;
+                aj[4] += use[k];
+              }
             }
           }
         }
       }
-    }
-    if (iwall) continue;    // wall particles carry no force, pressure rate or shift
-    double *fi = f + 3 * static_cast<size_t>(i);
-    fi[0] += fxi;
-    fi[1] += fyi;
-    fi[2] += fzi;
-    dp_dt[i] += dpi;
-    if (GSUM) {
-      double *ai = ah + 5 * static_cast<size_t>(i);
-      ai[0] += gxi;
-      ai[1] += gyi;
-      ai[2] += gzi;
-      if (BQL) {
-        ai[3] += pavgi;
-        ai[4] += ncounti;
+      if (iwall) continue;    // wall particles carry no force, pressure rate or shift
+      double *fi = f + 3 * static_cast<size_t>(i);
+      fi[0] += fxi;
+      fi[1] += fyi;
+      fi[2] += fzi;
+      dp_dt[i] += dpi;
+      if (GSUM) {
+        double *ai = ah + 5 * static_cast<size_t>(i);
+        ai[0] += gxi;
+        ai[1] += gyi;
+        ai[2] += gzi;
+        if (BQL) {
+          ai[3] += pavgi;
+          ai[4] += ncounti;
+        }
       }
     }
-  }
   });
 }

@@ -90,12 +90,14 @@ void PairSPHWendland::threaded_rows(const int *first, int ntargets, const SumTar
       for (int s = 1; s < nt; s++) {
         const double *src = thread_sums[s].data() + offset[k];
         if (!targets[k].walls_only) {
-          for (size_t c = static_cast<size_t>(i0) * nc; c < static_cast<size_t>(i1) * nc; c++) dst[c] += src[c];
+          for (size_t c = static_cast<size_t>(i0) * nc; c < static_cast<size_t>(i1) * nc; c++)
+            dst[c] += src[c];
           continue;
         }
         for (int i = i0; i < i1; i++)
           if (wall[type[i]])
-            for (int c = 0; c < nc; c++) dst[static_cast<size_t>(i) * nc + c] += src[static_cast<size_t>(i) * nc + c];
+            for (int c = 0; c < nc; c++)
+              dst[static_cast<size_t>(i) * nc + c] += src[static_cast<size_t>(i) * nc + c];
       }
     }
   }
