@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from solver_adapters.lammps import plugin
-from solver_adapters.lammps.sph_dem_cases import (Coupled, box, difelice_drag, garside_n, hasimoto,
+from solver_adapters.lammps.sph_dem_cases import (Coupled, box, difelice_drag, garside_n, hasimoto, kernel,
                                                   kernel_inside_cylinder, oseen_factor, periodic_oseen_settling, porosity, random_spheres,
                                                   richardson_zaki_n, run_box, self_interaction, suspension_factor,
                                                   terminal_velocity, timestep, viscosity_for)
@@ -187,6 +187,40 @@ def test_momentum_conserved_without_gravity(tmp_path):
     assert s["step"][-1] == 1000 and np.all(s["pabs"] > 0)
     assert np.max(p / s["pabs"]) < 1e-10, f"|P| / sum m|v| up to {np.max(p / s['pabs']):.2e}"
     assert abs(s["pabs"][-1] / s["pabs"][0] - 1) > 1e-3    # the coupling did exchange momentum
+
+
+# --------------------------------------------------------------------------- the fluid stress on a sphere
+
+
+def test_pressure_gradient_force_is_the_true_gradient(tmp_path):
+    """Fluid at rest with a pressure wave p = A sin(k x) through random spheres at 20 % (no
+    self-correction, so no slip and no drag): at step 0 each sphere's coupling force is V_p times
+    the Shepard mean, over the fluid particles within 2 hc (weights V_b W), of -dp/dx, within 3 %
+    in the least-squares slope over the spheres. The pair's force on a fluid particle is its
+    geometric volume times -grad p, so the force density is that force over m/rho, with no eps
+    (which would read the gradient 1/eps, about 25 % too large here)."""
+    c, _ = scene(1.0, self_correction="no")
+    L = 24 * c.dp
+    spheres = random_spheres(int(round(0.2 * L**3 / c.volume)), D, L, seed=5)
+    B = c.c0**2 * c.rho_f / 7.0
+    A, k = 1e-3 * B, 2 * np.pi / L
+    text = box(c, L, spheres, 0, gravity=False, workdir=tmp_path,
+               true_density=lambda x: (1.0 + A * np.sin(k * x[:, 0]) / B) ** (1 / 7))
+    out = run_box(text, tmp_path)
+    fluid, solid = out["type"] == 1, out["type"] == 2
+    xf = np.stack([out[a][fluid] for a in "xyz"], axis=1)
+    vol = out["mass"][fluid] / (out["eps"][fluid] * c.rho_f * (1.0 + A * np.sin(k * xf[:, 0]) / B) ** (1 / 7))
+    grad = -A * k * np.cos(k * xf[:, 0])
+    expect = []
+    for p in np.stack([out[a][solid] for a in "xyz"], axis=1):
+        d = xf - p
+        d -= L * np.round(d / L)
+        w = vol * kernel(np.linalg.norm(d, axis=1), c.hc)
+        expect.append(c.volume * np.sum(w * grad) / np.sum(w))
+    expect, got = np.array(expect), out["fcx"][solid]
+    slope = float(np.dot(expect, got) / np.dot(expect, expect))
+    assert abs(slope - 1) < 0.03, f"force / V_p <-dp/dx> slope {slope:.4f} (1/<eps> {1 / np.mean(out['eps'][fluid]):.4f})"
+    assert np.max(np.abs(got - slope * expect)) < 0.1 * np.max(np.abs(expect))
 
 
 # --------------------------------------------------------------------------- (5) porosity

@@ -27,7 +27,7 @@ from solver_adapters.lammps.sph_cases import num, run_input
 W3D = 21.0 / (16.0 * math.pi)
 SERIES_NAME, DATA_NAME = "series.txt", "box.data"
 # dump columns of the final state
-DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass")
+DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass", "fcx", "fcy", "fcz")
 
 
 @dataclass(frozen=True)
@@ -137,9 +137,11 @@ def timestep(c: Coupled, u_max: float, contacts: bool = True, drag_fraction: flo
     return min(bounds.values()), bounds
 
 
-def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1):
+def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1, true_density=None):
     """Data file, atom_style hybrid sph sphere: id type x y z rho esph cv diameter density.
-    Type 1 the fluid lattice (n = L/dp per side), type 2 the spheres. Returns (n_fluid, eps)."""
+    Type 1 the fluid lattice (n = L/dp per side), type 2 the spheres. Returns (n_fluid, eps).
+    true_density(points) -> rho/rho_f per fluid particle sets a start density field (the
+    superficial density eps rho it is written as); default 1."""
     n = int(round(L / c.dp))
     if abs(n * c.dp - L) > 1e-9 * L:
         raise ValueError(f"box side {L} is not a multiple of the fluid spacing {c.dp}")
@@ -150,13 +152,15 @@ def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1):
     spheres = np.asarray(spheres, dtype=float).reshape(-1, 3)
     eps = porosity(pts, spheres, [c.d] * len(spheres), c.hc, box=(L, L, L), eps_min=c.eps_min)
     m = eps * c.rho_f * c.dp**3
+    rho = eps * c.rho_f * (1.0 if true_density is None else np.asarray(true_density(pts), dtype=float))
+    rho = np.broadcast_to(rho, eps.shape)
     lines = ["LAMMPS data file: SPH-DEM periodic box", "",
              f"{len(pts) + len(spheres)} atoms", "2 atom types", "",
              f"0 {num(L)} xlo xhi", f"0 {num(L)} ylo yhi", f"0 {num(L)} zlo zhi", "",
              "Atoms # hybrid", ""]
     # a fluid particle is a point sphere: diameter 0 makes `density` its mass
-    for i, (p, e, mi) in enumerate(zip(pts.tolist(), eps.tolist(), m.tolist()), start=1):
-        lines.append(f"{i} 1 {p[0]!r} {p[1]!r} {p[2]!r} {e * c.rho_f!r} 0 0 0 {mi!r}")
+    for i, (p, r, mi) in enumerate(zip(pts.tolist(), rho.tolist(), m.tolist()), start=1):
+        lines.append(f"{i} 1 {p[0]!r} {p[1]!r} {p[2]!r} {r!r} 0 0 0 {mi!r}")
     for k, p in enumerate(spheres.tolist(), start=len(pts) + 1):
         lines.append(f"{k} 2 {p[0]!r} {p[1]!r} {p[2]!r} {c.rho_f!r} 0 0 {c.d!r} {c.rho_s!r}")
     Path(path).write_text("\n".join(lines) + "\n")
@@ -186,7 +190,7 @@ def correction(c: Coupled) -> str:
 
 def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=None, solid_velocity=None,
         fluid_jitter=0.0, seed=1, workdir: Path | None = None, mixture_buoyancy=False, dt=None,
-        u_max=None) -> str:
+        u_max=None, true_density=None) -> str:
     """A periodic box input (the data file is written into workdir); series.txt gets, every
     `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
     (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped, the largest slip, the
@@ -195,12 +199,13 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     `mixture_buoyancy` puts the mean mixture pressure gradient of a settling suspension, (1 - eps)
     (rho_s - rho_f) g, which a periodic box cannot hold, on the spheres as V_p times it (their
     weight times eps), the balance that Di Felice's drag and Richardson-Zaki refer to. `dt`
-    overrides `timestep` at u_max (default 0.1 c0)."""
+    overrides `timestep` at u_max (default 0.1 c0); true_density: write_box_data's start field.
+    The final dump holds each atom's coupling force (the fix's per-atom output) as fcx fcy fcz."""
     lib = str(plugin_path())
     if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
     Path(workdir).mkdir(parents=True, exist_ok=True)
-    n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed)
+    n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed, true_density)
     n_s = len(np.asarray(spheres).reshape(-1, 3))
     if dt is None:
         dt, _ = timestep(c, 0.1 * c.c0 if u_max is None else u_max, contacts=n_s > 1)
@@ -242,7 +247,8 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
         f"${{ufz}} ${{p1}} ${{p2}} ${{p3}} ${{p4}} ${{f1}} ${{f2}} ${{f3}} ${{f7}} ${{f8}}\" file {SERIES_NAME} screen no",
         "compute epsa all property/atom d_sph_eps",
         f"run {int(steps)}",
-        "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass modify sort id format float %.17g",
+        "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass f_couple[1] f_couple[2] f_couple[3] "
+        "modify sort id format float %.17g",
     ]
     return "\n".join(lines) + "\n"
 

@@ -632,8 +632,10 @@ void FixSPHDEMCouple::post_force(int)
   for (int i = 0; i < nlocal; i++) {
     fdens[i][0] = fdens[i][1] = fdens[i][2] = fmu[i] = fvol[i] = 0.0;
     if (!(mask[i] & fluid_bit)) continue;
-    // (-grad P + div tau) = true density x the pair's acceleration (pair porosity yes)
-    const double s = rho[i] / (eps[i] * rmass[i]);
+    // (-grad P + div tau) = the pair's force over the particle's volume m / rho: with porosity
+    // the pair gives each particle its whole volume's stress divergence (the reaction of the
+    // spheres' share leaves the fluid with eps of it), so the force density has no 1/eps
+    const double s = rho[i] / rmass[i];
     for (int k = 0; k < 3; k++) fdens[i][k] = s * f[i][k];
     fmu[i] = pair->output(i, PairSPHWendland::MU_EFF);
     fvol[i] = rmass[i] / rho[i];
