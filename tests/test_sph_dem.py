@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from solver_adapters.lammps import plugin
-from solver_adapters.lammps.sph_dem_cases import (Coupled, box, difelice_drag, garside_n, hasimoto, kernel,
+from solver_adapters.lammps.sph_dem_cases import (Coupled, box, difelice_drag, garside_n, hasimoto, kernel, kernel_transform,
                                                   kernel_inside_cylinder, oseen_factor, periodic_oseen_settling, porosity, random_spheres,
                                                   richardson_zaki_n, run_box, self_interaction, suspension_factor,
                                                   terminal_velocity, timestep, viscosity_for)
@@ -116,7 +116,7 @@ def test_single_sphere_terminal_velocity(re_p, tmp_path):
 
 
 @functools.cache
-def hindered(cs, correction, workdir):
+def hindered(cs, correction, workdir, scheme="paper"):
     """Random non-overlapping spheres at solid fraction cs in a periodic box of 6 d at Re_p 0.1,
     with the mixture pressure gradient on them: the mean settling speed in the zero-volume-flux
     frame, eps |u_f - u_s| over the second half of 0.3 viscous times, over Richardson-Zaki's
@@ -127,7 +127,8 @@ def hindered(cs, correction, workdir):
     spheres = random_spheres(n, D, L, seed=7)
     dt, _ = timestep(c, u_t, contacts=True, drag_fraction=0.5)
     steps = int(0.3 * (2 * c.hc) ** 2 * c.rho_f / c.mu / dt)
-    text = box(c, L, spheres, steps, every=max(1, steps // 20), dt=dt, workdir=workdir, mixture_buoyancy=True)
+    text = box(c, L, spheres, steps, every=max(1, steps // 20), dt=dt, workdir=workdir, mixture_buoyancy=True,
+               scheme=scheme)
     s = run_box(text, workdir)["series"]
     eps = 1 - n * c.volume / L**3
     last = slice(len(s["t"]) // 2, None)
@@ -140,13 +141,13 @@ def hindered_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("hindered")
 
 
-@pytest.mark.parametrize("cs", [0.1, 0.3])
-def test_hindered_settling_richardson_zaki(cs, hindered_dir):
+@pytest.mark.parametrize("cs, scheme", [(0.1, "paper"), (0.3, "paper"), (0.3, "edac")])
+def test_hindered_settling_richardson_zaki(cs, scheme, hindered_dir):
     """With `self_correction suspension` the mean settling speed in the zero-volume-flux frame is
     Richardson & Zaki's U_t eps^n (n 4.65 at Re_p 0.1) within 10 %, and steady: its last two
     samples differ by less than 1 %."""
-    ratio, garside, s = hindered(cs, "suspension", hindered_dir / f"suspension{cs}")
-    assert abs(ratio - 1) < 0.10, f"C_s {cs}: eps|u_f - u_s| / Richardson-Zaki {ratio:.4f} (Garside {garside:.4f})"
+    ratio, garside, s = hindered(cs, "suspension", hindered_dir / f"suspension{cs}{scheme}", scheme)
+    assert abs(ratio - 1) < 0.10, f"C_s {cs} {scheme}: eps|u_f - u_s| / Richardson-Zaki {ratio:.4f} (Garside {garside:.4f})"
     last = -(s["vsz"][-2:] - s["ufz"][-2:])
     assert abs(last[1] / last[0] - 1) < 0.01, f"C_s {cs}: not steady, {last}"
     assert np.all(s["uncorrected"] == 0)
@@ -173,15 +174,17 @@ def test_own_correction_counts_the_neighbours_hindrance_twice(cs, hindered_dir):
 # --------------------------------------------------------------------------- (3) momentum
 
 
-def test_momentum_conserved_without_gravity(tmp_path):
+@pytest.mark.parametrize("scheme", ["paper", "edac"])
+def test_momentum_conserved_without_gravity(scheme, tmp_path):
     """No gravity, random fluid and sphere velocities, 10 % solids: the total momentum of fluid
-    plus spheres stays at its start (zero) to 1e-10 of sum m|v| over 1000 steps."""
+    plus spheres stays at its start (zero) to 1e-10 of sum m|v| over 1000 steps (EDAC without
+    its average-pressure correction, which is not antisymmetric)."""
     c, u_t = scene(1.0)
     L = 6 * D
     spheres = random_spheres(int(round(0.1 * L**3 / c.volume)), D, L, seed=3)
     dt, _ = timestep(c, 5 * u_t, contacts=True)
     text = box(c, L, spheres, 1000, every=100, gravity=False, fluid_velocity=0.3 * u_t, solid_velocity=u_t,
-               dt=dt, workdir=tmp_path)
+               dt=dt, workdir=tmp_path, scheme=scheme, bql=False)
     s = run_box(text, tmp_path)["series"]
     p = np.sqrt(s["px"] ** 2 + s["py"] ** 2 + s["pz"] ** 2)
     assert s["step"][-1] == 1000 and np.all(s["pabs"] > 0)
@@ -192,11 +195,12 @@ def test_momentum_conserved_without_gravity(tmp_path):
 # --------------------------------------------------------------------------- the fluid stress on a sphere
 
 
-def test_pressure_gradient_force_is_the_true_gradient(tmp_path):
+@pytest.mark.parametrize("scheme", ["paper", "edac"])
+def test_pressure_gradient_force_is_the_true_gradient(scheme, tmp_path):
     """Fluid at rest with a pressure wave p = A sin(k x) through random spheres at 20 % (no
     self-correction, so no slip and no drag): at step 0 each sphere's coupling force is V_p times
-    the Shepard mean, over the fluid particles within 2 hc (weights V_b W), of -dp/dx, within 3 %
-    in the least-squares slope over the spheres. The pair's force on a fluid particle is its
+    the Shepard mean, over the fluid particles within 2 hc (weights V_b W), of -dp/dx smoothed by
+    the pair kernel, within 2 % (EDAC 3 %) in the least-squares slope over the spheres. The pair's force on a fluid particle is its
     geometric volume times -grad p, so the force density is that force over m/rho, with no eps
     (which would read the gradient 1/eps, about 25 % too large here)."""
     c, _ = scene(1.0, self_correction="no")
@@ -204,13 +208,19 @@ def test_pressure_gradient_force_is_the_true_gradient(tmp_path):
     spheres = random_spheres(int(round(0.2 * L**3 / c.volume)), D, L, seed=5)
     B = c.c0**2 * c.rho_f / 7.0
     A, k = 1e-3 * B, 2 * np.pi / L
-    text = box(c, L, spheres, 0, gravity=False, workdir=tmp_path,
-               true_density=lambda x: (1.0 + A * np.sin(k * x[:, 0]) / B) ** (1 / 7))
+    wave = lambda x: A * np.sin(k * x[:, 0])    # noqa: E731
+    if scheme == "paper":    # the Tait EOS's density of the wave
+        text = box(c, L, spheres, 0, gravity=False, workdir=tmp_path, true_density=lambda x: (1.0 + wave(x) / B) ** (1 / 7))
+    else:
+        text = box(c, L, spheres, 0, gravity=False, workdir=tmp_path, scheme="edac", pressure=wave)
     out = run_box(text, tmp_path)
     fluid, solid = out["type"] == 1, out["type"] == 2
     xf = np.stack([out[a][fluid] for a in "xyz"], axis=1)
     vol = out["mass"][fluid] / (out["eps"][fluid] * c.rho_f * (1.0 + A * np.sin(k * xf[:, 0]) / B) ** (1 / 7))
-    grad = -A * k * np.cos(k * xf[:, 0])
+    if scheme == "edac":
+        vol = np.full_like(vol, c.dp**3)    # the summation density of the lattice, near enough for weights
+    # the SPH gradient of the wave is the kernel-smoothed one: the pair kernel's transform at k h
+    grad = -A * k * np.cos(k * xf[:, 0]) * kernel_transform(k * c.h)[0]
     expect = []
     for p in np.stack([out[a][solid] for a in "xyz"], axis=1):
         d = xf - p
@@ -219,7 +229,9 @@ def test_pressure_gradient_force_is_the_true_gradient(tmp_path):
         expect.append(c.volume * np.sum(w * grad) / np.sum(w))
     expect, got = np.array(expect), out["fcx"][solid]
     slope = float(np.dot(expect, got) / np.dot(expect, expect))
-    assert abs(slope - 1) < 0.03, f"force / V_p <-dp/dx> slope {slope:.4f} (1/<eps> {1 / np.mean(out['eps'][fluid]):.4f})"
+    # EDAC's volumes come from its summation density, which smooths eps over h
+    tolerance = 0.02 if scheme == "paper" else 0.03
+    assert abs(slope - 1) < tolerance, f"force / V_p <-dp/dx> slope {slope:.4f} (1/<eps> {1 / np.mean(out['eps'][fluid]):.4f})"
     assert np.max(np.abs(got - slope * expect)) < 0.1 * np.max(np.abs(expect))
 
 
@@ -316,8 +328,10 @@ BAD = {
                            "fix early all setforce NULL NULL NULL\nfix couple all sph/dem/couple"),
                           "sph/dem/couple must be defined before fix early"),
     "pair without porosity": ((r" porosity yes", ""), "sph/dem/couple needs pair sph/wendland with porosity yes"),
-    "edac with porosity": ((r" porosity yes", " porosity yes scheme edac wall mdbc"),
-                           "porosity yes is coupled to scheme wcsph only"),
+    "edac without the porosity rate": ((r" porosity yes", " porosity yes scheme edac wall mdbc"),
+                                       "scheme edac porosity yes needs per-atom double d_sph_deps"),
+    "deltaplus with porosity": ((r" porosity yes", " porosity yes scheme deltaplus shift_velocity 0.1"),
+                                "porosity yes is coupled to scheme wcsph or edac"),
     "unknown wall correction": ((r"self_correction suspension", "self_correction suspension wall_correction image"),
                                 "sph/dem/couple wall_correction must be none, renormalise or mirror, got image"),
     "renormalise without a cylinder": ((r"self_correction suspension",
@@ -346,7 +360,8 @@ def test_bad_input_is_a_lammps_error_naming_the_keyword(name, tmp_path):
 # --------------------------------------------------------------------------- MPI
 
 
-def test_two_mpi_ranks_reproduce_serial(tmp_path):
+@pytest.mark.parametrize("scheme", ["paper", "edac"])
+def test_two_mpi_ranks_reproduce_serial(scheme, tmp_path):
     """Four settling spheres in a box of 8 d split across 2 ranks, with the suspension correction:
     positions and velocities of fluid and spheres agree with the serial run to 1e-8 relative after
     200 steps, so the ghost exchange of porosity, fluid fields and reaction is complete."""
@@ -354,9 +369,10 @@ def test_two_mpi_ranks_reproduce_serial(tmp_path):
     L = 8 * D
     spheres = [[0.3 * L, 0.5 * L, 0.5 * L], [0.52 * L, 0.45 * L, 0.5 * L], [0.5 * L, 0.2 * L, 0.8 * L],
                [0.9 * L, 0.9 * L, 0.1 * L]]    # across the split, at it, and across the periodic seam
-    text = box(c, L, spheres, 200, every=50, workdir=tmp_path / "np1")
+    text = box(c, L, spheres, 200, every=50, workdir=tmp_path / "np1", scheme=scheme)
     serial = run_box(text, tmp_path / "np1")
-    parallel = run_box(box(c, L, spheres, 200, every=50, workdir=tmp_path / "np2"), tmp_path / "np2", nprocs=2)
+    parallel = run_box(box(c, L, spheres, 200, every=50, workdir=tmp_path / "np2", scheme=scheme), tmp_path / "np2",
+                       nprocs=2)
     assert "2 MPI processor grid" in parallel["log"]
     for key in ("x", "y", "z", "vx", "vy", "vz", "eps"):
         scale = np.abs(serial[key]).max()

@@ -38,7 +38,7 @@ def test_render_holds_the_coupled_scene_and_only_it(config, tmp_path):
     # the coupling reads the pair's force on the fluid: it precedes every force-adding fix
     fixes = [line.split()[1] for line in lines if line.startswith("fix ")]
     assert fixes.index("couple") < min(fixes.index(f) for f in ("drive", "solid_drive", "solid_weight"))
-    assert "wall/gran/region" in text and "sps" not in text and "edac" not in text
+    assert "wall/gran/region" in text and "sps" not in text and "scheme edac" not in text
     # gravity acts on the spheres (less buoyancy), never on the fluid
     assert not any(line.startswith("fix gravity fluid") for line in lines)
     # the fluid's superficial masses follow its start porosity
@@ -76,11 +76,18 @@ def test_render_with_the_wall_correction_passes_the_pipe(config, tmp_path):
     assert np.max(cut - eps) > 0.01    # the sphere near the wall weighs more with the correction
 
 
-def test_edac_is_refused_with_the_case_and_field(config):
+def test_edac_couples_with_its_porosity_rate_and_deltaplus_is_refused(config, tmp_path):
     cfg = smoke(config)
     cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["scheme"] = "edac"
     scene = build_scene(cfg, "cs10_cmc", "sph_dem", "L0")
-    with pytest.raises(ValueError, match="case 'cs10_cmc': field 'scheme' = 'edac'"):
+    case = sph_dem.render_spheres(scene, tmp_path / "case", np.array([[0.01, 0.0, 0.0]]), [0.004])
+    lines = (case / "in.lmp").read_text().splitlines()
+    assert "fix deps all property/atom d_sph_deps" in lines
+    assert any(line.startswith("pair_style hybrid sph/wendland") and " scheme edac " in line
+               and "porosity yes" in line for line in lines)
+    cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["scheme"] = "deltaplus"
+    scene = build_scene(cfg, "cs10_cmc", "sph_dem", "L0")
+    with pytest.raises(ValueError, match="case 'cs10_cmc': field 'scheme' = 'deltaplus'"):
         sph_dem.numbers(scene)
 
 

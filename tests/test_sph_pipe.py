@@ -66,7 +66,7 @@ def test_deltaplus_scene_renders_its_shifting_and_rejects_bad_settings(config, t
     p = pipe_numbers(plus)
     assert (f"diffusion fourtakas delta 0.1 scheme deltaplus shift_velocity {p.u_max!r} shift_factor 1.0 "
             f"shift_cap 0.5 shift_ale gradient mean_density zero") in text
-    assert "sph/wendland/integrate predict" in text and "edac" not in text
+    assert "sph/wendland/integrate predict" in text and "scheme edac" not in text
     for key, value, allowed in (("shift_cap", 2.0, "(0, 1]"), ("shift_factor", 0, "(0, 10]"),
                                 ("shift_ale", "eulerian", "gradient, conservative, none"),
                                 ("mean_density", "held", "zero, free")):

@@ -410,7 +410,7 @@ def test_deltaplus_shift_removes_the_start_disorder_and_keeps_the_pipe_profile(t
     ((" shift_velocity 1.0", ""), "scheme deltaplus needs shift_velocity > 0"),
     (("shift_ale gradient", "shift_ale eulerian"), "shift_ale eulerian: use gradient, conservative or none"),
     (("shift_cap 0.5", "shift_cap 0"), "needs shift_cap > 0, got 0"),
-    (("scheme deltaplus", "scheme deltaplus porosity yes"), "porosity yes is coupled to scheme wcsph only"),
+    (("scheme deltaplus", "scheme deltaplus porosity yes"), "porosity yes is coupled to scheme wcsph or edac"),
 ])
 def test_deltaplus_bad_input_is_a_lammps_error_naming_the_keyword(change, message, tmp_path):
     fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, scheme="deltaplus", integrator="predict")

@@ -89,8 +89,9 @@ def pair_style(p, n_wall_types=1, porosity=False):
     if p.scheme == "edac":
         alpha, background, bql = p.edac
         # a closed periodic pipe: the pressure level is arbitrary, so its mean is held at zero
+        # (`pinned` in SPH-DEM's pair_style hybrid, which reads the word zero as a pair style)
         pressure = (f"scheme edac edac_alpha {num(alpha)} background {num(background)} "
-                    f"bql {'yes' if bql else 'no'} mean_pressure zero")
+                    f"bql {'yes' if bql else 'no'} mean_pressure {'pinned' if porosity else 'zero'}")
     elif p.scheme == "deltaplus":
         factor, cap, ale, mean = p.deltaplus
         pressure += (f" scheme deltaplus shift_velocity {num(p.u_max)} shift_factor {num(factor)} "

@@ -88,9 +88,9 @@ def numbers(scene):
     if scene.particles is None:
         raise ValueError(f"case {scene.case!r}: sph_dem needs a particle-laden case")
     p = pipe_numbers(scene)
-    if p.scheme != "paper":
+    if p.scheme not in ("paper", "edac"):
         raise ValueError(f"case {scene.case!r}: field 'scheme' = {p.scheme!r}: sph_dem couples the "
-                         "paper's WCSPH only (the EDAC pressure equation has no porosity source yet)")
+                         "paper's WCSPH or EDAC (the delta+ ALE terms have no porosity form)")
     wall_correction_of(scene)
     c = coupled_of(scene, p)
     _, extra = coupled_bounds(c, p.u_max)
@@ -103,7 +103,14 @@ def numbers(scene):
     c0 = min(max(p.c0, CFL * p.h / (STIFF_MARGIN * others) - p.u_max), STIFF_MAX * p.c0_mach)
     bounds = dict(p.dt_bounds, **extra, acoustic=CFL * p.h / (c0 + p.u_max))
     factor = float(scene.settings.get("dt_factor", 1.0))
-    return replace(p, c0=c0, dt=factor * min(bounds.values()), dt_bounds=bounds), replace(c, c0=c0)
+    edac = p.edac
+    if edac and "background" not in scene.settings:
+        # EDAC's transport velocity drives the particles to equal volumes m/rho, while the
+        # porosity needs fewer fluid particles where the spheres are (rho = eps rho0); at the
+        # stiffened c0 its background pressure (8 rho0 c0^2) breaks the smoke case within 0.2 s
+        edac = (edac[0], 0.0, edac[2])
+    return (replace(p, c0=c0, dt=factor * min(bounds.values()), dt_bounds=bounds, edac=edac),
+            replace(c, c0=c0))
 
 
 def packing_length(scene):
@@ -200,6 +207,8 @@ def input_text(scene, p, c, n_wall_types, solid_type):
     lines = setup_lines(p, n_wall_types, atom_style="hybrid sph sphere")
     lines += [f"group solid type {solid_type}",
               "fix eps all property/atom d_sph_eps ghost yes", "set group all d_sph_eps 1.0",
+              # EDAC's averaged pressure equation: the rate of eps along each fluid particle
+              *(["fix deps all property/atom d_sph_deps"] if p.scheme == "edac" else []),
               f"pair_style hybrid {pair_style(p, n_wall_types, porosity=True)[len('pair_style '):]} granular",
               "pair_coeff * * sph/wendland", f"pair_coeff {solid_type} {solid_type} granular {law}",
               f"pair_coeff 1*{solid_type - 1} {solid_type} none",

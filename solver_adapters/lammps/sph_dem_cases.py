@@ -137,11 +137,8 @@ def timestep(c: Coupled, u_max: float, contacts: bool = True, drag_fraction: flo
     return min(bounds.values()), bounds
 
 
-def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1, true_density=None):
-    """Data file, atom_style hybrid sph sphere: id type x y z rho esph cv diameter density.
-    Type 1 the fluid lattice (n = L/dp per side), type 2 the spheres. Returns (n_fluid, eps).
-    true_density(points) -> rho/rho_f per fluid particle sets a start density field (the
-    superficial density eps rho it is written as); default 1."""
+def write_box_points(c: Coupled, L, fluid_jitter=0.0, seed=1):
+    """The fluid lattice of the box (n = L/dp per side, jittered by fluid_jitter dp), in id order."""
     n = int(round(L / c.dp))
     if abs(n * c.dp - L) > 1e-9 * L:
         raise ValueError(f"box side {L} is not a multiple of the fluid spacing {c.dp}")
@@ -149,18 +146,29 @@ def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1, true_
     pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
     if fluid_jitter:
         pts = (pts + np.random.default_rng(seed).normal(0, fluid_jitter * c.dp, pts.shape)) % L
+    return pts
+
+
+def write_box_data(path, c: Coupled, L, spheres, fluid_jitter=0.0, seed=1, true_density=None, pressure=None):
+    """Data file, atom_style hybrid sph sphere: id type x y z rho esph cv diameter density.
+    Type 1 the fluid lattice (n = L/dp per side), type 2 the spheres. Returns (n_fluid, eps).
+    true_density(points) -> rho/rho_f per fluid particle sets a start density field (the
+    superficial density eps rho it is written as); default 1. pressure(points): the start esph
+    (EDAC's pressure); default 0."""
+    pts = write_box_points(c, L, fluid_jitter, seed)
     spheres = np.asarray(spheres, dtype=float).reshape(-1, 3)
     eps = porosity(pts, spheres, [c.d] * len(spheres), c.hc, box=(L, L, L), eps_min=c.eps_min)
     m = eps * c.rho_f * c.dp**3
     rho = eps * c.rho_f * (1.0 if true_density is None else np.asarray(true_density(pts), dtype=float))
     rho = np.broadcast_to(rho, eps.shape)
+    esph = np.broadcast_to(0.0 if pressure is None else np.asarray(pressure(pts), dtype=float), eps.shape)
     lines = ["LAMMPS data file: SPH-DEM periodic box", "",
              f"{len(pts) + len(spheres)} atoms", "2 atom types", "",
              f"0 {num(L)} xlo xhi", f"0 {num(L)} ylo yhi", f"0 {num(L)} zlo zhi", "",
              "Atoms # hybrid", ""]
     # a fluid particle is a point sphere: diameter 0 makes `density` its mass
-    for i, (p, r, mi) in enumerate(zip(pts.tolist(), rho.tolist(), m.tolist()), start=1):
-        lines.append(f"{i} 1 {p[0]!r} {p[1]!r} {p[2]!r} {r!r} 0 0 0 {mi!r}")
+    for i, (p, r, e, mi) in enumerate(zip(pts.tolist(), rho.tolist(), esph.tolist(), m.tolist()), start=1):
+        lines.append(f"{i} 1 {p[0]!r} {p[1]!r} {p[2]!r} {r!r} {e!r} 0 0 {mi!r}")
     for k, p in enumerate(spheres.tolist(), start=len(pts) + 1):
         lines.append(f"{k} 2 {p[0]!r} {p[1]!r} {p[2]!r} {c.rho_f!r} 0 0 {c.d!r} {c.rho_s!r}")
     Path(path).write_text("\n".join(lines) + "\n")
@@ -190,7 +198,7 @@ def correction(c: Coupled) -> str:
 
 def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=None, solid_velocity=None,
         fluid_jitter=0.0, seed=1, workdir: Path | None = None, mixture_buoyancy=False, dt=None,
-        u_max=None, true_density=None) -> str:
+        u_max=None, true_density=None, scheme="paper", pressure=None, bql=True) -> str:
     """A periodic box input (the data file is written into workdir); series.txt gets, every
     `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
     (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped, the largest slip, the
@@ -200,27 +208,38 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     (rho_s - rho_f) g, which a periodic box cannot hold, on the spheres as V_p times it (their
     weight times eps), the balance that Di Felice's drag and Richardson-Zaki refer to. `dt`
     overrides `timestep` at u_max (default 0.1 c0); true_density: write_box_data's start field.
+    scheme `edac` runs the EDAC pair (its pressure, `pressure(points)`, the start field; 0 by
+    default) with the porosity rate d_sph_deps; bql False leaves out its average-pressure
+    correction, which is not antisymmetric (the pair then conserves momentum to round-off).
     The final dump holds each atom's coupling force (the fix's per-atom output) as fcx fcy fcz."""
     lib = str(plugin_path())
     if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
     Path(workdir).mkdir(parents=True, exist_ok=True)
-    n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed, true_density)
+    n_fluid, eps = write_box_data(Path(workdir) / DATA_NAME, c, L, spheres, fluid_jitter, seed, true_density,
+                                  pressure)
     n_s = len(np.asarray(spheres).reshape(-1, 3))
     if dt is None:
         dt, _ = timestep(c, 0.1 * c.c0 if u_max is None else u_max, contacts=n_s > 1)
+    if scheme not in ("paper", "edac"):
+        raise ValueError(f"box scheme must be paper or edac, got {scheme!r}")
+    pressure_words = (f"scheme edac bql {'yes' if bql else 'no'} mean_pressure pinned" if scheme == "edac"
+                      else "delta 0.1 diffusion fourtakas")
     fluid_pair = (f"sph/wendland rho0 {num(c.rho_f)} c0 {num(c.c0)} dp {num(c.dp)} coefh 1.0 "
-                  f"delta 0.1 diffusion fourtakas viscosity newtonian {num(c.mu)} porosity yes")
+                  f"{pressure_words} viscosity newtonian {num(c.mu)} porosity yes")
     lines = [f"plugin load {lib}", "units si", "dimension 3", "atom_style hybrid sph sphere",
              "boundary p p p", "atom_modify map array", f"read_data {DATA_NAME}",
              "group fluid type 1", "group solid type 2",
              "fix eps all property/atom d_sph_eps ghost yes", "set group all d_sph_eps 1.0"]
+    if scheme == "edac":
+        lines += ["fix deps all property/atom d_sph_deps"]
     lines += coupling_lines(c, fluid_pair, 2, 2)
     if fluid_velocity is not None:
         lines += [f"velocity fluid create {num(fluid_velocity)} {int(seed)} mom yes dist gaussian"]
     if solid_velocity is not None:
         lines += [f"velocity solid create {num(solid_velocity)} {int(seed) + 1} mom yes dist gaussian"]
-    lines += ["fix integrate fluid sph/wendland/integrate", "fix move solid nve/sphere"]
+    lines += ["fix integrate fluid sph/wendland/integrate" + (" predict" if scheme == "edac" else ""),
+              "fix move solid nve/sphere"]
     if gravity:
         # buoyant weight on the spheres; the fluid carries the opposite total force
         share = 1.0 - n_s * c.volume / L**3 if mixture_buoyancy else 1.0

@@ -273,8 +273,8 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(SUSPENSION), hc(0.0), rho_f(0.0),
     eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
     phi_hi(std::log(1e4)), psi_d(0.0), wall_correction(WALL_NONE), wall_axis(-1), wall_c{0.0, 0.0},
-    wall_r(0.0), wall_lo(0.0), ieps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr), fmu(nullptr),
-    fvol(nullptr), react(nullptr), out{}
+    wall_r(0.0), wall_lo(0.0), ieps(-1), ideps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr),
+    fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
     if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple {}: missing value", kw);
@@ -383,6 +383,9 @@ void FixSPHDEMCouple::init()
   if (ieps < 0 || flag != 1 || cols != 0)
     error->all(FLERR,
                "fix sph/dem/couple needs per-atom double d_sph_eps (fix property/atom d_sph_eps ghost yes)");
+  ideps = atom->find_custom("sph_deps", flag, cols);
+  if (ideps >= 0 && (flag != 1 || cols != 0))
+    error->all(FLERR, "fix sph/dem/couple: custom sph_deps must be a per-atom double d_sph_deps");
   // it reads the pair's force on the fluid: no fix may have added to it before
   for (int k = 0; k < modify->nfix && modify->fix[k] != this; k++)
     if (modify->fmask[k] & POST_FORCE)
@@ -444,9 +447,11 @@ void FixSPHDEMCouple::init()
   }
 }
 
-void FixSPHDEMCouple::setup_pre_force(int vflag)
+// the rate of eps keeps its last step's value over a new run's setup: the positions have not
+// moved since (it is 0 before the first step, as property/atom starts it)
+void FixSPHDEMCouple::setup_pre_force(int)
 {
-  pre_force(vflag);
+  porosity(false);
 }
 
 void FixSPHDEMCouple::setup(int vflag)
@@ -531,7 +536,7 @@ static void near(const FixSPHDEMCouple *, const double *p, const int *n, const d
         for (int j = head[(cz * n[1] + cy) * n[0] + cx]; j >= 0; j = next[j]) fn(j);
 }
 
-void FixSPHDEMCouple::porosity()
+void FixSPHDEMCouple::porosity(bool rate)
 {
   double **x = atom->x;
   const double *radius = atom->radius;
@@ -558,7 +563,10 @@ void FixSPHDEMCouple::porosity()
   }
   const double cutsq = cut * cut;
   double emin = 1.0, emax = 0.0, clamped = 0.0;
-  for (int i = 0; i < nall; i++) eps[i] = 1.0;
+  double *deps = ideps >= 0 ? atom->dvector[ideps] : nullptr;
+  const double inv_dt = 1.0 / update->dt;
+  for (int i = 0; i < nall; i++)
+    if (i >= nlocal || !(mask[i] & fluid_bit)) eps[i] = 1.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & fluid_bit)) continue;
     double solid = 0.0;
@@ -583,6 +591,7 @@ void FixSPHDEMCouple::porosity()
       e = eps_min;
       clamped += 1.0;
     }
+    if (deps && rate) deps[i] = (e - eps[i]) * inv_dt;
     eps[i] = e;
     emin = std::min(emin, e);
     emax = std::max(emax, e);
@@ -599,7 +608,7 @@ void FixSPHDEMCouple::porosity()
 
 void FixSPHDEMCouple::pre_force(int)
 {
-  porosity();
+  porosity(true);
 }
 
 /* ---------------------------------------------------------------------- */

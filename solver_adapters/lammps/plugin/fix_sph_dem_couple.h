@@ -5,7 +5,9 @@
 //       [wall_correction none|renormalise|mirror] [wall_cylinder x|y|z C1 C2 R]
 // Before the pair force (pre_force) it sets each fluid particle's volume fraction
 // eps_a = 1 - sum_p V_p W(r_ap, hc) (custom d_sph_eps, read by pair sph/wendland porosity yes),
-// clamped at eps_min; with `wall_correction renormalise` the sum is divided by the fraction of
+// clamped at eps_min, and where the custom d_sph_deps exists (pair sph/wendland scheme edac
+// porosity yes reads it) its rate along the fluid particle's path, (eps^n - eps^(n-1)) / dt;
+// with `wall_correction renormalise` the sum is divided by the fraction of
 // the kernel's volume inside the fluid domain (the cylinder `wall_cylinder`), so that a uniform
 // solid fraction reads the same up to the wall (the cut kernel otherwise counts the solid beyond
 // the wall as fluid); with `mirror` each sphere within 2 hc inside the wall adds an image at the
@@ -94,7 +96,7 @@ class FixSPHDEMCouple : public Fix {
   bool image_of(const double *p, double img[3], double &scale) const;
   std::vector<double> img_x, img_v;
   std::vector<double *> img_rows;
-  int ieps, stage, nmax;
+  int ieps, ideps, stage, nmax;    // ideps: custom d_sph_deps (the rate of eps), -1 without it
   class PairSPHWendland *pair;
   double **fdens, *fmu, *fvol, **react;
   double out[8];
@@ -114,7 +116,7 @@ class FixSPHDEMCouple : public Fix {
   double oseen_factor(double re) const;
   void suspension_table(double d);
   double suspension_factor(double solid, double re) const;
-  void porosity();
+  void porosity(bool rate);
   void grow();
 };
 

@@ -64,13 +64,13 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3), sps_damping(0),
     wall_axis(-1), damp_aplus(26.0), damp_utau(0.0), wall_c{0.0, 0.0}, wall_r(0.0), scheme(SCHEME_WCSPH),
-    bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0),
-    shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0),
-    fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr),
-    mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr),
-    grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
-    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
-    compact(1), lists_built(-1)
+    bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5),
+    pb_factor(1.0), shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0),
+    alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0),
+    pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), damp(nullptr),
+    vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr),
+    dshift(nullptr), comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0),
+    shepard_output(0), compact(1), lists_built(-1)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -281,9 +281,10 @@ void PairSPHWendland::settings(int narg, char **arg)
     } else if (kw == "mean_pressure" || kw == "mean_density") {
       need(iarg, 1, kw.c_str());
       const std::string v = arg[iarg + 1];
-      if (v == "zero") zero_mean = 1;
+      // `pinned` is `zero` for pair_style hybrid, which takes the word zero for pair style zero
+      if (v == "zero" || v == "pinned") zero_mean = 1;
       else if (v == "free") zero_mean = 0;
-      else error->all(FLERR, "Illegal pair_style sph/wendland {} {}: use zero or free", kw, v);
+      else error->all(FLERR, "Illegal pair_style sph/wendland {} {}: use zero (pinned) or free", kw, v);
       iarg += 2;
     } else if (kw == "porosity") {
       need(iarg, 1, "porosity");
@@ -411,16 +412,23 @@ void PairSPHWendland::init_style()
         FLERR,
         "pair_style sph/wendland scheme edac needs wall mdbc (its wall pressure is the mDBC extrapolation)");
   if (porosity) {
-    if (scheme != SCHEME_WCSPH)
+    if (scheme == SCHEME_DELTAPLUS)
       error->all(FLERR,
-                 "pair_style sph/wendland porosity yes is coupled to scheme wcsph only: "
-                 "the EDAC pressure equation and the delta+ ALE terms have no porosity form yet");
+                 "pair_style sph/wendland porosity yes is coupled to scheme wcsph or edac: "
+                 "the delta+ ALE terms have no porosity form yet");
     int flag, cols;
     ieps = atom->find_custom("sph_eps", flag, cols);
     if (ieps < 0 || flag != 1 || cols != 0)
       error->all(FLERR,
                  "pair_style sph/wendland porosity yes needs per-atom double d_sph_eps "
                  "(fix property/atom d_sph_eps ghost yes, set by fix sph/dem/couple)");
+    if (scheme == SCHEME_EDAC) {
+      ideps = atom->find_custom("sph_deps", flag, cols);
+      if (ideps < 0 || flag != 1 || cols != 0)
+        error->all(FLERR,
+                   "pair_style sph/wendland scheme edac porosity yes needs per-atom double d_sph_deps "
+                   "(fix property/atom d_sph_deps, set by fix sph/dem/couple)");
+    }
   }
   neighbor->add_request(this);
   if (comm->me == 0)

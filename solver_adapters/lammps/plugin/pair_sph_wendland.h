@@ -7,12 +7,15 @@
 // summation density, the Basa-Quinlan-Lastiwka average-pressure correction and a transport
 // velocity (pair_sph_wendland_edac.cpp). `scheme deltaplus` keeps the WCSPH passes and adds the
 // delta+-SPH particle shifting velocity with its ALE terms in continuity and momentum
-// (pair_sph_wendland_deltaplus.cpp). `porosity yes` (WCSPH) reads a per-atom fluid volume
+// (pair_sph_wendland_deltaplus.cpp). `porosity yes` (WCSPH and EDAC) reads a per-atom fluid volume
 // fraction eps (custom d_sph_eps, set each step by fix sph/dem/couple) and treats rho as the
 // superficial density eps rho: the Tait EOS, the density diffusion and the mDBC extrapolation
 // see the true density rho/eps, the viscous and SPS terms are scaled to the full div tau, so
 // that the coupling's reaction V_p (-grad P + div tau) leaves the fluid with eps of each
-// (Anderson-Jackson model A). `sps_damping van_driest A+ u_tau` with `wall_cylinder x|y|z C1 C2
+// (Anderson-Jackson model A). With EDAC the masses are superficial too (the summation density is
+// eps rho, a wall neighbour's mass counted eps times), and the pressure equation holds the
+// locally averaged constraint, dp/dt = -rho c0^2 (div v + (1/eps) Deps/Dt), its rate from the
+// custom d_sph_deps that fix sph/dem/couple sets. `sps_damping van_driest A+ u_tau` with `wall_cylinder x|y|z C1 C2
 // R` damps the Smagorinsky length near a cylindrical wall, l = C_s dp (1 - exp(-y+/A+)).
 // Syntax: solver_adapters/lammps/README.md.
 #ifndef PIPEBENCH_PAIR_SPH_WENDLAND_H
@@ -91,8 +94,8 @@ class PairSPHWendland : public Pair {
   double damp_aplus, damp_utau, wall_c[2], wall_r;
   std::vector<int> wall_types;
   int scheme, bql, tvf, zero_mean;
-  int porosity, ieps;    // `porosity yes`: index of the custom d_sph_eps
-  const double *eps;     // its array, fetched at each compute (atoms may have grown)
+  int porosity, ieps, ideps;    // `porosity yes`: index of the custom d_sph_eps (EDAC: and d_sph_deps)
+  const double *eps;    // its array, fetched at each compute (atoms may have grown)
   double edac_alpha, pb_factor;
   double shift_u, shift_factor, shift_cap;    // deltaplus: reference velocity, scale, cap / shift_u
   int ale_form;
@@ -102,7 +105,7 @@ class PairSPHWendland : public Pair {
   int dim;
   std::vector<int> is_wall;    // per type
   std::vector<double> reach_type;    // per wall type: longest vector to a ghost node
-  int ighost[3];               // custom property indices of the mDBC ghost-node vector
+  int ighost[3];    // custom property indices of the mDBC ghost-node vector
 
   // per-atom work arrays sized nmax, rebuilt every step
   int nmax_work;
@@ -110,7 +113,7 @@ class PairSPHWendland : public Pair {
   double *damp;    // SPS: (1 - exp(-y+/A+))^2 of each local atom (1 without damping)
   double **vstar, **grad, **tau, **node;
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
-  double **dshift;                // deltaplus: the shifting sum, then the shifting velocity
+  double **dshift;    // deltaplus: the shifting sum, then the shifting velocity
   int comm_stage;
   // OpenMP threads of the pair passes (pair_sph_wendland_threads.h): `threads N`, 1 = serial
   int nthreads;
@@ -204,7 +207,8 @@ class PairSPHWendland : public Pair {
   void edac_compute();
   void summation_density();
   void remove_mean_rate();
-  template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void edac_forces_t();
+  template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void edac_forces_t();
+  template <bool POROUS> void edac_forces();
 
   // scheme deltaplus (pair_sph_wendland_deltaplus.cpp)
   void deltaplus_compute();

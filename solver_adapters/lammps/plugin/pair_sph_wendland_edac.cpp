@@ -48,21 +48,15 @@ void PairSPHWendland::edac_compute()
   }
   if (hbp || sps || rate_output || shepard_output) velocity_gradients();
   const bool gsum = bql || tvf;
-  // the average pressure is summed in the force pass: the BQL term needs it only afterwards
-  if (sps) {
-    if (hbp)
-      bql ? edac_forces_t<true, true, true, true>()
-          : (gsum ? edac_forces_t<true, true, true, false>() : edac_forces_t<true, true, false, false>());
-    else
-      bql ? edac_forces_t<true, false, true, true>()
-          : (gsum ? edac_forces_t<true, false, true, false>() : edac_forces_t<true, false, false, false>());
-  } else {
-    if (hbp)
-      bql ? edac_forces_t<false, true, true, true>()
-          : (gsum ? edac_forces_t<false, true, true, false>() : edac_forces_t<false, true, false, false>());
-    else
-      bql ? edac_forces_t<false, false, true, true>()
-          : (gsum ? edac_forces_t<false, false, true, false>() : edac_forces_t<false, false, false, false>());
+  porosity ? edac_forces<true>() : edac_forces<false>();
+  if (porosity) {
+    // the averaged constraint's source, -rho0 c0^2 (1/eps) Deps/Dt (the pair sums hold div v)
+    const double *e = atom->dvector[ieps], *de = atom->dvector[ideps];
+    const int *type = atom->type;
+    double *dp_dt = atom->desph;
+    const double c2 = rho0 * c0 * c0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (!is_wall[type[i]]) dp_dt[i] -= c2 * de[i] / e[i];
   }
   if (zero_mean) remove_mean_rate();
   if (!gsum) return;
@@ -86,6 +80,31 @@ void PairSPHWendland::edac_compute()
       if (bql) f[i][k] += pavg[i] * ahat[i][k];
       ahat[i][k] *= -pb * inv_m;
     }
+  }
+}
+
+template <bool POROUS> void PairSPHWendland::edac_forces()
+{
+  // the average pressure is summed in the force pass: the BQL term needs it only afterwards
+  const bool gsum = bql || tvf;
+  if (sps) {
+    if (hbp)
+      bql ? edac_forces_t<true, true, true, true, POROUS>()
+          : (gsum ? edac_forces_t<true, true, true, false, POROUS>()
+                  : edac_forces_t<true, true, false, false, POROUS>());
+    else
+      bql ? edac_forces_t<true, false, true, true, POROUS>()
+          : (gsum ? edac_forces_t<true, false, true, false, POROUS>()
+                  : edac_forces_t<true, false, false, false, POROUS>());
+  } else {
+    if (hbp)
+      bql ? edac_forces_t<false, true, true, true, POROUS>()
+          : (gsum ? edac_forces_t<false, true, true, false, POROUS>()
+                  : edac_forces_t<false, true, false, false, POROUS>());
+    else
+      bql ? edac_forces_t<false, false, true, true, POROUS>()
+          : (gsum ? edac_forces_t<false, false, true, false, POROUS>()
+                  : edac_forces_t<false, false, false, false, POROUS>());
   }
 }
 
@@ -131,11 +150,12 @@ void PairSPHWendland::summation_density()
   const int *wall = is_wall.data();
   const int newton = force->newton_pair;
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, a = alpha;
+  const double *ev = porosity ? atom->dvector[ieps] : nullptr;
   for (int i = 0; i < nall; i++) nsum[i] = 0.0;
   const SumTarget sums[1] = {{nsum, 1, false}};
   threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
     double *ns = out[0];
-    alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], use[BLOCK], w[BLOCK];
+    alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], mi_j[BLOCK], use[BLOCK], w[BLOCK];
     int jidx[BLOCK], toj[BLOCK];
     for (int ii = ii0; ii < ii1; ii++) {
       const int i = list->ilist[ii];
@@ -155,6 +175,13 @@ void PairSPHWendland::summation_density()
           dy[k] = yi - x[j][1];
           dz[k] = zi - x[j][2];
           mj[k] = rmass ? rmass[j] : mass[type[j]];
+          mi_j[k] = mi;
+          if (ev) {
+            // porosity: a wall particle stands for the suspension beyond the wall at the
+            // fluid particle's eps, so its mass counts eps times in the superficial density
+            if (jwall) mj[k] *= ev[i];
+            if (iwall) mi_j[k] *= ev[j];
+          }
           use[k] = (iwall && jwall) ? 0.0 : 1.0;
         }
         for (int k = nb; k < BLOCK; k++) dx[k] = dy[k] = dz[k] = mj[k] = use[k] = 0.0;
@@ -165,7 +192,7 @@ void PairSPHWendland::summation_density()
         }
         for (int k = 0; k < nb; k++) {
           si += mj[k] * w[k];
-          if (toj[k]) ns[jidx[k]] += mi * w[k];
+          if (toj[k]) ns[jidx[k]] += mi_j[k] * w[k];
         }
       }
       if (!iwall) ns[i] += si;
@@ -184,8 +211,11 @@ void PairSPHWendland::summation_density()
 // GSUM: accumulate G_a (into ahat) for the BQL correction and the transport velocity; BQL:
 // also the sums of the average pressure (ahat columns 3 and 4). Blocked like the WCSPH force pass
 // (pair_forces_t): gather, a branch-free vectorised loop, then sums and scatters in list order.
-template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::edac_forces_t()
+// POROUS: superficial masses and densities (the header); the pressure equation's divergence
+// takes the true density rho/eps, the viscous term the full div tau (2 / (eps_a + eps_b)).
+template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void PairSPHWendland::edac_forces_t()
 {
+  const double *ev = POROUS ? atom->dvector[ieps] : nullptr;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton = force->newton_pair;
@@ -210,7 +240,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
     alignas(64) double imj[BLOCK], volj[BLOCK], v4[BLOCK], use[BLOCK], t[6][BLOCK];
     alignas(64) double dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
     alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
-    alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK];
+    alignas(64) double ogx[BLOCK], ogy[BLOCK], ogz[BLOCK], epj[BLOCK];
     int jfluid[BLOCK];
 
     for (int ii = ii0; ii < ii1; ii++) {
@@ -220,6 +250,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
       // viscous term: the no-slip wall velocity (vv); pressure equation: the wall's own (vc)
       const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu;
       const double mi = si.m, voli = si.aux, inv_mi = 1.0 / mi;
+      const double epsi = POROUS ? ev[i] : 1.0, inv_epsi = POROUS ? 1.0 / epsi : 1.0;
       const double *taui = tau[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0, dpi = 0.0, gxi = 0.0, gyi = 0.0, gzi = 0.0;
       double pavgi = 0.0, ncounti = 0.0;
@@ -234,6 +265,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           jfluid[k] = !jwall;
           imj[k] = sj.aux2;
           volj[k] = sj.aux;
+          if (POROUS) epj[k] = ev[j];
           dcx[k] = si.vcx - sj.vcx;
           dcy[k] = si.vcy - sj.vcy;
           dcz[k] = si.vcz - sj.vcz;
@@ -249,6 +281,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           b.pad(k);
           dcx[k] = dcy[k] = dcz[k] = v4[k] = use[k] = 0.0;
           imj[k] = volj[k] = 1.0;
+          if (POROUS) epj[k] = 1.0;
           if (SPS)
             for (int c = 0; c < 6; c++) t[c][k] = 0.0;
         }
@@ -264,7 +297,8 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           const double pij = (b.rhoj[k] * pi + rhoi * b.pj[k]) * inv_rsum;
           const double fpair = -vv * pij * F;
           const double mm = mi * b.mj[k];
-          const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg;
+          const double visc = mm * (VARVISC ? v4[k] : visc0) * F * rsq * inv_rsum * inv_reg *
+              (POROUS ? 2.0 / (epsi + epj[k]) : 1.0);
           double fx = fpair * b.dx[k] + visc * b.dvx[k];
           double fy = fpair * b.dy[k] + visc * b.dvy[k];
           double fz = fpair * b.dz[k] + visc * b.dvz[k];
@@ -280,8 +314,13 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL> void PairSPHWendland::eda
           const double vdx = dcx[k] * b.dx[k] + dcy[k] * b.dy[k] + dcz[k] * b.dz[k];
           const double damp = nu_e2 * rhoi * b.rhoj[k] * inv_rsum * vv * F * rsq * inv_reg * (pi - b.pj[k]);
           const double cdiv = c2 * F * vdx;
-          odi[k] = rhoi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
-          odj[k] = b.rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
+          if (POROUS) {
+            odi[k] = rhoi * inv_epsi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
+            odj[k] = b.rhoj[k] / epj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
+          } else {
+            odi[k] = rhoi * b.irj[k] * b.mj[k] * cdiv + damp * inv_mi;
+            odj[k] = b.rhoj[k] * inv_rhoi * mi * cdiv - damp * imj[k];
+          }
           if (GSUM) {
             ogx[k] = vv * F * b.dx[k];
             ogy[k] = vv * F * b.dy[k];
