@@ -239,7 +239,7 @@ def test_van_driest_damps_the_sps_length_at_the_wall_only(tmp_path):
 @pytest.mark.parametrize("damping,message", [
     (VAN_DRIEST.replace("26.0", "0"), "sps_damping van_driest needs A+ > 0, got 0"),
     (VAN_DRIEST.replace("12.5", "-1"), "sps_damping van_driest needs u_tau > 0, got -1"),
-    (VAN_DRIEST.replace("wall_cylinder x", "wall_cylinder q"), "wall_cylinder axis q: use x, y or z"),
+    (VAN_DRIEST.replace("wall_cylinder x", "wall_cylinder q"), "wall_cylinder axis must be x, y or z, got q"),
     (VAN_DRIEST.replace(" 1.0", " 0"), "wall_cylinder needs a radius > 0, got 0"),
     (VAN_DRIEST.split(" wall_cylinder")[0], "sps_damping van_driest needs wall_cylinder x|y|z C1 C2 R"),
     ("sps_damping smagorinsky", "sps_damping smagorinsky: use none or van_driest"),

@@ -206,11 +206,11 @@ double FixSPHDEMCouple::suspension_factor(double solid, double re) const
   return tab * oseen_factor(re) / oseen_factor(rc);
 }
 
-// The part of the coupling kernel's volume inside the cylinder r < wall_r, as a function of the
+// The part of the coupling kernel's volume inside the cylinder r < cyl.r, as a function of the
 // distance rho of its centre from the axis: the projected kernel K(s) = int W(sqrt(t^2 + s^2)) dt
 // over the axial coordinate, times the angle of the circle of radius s about the centre that
 // lies inside the disc, integrated over s (Simpson in t and in s). Tabulated on WALL_N + 1
-// points from wall_lo = wall_r - 2 hc to wall_r; the unit-normalised kernel must give 1 at
+// points from wall_lo = cyl.r - 2 hc to cyl.r; the unit-normalised kernel must give 1 at
 // wall_lo (checked).
 void FixSPHDEMCouple::wall_table()
 {
@@ -226,12 +226,12 @@ void FixSPHDEMCouple::wall_table()
     }
     proj[j] = 2.0 * k;
   }
-  wall_lo = wall_r - cut;
+  wall_lo = cyl.r - cut;
   auto fraction = [&](double rho) {
     double f = 0.0;
     for (int j = 1; j <= ns; j++) {
       const double s = j * ds;
-      const double c = (wall_r * wall_r - rho * rho - s * s) / (2.0 * rho * s);
+      const double c = (cyl.r * cyl.r - rho * rho - s * s) / (2.0 * rho * s);
       const double angle = 2.0 * M_PI - 2.0 * std::acos(std::min(1.0, std::max(-1.0, c)));
       f += simpson_weight(j, ns, ds) * proj[j] * angle * s;
     }
@@ -247,13 +247,13 @@ void FixSPHDEMCouple::wall_table()
 // and the table's value at the wall for a point beyond it.
 bool FixSPHDEMCouple::image_of(const double *p, double img[3], double &scale) const
 {
-  const int a = (wall_axis + 1) % 3, b = (wall_axis + 2) % 3;
-  const double da = p[a] - wall_c[0], db = p[b] - wall_c[1], rho = std::hypot(da, db);
-  if (rho <= wall_r - cut || rho >= wall_r) return false;    // beyond the wall (a periodic copy): none
-  const double k = (2.0 * wall_r - rho) / rho;
-  img[wall_axis] = p[wall_axis];
-  img[a] = wall_c[0] + da * k;
-  img[b] = wall_c[1] + db * k;
+  const int a = (cyl.axis + 1) % 3, b = (cyl.axis + 2) % 3;
+  const double da = p[a] - cyl.c[0], db = p[b] - cyl.c[1], rho = std::hypot(da, db);
+  if (rho <= cyl.r - cut || rho >= cyl.r) return false;    // beyond the wall (a periodic copy): none
+  const double k = (2.0 * cyl.r - rho) / rho;
+  img[cyl.axis] = p[cyl.axis];
+  img[a] = cyl.c[0] + da * k;
+  img[b] = cyl.c[1] + db * k;
   scale = k;
   return true;
 }
@@ -261,8 +261,7 @@ bool FixSPHDEMCouple::image_of(const double *p, double img[3], double &scale) co
 double FixSPHDEMCouple::inside_fraction(const double *p) const
 {
   if (wall_correction != WALL_RENORMALISE) return 1.0;
-  const int a = (wall_axis + 1) % 3, b = (wall_axis + 2) % 3;
-  const double rho = std::hypot(p[a] - wall_c[0], p[b] - wall_c[1]);
+  const double rho = cyl.radius(p);
   if (rho <= wall_lo) return 1.0;
   const double u = std::min(static_cast<double>(WALL_N), (rho - wall_lo) / cut * WALL_N);
   const int i = std::min(WALL_N - 1, static_cast<int>(u));
@@ -272,9 +271,8 @@ double FixSPHDEMCouple::inside_fraction(const double *p) const
 FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fluid_bit(0), solid_bit(0), self_correction(SUSPENSION), hc(0.0), rho_f(0.0),
     eps_min(0.2), cut(0.0), alpha(0.0), kappa(0.0), u0_table(0.0), phi_lo(std::log(1e-3)),
-    phi_hi(std::log(1e4)), psi_d(0.0), wall_correction(WALL_NONE), wall_axis(-1), wall_c{0.0, 0.0},
-    wall_r(0.0), wall_lo(0.0), ieps(-1), ideps(-1), stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr),
-    fmu(nullptr), fvol(nullptr), react(nullptr), out{}
+    phi_hi(std::log(1e4)), psi_d(0.0), wall_correction(WALL_NONE), wall_lo(0.0), ieps(-1), ideps(-1),
+    stage(FWD_EPS), nmax(0), pair(nullptr), fdens(nullptr), fmu(nullptr), fvol(nullptr), react(nullptr), out{}
 {
   auto need = [&](int iarg, const char *kw) {
     if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix sph/dem/couple {}: missing value", kw);
@@ -283,18 +281,7 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
     const std::string kw = arg[iarg];
     need(iarg, arg[iarg]);
     if (kw == "wall_cylinder") {
-      // axis, the two centre coordinates across it, radius
-      if (iarg + 4 >= narg)
-        error->all(FLERR, "Illegal fix sph/dem/couple wall_cylinder: needs x|y|z C1 C2 R");
-      const std::string ax = arg[iarg + 1];
-      if (ax != "x" && ax != "y" && ax != "z")
-        error->all(FLERR, "fix sph/dem/couple wall_cylinder axis must be x, y or z, got {}", ax);
-      wall_axis = ax[0] - 'x';
-      wall_c[0] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      wall_c[1] = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
-      wall_r = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
-      if (wall_r <= 0.0)
-        error->all(FLERR, "fix sph/dem/couple wall_cylinder needs a radius > 0, got {}", wall_r);
+      cyl.parse(lmp, "fix sph/dem/couple", narg, arg, iarg);
       iarg += 3;
     } else if (kw == "wall_correction") {
       const std::string v = arg[iarg + 1];
@@ -329,14 +316,14 @@ FixSPHDEMCouple::FixSPHDEMCouple(LAMMPS *lmp, int narg, char **arg) :
   if (rho_f <= 0.0) error->all(FLERR, "fix sph/dem/couple needs rho_f > 0, got {}", rho_f);
   if (eps_min <= 0.0 || eps_min >= 1.0)
     error->all(FLERR, "fix sph/dem/couple needs 0 < eps_min < 1, got {}", eps_min);
-  if (wall_correction != WALL_NONE && wall_axis < 0)
+  if (wall_correction != WALL_NONE && cyl.axis < 0)
     error->all(FLERR, "fix sph/dem/couple wall_correction {} needs wall_cylinder x|y|z C1 C2 R",
                wall_correction == WALL_MIRROR ? "mirror" : "renormalise");
-  if (wall_correction != WALL_NONE && wall_r <= 2.0 * hc)
+  if (wall_correction != WALL_NONE && cyl.r <= 2.0 * hc)
     error->all(FLERR,
                "fix sph/dem/couple wall_correction needs a wall_cylinder radius above the "
                "support 2 hc = {}, got {}",
-               2.0 * hc, wall_r);
+               2.0 * hc, cyl.r);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->rho_flag)
     error->all(FLERR, "fix sph/dem/couple needs atom_style hybrid sph sphere");
   cut = 2.0 * hc;
@@ -430,13 +417,13 @@ void FixSPHDEMCouple::init()
         hc, cut, names[self_correction], kappa, 6.0 * M_PI * u0_table, oseen_factor(0.1), oseen_factor(1.0),
         oseen_factor(10.0), oseen_factor(100.0));
     if (wall_correction == WALL_MIRROR)
-      utils::logmesg(lmp, "sph/dem/couple: wall_correction mirror cylinder radius {:.8g}\n", wall_r);
+      utils::logmesg(lmp, "sph/dem/couple: wall_correction mirror cylinder radius {:.8g}\n", cyl.r);
     if (wall_correction == WALL_RENORMALISE) {
       // the table's last point is the wall, its point 3/4 lies 0.5 hc inside (support 2 hc)
       utils::logmesg(lmp,
                      "sph/dem/couple: wall_correction renormalise cylinder radius {:.8g} kernel inside at "
                      "the wall {:.10g} at 0.5 hc from it {:.10g}\n",
-                     wall_r, wall_frac[WALL_N], wall_frac[3 * WALL_N / 4]);
+                     cyl.r, wall_frac[WALL_N], wall_frac[3 * WALL_N / 4]);
     }
     if (self_correction == SUSPENSION)
       utils::logmesg(lmp,

@@ -41,6 +41,7 @@
 #define PIPEBENCH_FIX_SPH_DEM_COUPLE_H
 
 #include "fix.h"
+#include "wall_cylinder.h"
 
 #include <vector>
 
@@ -80,12 +81,13 @@ class FixSPHDEMCouple : public Fix {
   std::vector<double> psi;               // (PSI_N + 1) x (PHI_N + 1): u_S(phi, Re_h) / u0
   double psi_d;                          // the sphere diameter the table was built for (0: none)
   enum WallCorrection { WALL_NONE, WALL_RENORMALISE, WALL_MIRROR };
-  // wall_correction renormalise: the fluid domain is the cylinder of radius wall_r about the
-  // axis wall_axis through (wall_c[0], wall_c[1]) in the other two coordinates, and each fluid
+  // wall_correction renormalise: the fluid domain is the cylinder cyl (radius cyl.r about the
+  // axis cyl.axis through (cyl.c[0], cyl.c[1]) in the other two coordinates), and each fluid
   // particle's solid sum is divided by the part of its kernel inside it, a table over the
   // distance from the axis (1 below wall_lo, the distance where the support first reaches the wall)
-  int wall_correction, wall_axis;
-  double wall_c[2], wall_r, wall_lo;
+  int wall_correction;
+  WallCylinder cyl;
+  double wall_lo;
   static constexpr int WALL_N = 1000;
   std::vector<double> wall_frac;
   void wall_table();

@@ -63,14 +63,13 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3), sps_damping(0),
-    wall_axis(-1), damp_aplus(26.0), damp_utau(0.0), wall_c{0.0, 0.0}, wall_r(0.0), scheme(SCHEME_WCSPH),
-    bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5),
-    pb_factor(1.0), shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0),
-    alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0),
-    pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr), damp(nullptr),
-    vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr),
-    dshift(nullptr), comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0),
-    shepard_output(0), compact(1), lists_built(-1)
+    damp_aplus(26.0), damp_utau(0.0), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0),
+    ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0), shift_factor(1.0),
+    shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0),
+    reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
+    shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
+    pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL), nthreads(1),
+    ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -199,16 +198,7 @@ void PairSPHWendland::settings(int narg, char **arg)
         iarg += 4;
       } else error->all(FLERR, "Illegal pair_style sph/wendland sps_damping {}: use none or van_driest", v);
     } else if (kw == "wall_cylinder") {
-      need(iarg, 4, "wall_cylinder");
-      const std::string ax = arg[iarg + 1];
-      if (ax != "x" && ax != "y" && ax != "z")
-        error->all(FLERR, "Illegal pair_style sph/wendland wall_cylinder axis {}: use x, y or z", ax);
-      wall_axis = ax[0] - 'x';
-      wall_c[0] = num(iarg + 2);
-      wall_c[1] = num(iarg + 3);
-      wall_r = num(iarg + 4);
-      if (wall_r <= 0.0)
-        error->all(FLERR, "pair_style sph/wendland wall_cylinder needs a radius > 0, got {}", wall_r);
+      cyl.parse(lmp, "pair_style sph/wendland", narg, arg, iarg);
       iarg += 5;
     } else if (kw == "shear_rate") {
       need(iarg, 1, "shear_rate");
@@ -330,7 +320,7 @@ void PairSPHWendland::settings(int narg, char **arg)
   if (sps_damping && !sps) error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs sps yes");
   if (sps_damping && mu0 <= 0.0)
     error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs a viscosity > 0 for y+");
-  if (sps_damping && wall_axis < 0)
+  if (sps_damping && cyl.axis < 0)
     error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs wall_cylinder x|y|z C1 C2 R");
   if (hbp && (n_index <= 0.0 || tau_y < 0.0 || m_papa < 0.0 || mu_max <= 0.0))
     error->all(FLERR, "pair_style sph/wendland viscosity hbp needs n > 0, tau_y >= 0, m >= 0, mu_max > 0");
@@ -891,11 +881,10 @@ void PairSPHWendland::sps_damping_factors()
     return;
   }
   double **x = atom->x;
-  const int a1 = (wall_axis + 1) % 3, a2 = (wall_axis + 2) % 3;
   const double scale = damp_utau * rho0 / (mu0 * damp_aplus);
   for (int i = 0; i < nlocal; i++) {
-    const double r = std::hypot(x[i][a1] - wall_c[0], x[i][a2] - wall_c[1]);
-    const double f = -std::expm1(-std::max(wall_r - r, 0.0) * scale);
+    const double r = cyl.radius(x[i]);
+    const double f = -std::expm1(-std::max(cyl.r - r, 0.0) * scale);
     damp[i] = f * f;
   }
 }

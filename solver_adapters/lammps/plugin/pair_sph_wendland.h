@@ -22,6 +22,7 @@
 #define PIPEBENCH_PAIR_SPH_WENDLAND_H
 
 #include "pair.h"
+#include "wall_cylinder.h"
 
 #include <vector>
 
@@ -90,8 +91,9 @@ class PairSPHWendland : public Pair {
   double cs_smag, ci_sps, det_min;
   // van Driest damping of the SPS length: A+, the friction velocity of y+ = y u_tau / nu, and
   // the wall cylinder y is measured from (axis 0-2, centre across it, radius)
-  int sps_damping, wall_axis;
-  double damp_aplus, damp_utau, wall_c[2], wall_r;
+  int sps_damping;
+  double damp_aplus, damp_utau;
+  WallCylinder cyl;
   std::vector<int> wall_types;
   int scheme, bql, tvf, zero_mean;
   int porosity, ieps, ideps;    // `porosity yes`: index of the custom d_sph_eps (EDAC: and d_sph_deps)
