@@ -185,11 +185,15 @@ def test_momentum_conserved_without_gravity(scheme, tmp_path):
     dt, _ = timestep(c, 5 * u_t, contacts=True)
     text = box(c, L, spheres, 1000, every=100, gravity=False, fluid_velocity=0.3 * u_t, solid_velocity=u_t,
                dt=dt, workdir=tmp_path, scheme=scheme, bql=False)
-    s = run_box(text, tmp_path)["series"]
+    out = run_box(text, tmp_path)
+    s = out["series"]
     p = np.sqrt(s["px"] ** 2 + s["py"] ** 2 + s["pz"] ** 2)
     assert s["step"][-1] == 1000 and np.all(s["pabs"] > 0)
     assert np.max(p / s["pabs"]) < 1e-10, f"|P| / sum m|v| up to {np.max(p / s['pabs']):.2e}"
     assert abs(s["pabs"][-1] / s["pabs"][0] - 1) > 1e-3    # the coupling did exchange momentum
+    if scheme == "edac":    # mean_pressure pinned holds the fluid's mean, the spheres left out
+        p_fluid = out["esph"][out["type"] == 1]
+        assert np.max(np.abs(p_fluid)) > 0 and abs(np.mean(p_fluid)) < 1e-9 * np.max(np.abs(p_fluid))
 
 
 # --------------------------------------------------------------------------- the fluid stress on a sphere

@@ -27,7 +27,7 @@ from solver_adapters.lammps.sph_cases import num, run_input
 W3D = 21.0 / (16.0 * math.pi)
 SERIES_NAME, DATA_NAME = "series.txt", "box.data"
 # dump columns of the final state
-DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass", "fcx", "fcy", "fcz")
+DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass", "fcx", "fcy", "fcz", "esph")
 
 
 @dataclass(frozen=True)
@@ -211,7 +211,8 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     scheme `edac` runs the EDAC pair (its pressure, `pressure(points)`, the start field; 0 by
     default) with the porosity rate d_sph_deps; bql False leaves out its average-pressure
     correction, which is not antisymmetric (the pair then conserves momentum to round-off).
-    The final dump holds each atom's coupling force (the fix's per-atom output) as fcx fcy fcz."""
+    The final dump holds each atom's coupling force (the fix's per-atom output) as fcx fcy fcz,
+    and esph (EDAC's pressure)."""
     lib = str(plugin_path())
     if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
@@ -264,9 +265,9 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
         f"thermo {max(1, int(steps) // 10)}",
         f"fix series all print {int(every)} \"$(step) ${{t}} ${{vsx}} ${{vsy}} ${{vsz}} ${{ufx}} ${{ufy}} "
         f"${{ufz}} ${{p1}} ${{p2}} ${{p3}} ${{p4}} ${{f1}} ${{f2}} ${{f3}} ${{f7}} ${{f8}}\" file {SERIES_NAME} screen no",
-        "compute epsa all property/atom d_sph_eps",
+        "compute epsa all property/atom d_sph_eps", "compute esph all property/atom esph",
         f"run {int(steps)}",
-        "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass f_couple[1] f_couple[2] f_couple[3] "
+        "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass f_couple[1] f_couple[2] f_couple[3] c_esph "
         "modify sort id format float %.17g",
     ]
     return "\n".join(lines) + "\n"

@@ -172,6 +172,10 @@ class PairSPHWendland : public Pair {
     }
   };
   std::vector<unsigned char> wall_atom;    // per atom (owned and ghost): is a wall particle
+  // per owned atom: a fluid particle of this pair (a row of its list, not a wall); under pair
+  // hybrid the other styles' atoms (SPH-DEM's spheres) are not
+  std::vector<unsigned char> fluid_row;
+  const unsigned char *fluid_rows();
   void pack_state(bool wcsph);
   double ncapped, nfallback;
   int rate_output, shepard_output;

@@ -52,11 +52,11 @@ void PairSPHWendland::edac_compute()
   if (porosity) {
     // the averaged constraint's source, -rho0 c0^2 (1/eps) Deps/Dt (the pair sums hold div v)
     const double *e = atom->dvector[ieps], *de = atom->dvector[ideps];
-    const int *type = atom->type;
+    const unsigned char *fluid = fluid_rows();
     double *dp_dt = atom->desph;
     const double c2 = rho0 * c0 * c0;
     for (int i = 0; i < atom->nlocal; i++)
-      if (!is_wall[type[i]]) dp_dt[i] -= c2 * de[i] / e[i];
+      if (fluid[i]) dp_dt[i] -= c2 * de[i] / e[i];
   }
   if (zero_mean) remove_mean_rate();
   if (!gsum) return;
@@ -111,10 +111,22 @@ template <bool POROUS> void PairSPHWendland::edac_forces()
 // The ghosts' rates are reverse-communicated after the pair (newton on): fold them in first,
 // then clear them so that the atom style's reverse comm adds nothing twice. The rate is the
 // pressure's (edac) or the density's (deltaplus, pair_sph_wendland_deltaplus.cpp).
-void PairSPHWendland::remove_mean_rate()
+const unsigned char *PairSPHWendland::fluid_rows()
 {
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
+  fluid_row.assign(nlocal, 0);
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (i < nlocal && !is_wall[type[i]]) fluid_row[i] = 1;
+  }
+  return fluid_row.data();
+}
+
+void PairSPHWendland::remove_mean_rate()
+{
+  const int nlocal = atom->nlocal;
+  const unsigned char *fluid = fluid_rows();
   double *dp_dt = scheme == SCHEME_EDAC ? atom->desph : atom->drho;
   if (force->newton_pair) {
     comm_stage = REV_RATE;
@@ -123,7 +135,7 @@ void PairSPHWendland::remove_mean_rate()
   }
   double local[2] = {0.0, 0.0}, total[2];
   for (int i = 0; i < nlocal; i++)
-    if (!is_wall[type[i]]) {
+    if (fluid[i]) {
       local[0] += dp_dt[i];
       local[1] += 1.0;
     }
@@ -131,7 +143,7 @@ void PairSPHWendland::remove_mean_rate()
   if (total[1] <= 0.0) return;
   const double mean = total[0] / total[1];
   for (int i = 0; i < nlocal; i++)
-    if (!is_wall[type[i]]) dp_dt[i] -= mean;
+    if (fluid[i]) dp_dt[i] -= mean;
 }
 
 // rho_a = sum_b m_b W_ab over fluid and wall neighbours and itself, for fluid particles; wall
