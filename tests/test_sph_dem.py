@@ -141,7 +141,8 @@ def hindered_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("hindered")
 
 
-@pytest.mark.parametrize("cs, scheme", [(0.1, "paper"), (0.3, "paper"), (0.3, "edac")])
+@pytest.mark.parametrize("cs, scheme", [(0.1, "paper"), (0.3, "paper"),
+                                        pytest.param(0.3, "edac", marks=pytest.mark.slow)])
 def test_hindered_settling_richardson_zaki(cs, scheme, hindered_dir):
     """With `self_correction suspension` the mean settling speed in the zero-volume-flux frame is
     Richardson & Zaki's U_t eps^n (n 4.65 at Re_p 0.1) within 10 %, and steady: its last two
@@ -364,7 +365,7 @@ def test_bad_input_is_a_lammps_error_naming_the_keyword(name, tmp_path):
 # --------------------------------------------------------------------------- MPI
 
 
-@pytest.mark.parametrize("scheme", ["paper", "edac"])
+@pytest.mark.parametrize("scheme", ["paper", pytest.param("edac", marks=pytest.mark.slow)])
 def test_two_mpi_ranks_reproduce_serial(scheme, tmp_path):
     """Four settling spheres in a box of 8 d split across 2 ranks, with the suspension correction:
     positions and velocities of fluid and spheres agree with the serial run to 1e-8 relative after
