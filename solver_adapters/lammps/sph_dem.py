@@ -107,7 +107,7 @@ def numbers(scene):
     if edac and "background" not in scene.settings:
         # EDAC's transport velocity drives the particles to equal volumes m/rho, while the
         # porosity needs fewer fluid particles where the spheres are (rho = eps rho0); at the
-        # stiffened c0 its background pressure (8 rho0 c0^2) breaks the smoke case within 0.2 s
+        # stiffened c0 its background pressure (8 rho0 c0^2) breaks the coupled pipe (lammps README)
         edac = (edac[0], 0.0, edac[2])
     return (replace(p, c0=c0, dt=factor * min(bounds.values()), dt_bounds=bounds, edac=edac),
             replace(c, c0=c0))
