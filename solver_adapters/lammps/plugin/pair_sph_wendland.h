@@ -89,8 +89,8 @@ class PairSPHWendland : public Pair {
   int diffusion, wall_model, hbp, sps;
   double mu0, K, n_index, tau_y, m_papa, mu_max;
   double cs_smag, ci_sps, det_min;
-  // van Driest damping of the SPS length: A+, the friction velocity of y+ = y u_tau / nu, and
-  // the wall cylinder y is measured from (axis 0-2, centre across it, radius)
+  // van Driest damping of the SPS length: A+ and the friction velocity of y+ = y u_tau / nu,
+  // y measured from the wall cylinder cyl
   int sps_damping;
   double damp_aplus, damp_utau;
   WallCylinder cyl;
