@@ -495,7 +495,7 @@ def level_index(level):
 
 def custom_case_names(config):
     """Cases that came from --configfile files: new names, or built-in names redefined."""
-    builtin = builtin_config()["cases"]
+    builtin = _builtin_config()["cases"]  # read only: no copy per call
     return sorted(n for n, c in config["cases"].items() if builtin.get(n) != c)
 
 

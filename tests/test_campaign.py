@@ -26,8 +26,8 @@ def write_cases(path, **U):
     return path
 
 
-def snakemake(tmp_path, configfile, *args):
-    done = subprocess.run([sys.executable, "-m", "snakemake", "custom", "--configfile",
+def snakemake(tmp_path, configfile, *args, targets=("custom",)):
+    done = subprocess.run([sys.executable, "-m", "snakemake", *targets, "--configfile",
                            str(configfile), "--config", "preset=smoke", "--cores", "2",
                            "--snakefile", str(ROOT / "Snakefile"), "--directory", str(tmp_path),
                            *args], capture_output=True, text=True, cwd=tmp_path)
@@ -51,7 +51,9 @@ def run_jobs(dry_run_output):
 
 def test_archive_restore_round_trip_and_stale_case(tmp_path):
     same = write_cases(tmp_path / "cases.yaml", **CASES)
-    snakemake(tmp_path, same)
+    # the run jobs only: the archive keeps runs, and the tables are rebuilt after a restore anyway
+    snakemake(tmp_path, same, targets=[f"results/runs/smoke/openfoam/{case}/{level}/result.nc"
+                                       for case in CASES for level in ("L0", "L1")])
     out = campaign(tmp_path, "archive", "--preset", "smoke")
     assert out.startswith("archived 4 runs of preset 'smoke'")
     run = tmp_path / "campaign" / "smoke" / "openfoam" / "arch_a" / "L1"

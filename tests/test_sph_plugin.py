@@ -20,15 +20,33 @@ def built_plugin():
     return plugin.build()
 
 
-def test_plugin_builds_warning_free_and_only_when_sources_change(tmp_path):
+def full_build_log(build_dir):
+    """The compiler output of build_dir's last build if it compiled every source of today's
+    plugin (a fresh build directory, as in CI), else None."""
+    log, stamp = build_dir / plugin.LOG_NAME, build_dir / plugin.STAMP_NAME
+    if not (log.exists() and stamp.exists() and stamp.read_text().strip() == plugin.sources_hash()):
+        return None
+    text = log.read_text()
+    sources = sorted(plugin.SOURCE_DIR.glob("*.cpp"))
+    return text if all(f"dir/{s.name}.o" in text for s in sources) else None
+
+
+def test_plugin_builds_warning_free_and_only_when_sources_change(built_plugin, tmp_path):
     """A clean build against the wheel's CMake package passes -Wall -Wextra without a warning, and a
-    second build() with unchanged sources does not recompile."""
-    library = plugin.build(force=True, build_dir=tmp_path)
-    log = (tmp_path / plugin.LOG_NAME).read_text()
-    assert "-Wall -Wextra" in (tmp_path / "CMakeFiles/sphwendlandplugin.dir/flags.make").read_text()
+    second build() with unchanged sources does not recompile. The module's build is judged when it
+    compiled every source of today's plugin; otherwise a clean build into tmp_path is made."""
+    build_dir = built_plugin.parent
+    log = full_build_log(build_dir)
+    if log is None:
+        build_dir = tmp_path
+        plugin.build(force=True, build_dir=build_dir)
+        log = full_build_log(build_dir)
+        assert log is not None, (build_dir / plugin.LOG_NAME).read_text()[-3000:]
+    assert "-Wall -Wextra" in (build_dir / "CMakeFiles/sphwendlandplugin.dir/flags.make").read_text()
     assert "warning:" not in log and "error:" not in log, log[-3000:]
+    library = plugin.plugin_path(build_dir)
     built = library.stat().st_mtime_ns
-    assert plugin.build(build_dir=tmp_path) == library and library.stat().st_mtime_ns == built
+    assert plugin.build(build_dir=build_dir) == library and library.stat().st_mtime_ns == built
 
 
 def wendland(r, h, dim):

@@ -12,13 +12,17 @@ from conftest import ROOT
 
 pytestmark = pytest.mark.solver
 
+SPH_BUDGET_S = 12
+
 
 def run_custom(tmp_path, name, U, *config):
     """`snakemake custom` in tmp_path for one laminar water case listing openfoam and sph."""
     extra = tmp_path / "extra.yaml"
+    # the SPH budget is cut to what the assertions need: a few sampled steps, not a steady state
     extra.write_text(yaml.safe_dump({"cases": {name: {
         "family": "laminar_newtonian", "fluid": {"rho": 1000, "mu": 1.0e-3},
-        "U": U, "solvers": ["openfoam", "sph"]}}}))
+        "U": U, "solvers": ["openfoam", "sph"]}},
+        "presets": {"smoke": {"sph": {"laminar": {"budget_s": SPH_BUDGET_S}}}}}))
     done = subprocess.run([sys.executable, "-m", "snakemake", "custom", "--configfile", str(extra),
                            "--config", "preset=smoke", *config, "--cores", "2", "--snakefile",
                            str(ROOT / "Snakefile"), "--directory", str(tmp_path)],
