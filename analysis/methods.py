@@ -30,7 +30,11 @@ LAMINAR_FAMILY = "particle_laden_laminar"
 PROFILES = ("u_liquid", "u_particle", "c_over_cs")
 HALVES = {"lower": slice(0, N_RINGS), "upper": slice(N_RINGS, N_SECTIONS)}
 
-RMS_COLUMNS = [f"rms_{p}{h}" for p in PROFILES for h in ("", "_lower", "_upper")]
+VELOCITIES = ("u_liquid", "u_particle")
+# the velocity RMS also split into the rings within one d_p of the wall and the core inside them
+BANDS = ("_core", "_wall_layer")
+RMS_COLUMNS = ([f"rms_{p}{h}" for p in PROFILES for h in ("", "_lower", "_upper")]
+               + [f"rms_{p}{b}" for p in VELOCITIES for b in BANDS])
 SIDE_COLUMNS = ["level", "resolution", "status", "wall_s", "cores", "c_over_cs_lower_mean",
                 "c_over_cs_upper_mean", "c_over_cs_asymmetry", "c_over_cs_wall_layer_lower",
                 "c_over_cs_wall_layer_upper", "particle_y_mean_over_R", "simulated_time_s", "stale"]
@@ -95,14 +99,29 @@ def profile_rms(a, b, scale=1.0, name=""):
     return out
 
 
+def band_rms(a, b, scale, name, R, d_p):
+    """RMS of (a - b)/scale over the rings within d_p of the wall (both halves) and over the core
+    inside them, sections where both values are finite: which part of the pipe a difference
+    comes from (the wall layer holds the spheres in contact and each method's wall treatment)."""
+    d = (np.asarray(a, dtype=float) - np.asarray(b, dtype=float)) / scale
+    wall = np.zeros(N_SECTIONS, dtype=bool)
+    wall[np.concatenate(wall_layer_sections(R, d_p))] = True
+    use = np.isfinite(d)
+    return {f"rms_{name}_core": _rms(d[use & ~wall]), f"rms_{name}_wall_layer": _rms(d[use & wall])}
+
+
 def pair_numbers(ds_a, ds_b, U, name_a="a", name_b="b"):
     """The RMS columns of two results on the same binning; velocities over U, c/C_s as it is."""
     check_binning(ds_a, ds_b, name_a, name_b)
     out = {}
+    d_p = ds_a.attrs.get("d_p", ds_b.attrs.get("d_p"))
     for name in PROFILES:
         if name in ds_a and name in ds_b:
-            out.update(profile_rms(ds_a[name].values, ds_b[name].values,
-                                   1.0 if name == "c_over_cs" else U, name))
+            scale = 1.0 if name == "c_over_cs" else U
+            out.update(profile_rms(ds_a[name].values, ds_b[name].values, scale, name))
+            if name in VELOCITIES and d_p is not None:
+                out.update(band_rms(ds_a[name].values, ds_b[name].values, scale, name,
+                                    ds_a.attrs["R"], d_p))
     return out
 
 
@@ -260,7 +279,9 @@ def pair_notes(datasets):
         lines.append(
             f"{ka} {a.attrs['level']} vs {kb} {b.attrs['level']}: liquid RMS "
             f"{100 * n['rms_u_liquid']:.1f} % U (lower {100 * n['rms_u_liquid_lower']:.1f}, upper "
-            f"{100 * n['rms_u_liquid_upper']:.1f}), particles {100 * n['rms_u_particle']:.1f} % U\n"
+            f"{100 * n['rms_u_liquid_upper']:.1f}; core {100 * n.get('rms_u_liquid_core', math.nan):.1f}, "
+            f"wall layer {100 * n.get('rms_u_liquid_wall_layer', math.nan):.1f}), "
+            f"particles {100 * n['rms_u_particle']:.1f} % U\n"
             f"c/C_s RMS {n['rms_c_over_cs']:.2f}; lower/upper c/C_s {ka} "
             f"{ra['c_over_cs_asymmetry']:.2f}, {kb} {rb['c_over_cs_asymmetry']:.2f}\n"
             f"wall layer c/C_s {ka} {wa.get('c_over_cs_wall_layer_lower', math.nan):.2f} / "

@@ -9,8 +9,8 @@ import shutil
 import numpy as np
 import pytest
 
-from analysis.methods import (COLUMNS, LAMINAR_LIQUID_RMS_BAR, pair_notes, particle_method_rows,
-                              profile_rms)
+from analysis.methods import (COLUMNS, LAMINAR_LIQUID_RMS_BAR, band_rms, pair_notes,
+                              particle_method_rows, profile_rms)
 from pipebench.binning import N_RINGS, N_SECTIONS, r_signed, wall_layer_sections
 from pipebench.campaign import workflow_config
 from pipebench.result import base_attrs, make_result, read_result, write_atomic
@@ -75,6 +75,26 @@ def test_wall_layer_sections_are_the_rings_within_the_depth_of_the_wall():
     assert wall_layer_sections(1.0, 0.02)[1].size == 0  # thinner than the outer ring
 
 
+def test_a_difference_in_the_wall_layer_is_told_apart_from_the_core(cfg, tmp_path):
+    """+0.1 U in the 14 wall-layer rings of both halves (d_p = 0.2 R) and +0.02 U in the 26 core
+    sections: the split gives each back, the whole their RMS, and the row and panel carry it."""
+    lower, upper = wall_layer_sections(1.0, 0.2)
+    d = np.full(N_SECTIONS, 0.02)
+    d[np.concatenate([lower, upper])] = 0.1
+    out = band_rms(d, np.zeros(N_SECTIONS), 1.0, "u_liquid", 1.0, 0.2)
+    assert out == {"rms_u_liquid_core": pytest.approx(0.02), "rms_u_liquid_wall_layer": pytest.approx(0.1)}
+    d[0] = np.nan  # an empty section counts in neither band
+    assert band_rms(d, np.zeros(N_SECTIONS), 1.0, "u_liquid", 1.0, 0.2)["rms_u_liquid_wall_layer"] == pytest.approx(0.1)
+    paths = [write_run(cfg, tmp_path, "cfd_dem", "cs30_cmc"),
+             write_run(cfg, tmp_path, "sph_dem", "cs30_cmc", du=0.04)]
+    row = only(particle_method_rows(cfg, ["cs30_cmc"], paths), "cs30_cmc")
+    assert row["rms_u_liquid_core"] == pytest.approx(0.04) and row["rms_u_liquid_wall_layer"] == pytest.approx(0.04)
+    # the particle profile is NaN in three outer rings, which leaves 11 of the 14 in its wall layer
+    assert row["rms_u_particle_wall_layer"] == pytest.approx(0.04)
+    (note,) = pair_notes([read_result(p) for p in paths])
+    assert "core 4.0, wall layer 4.0)" in note
+
+
 def test_a_known_offset_gives_its_rms_and_the_bar_judges_it(cfg, tmp_path):
     paths = [write_run(cfg, tmp_path, "cfd_dem", "cs10_cmc"),
              write_run(cfg, tmp_path, "sph_dem", "cs10_cmc", du=0.03, dc=0.2),
@@ -98,7 +118,7 @@ def test_a_known_offset_gives_its_rms_and_the_bar_judges_it(cfg, tmp_path):
     assert out["rms_u_liquid"] == pytest.approx(0.04 / math.sqrt(2))
     # the same numbers on the figure panel
     (note,) = pair_notes([read_result(p) for p in paths[:2]])
-    assert note.startswith("sph_dem L0 vs cfd_dem L0: liquid RMS 3.0 % U (lower 3.0, upper 3.0)")
+    assert note.startswith("sph_dem L0 vs cfd_dem L0: liquid RMS 3.0 % U (lower 3.0, upper 3.0; core 3.0")
 
 
 def test_turbulent_cases_get_numbers_without_the_bar(cfg, tmp_path):
