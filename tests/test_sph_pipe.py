@@ -95,6 +95,29 @@ def test_van_driest_damping_renders_the_pipe_wall_and_rejects_bad_settings(confi
         pipe_numbers(bad)
 
 
+def test_coefh_sets_the_smoothing_length_and_its_bounds(config, tmp_path):
+    """Regime setting coefh: h = coefh sqrt(3) dp in the pair line, the acoustic and viscous
+    bounds follow h and h^2, the wall layers still fill the support; the schema refuses a value
+    out of [0.6, 1.5] and coefh on a solver without the SPH pair, naming the field."""
+    from pipebench.config import ConfigError, builtin_config, validate_config
+
+    base = scene(config, "newt_re20")
+    narrow = dataclasses.replace(base, settings={**base.settings, "coefh": 0.8})
+    p0, p1 = pipe_numbers(base), pipe_numbers(narrow)
+    assert p1.h == pytest.approx(0.8 * math.sqrt(3) * p1.dp) and p0.h == pytest.approx(math.sqrt(3) * p0.dp)
+    assert p1.dt_bounds["acoustic"] == pytest.approx(0.8 * p0.dt_bounds["acoustic"])
+    assert p1.dt_bounds["viscous"] == pytest.approx(0.64 * p0.dt_bounds["viscous"])
+    assert p1.n_wall_layers == math.ceil(2 * p1.h / p1.dp) == 3
+    render(narrow, tmp_path / "narrow")
+    assert " coefh 0.8 " in (tmp_path / "narrow" / "in.lmp").read_text()
+    for solver, value, field in (("sph", 2.0, "coefh"), ("sph_dem", 0.8, "coefh")):
+        cfg = builtin_config()
+        regime = "laminar" if solver == "sph" else "particle_laden"
+        cfg["presets"]["default"][solver][regime]["coefh"] = value
+        with pytest.raises(ConfigError, match=field):
+            validate_config(cfg)
+
+
 def test_wall_layers_get_their_own_types(config, tmp_path):
     """Type 2 + k holds the walls k dp to (k + 1) dp beyond R, so its longest ghost vector (the
     plugin's wall-fluid reach for that type) is 2 (k + 1) dp, not the deepest layer's."""

@@ -147,7 +147,7 @@ def stiffened_sound_speed(h, c0_mach, u_max, nu_max, accel):
 def pipe_numbers(scene):
     R, rho = scene.geometry.R, scene.rheology.rho
     dp = 2 * R / scene.resolution
-    h = COEFH * math.sqrt(3) * dp
+    h = coefh_of(scene) * math.sqrt(3) * dp
     n_axial = max(1, round(scene.geometry.length / dp))
     u_max = float(reference_profile(scene, 0.0))
     g_on = bool(scene.settings.get("gravity", False))
@@ -170,6 +170,12 @@ def pipe_numbers(scene):
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
         deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene),
         threads=threads_of(scene))
+
+
+def coefh_of(scene):
+    """h over sqrt(3) dp (regime setting `coefh`, default the paper's 1): the kernel's smoothing
+    error on the curved profile scales as h^2, its particle noise falls with the neighbours."""
+    return float(scene.settings.get("coefh", COEFH))
 
 
 def dt_factor(scene):

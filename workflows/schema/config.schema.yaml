@@ -188,6 +188,7 @@ $defs:
       contact_steps: {description: "SPH-DEM: time steps per Hertz contact time (DPMFoam's collision resolution is 12)", type: number, minimum: 5, maximum: 200}
       max_steps: {description: "sph, sph_dem: most time steps of a run; one that reaches them ends over_budget with its last window, like one at the wall budget (the time steps do not depend on the machine, so two runs of the same steps can be compared)", type: integer, minimum: 1, maximum: 1000000000}
       ranks: {description: "sph, sph_dem: MPI ranks of each run (mpiexec of the venv's MPICH, one thread per rank; the rule books them on one node); 1 runs serial. OpenFOAM takes the case field openfoam_ranks, CFD-DEM runs serial", type: integer, minimum: 1, maximum: 256}
+      coefh: {description: "sph: smoothing length h = coefh sqrt(3) dp (kernel support 2h), default 1 (the paper's DualSPHysics value); the time-step bounds follow h (lammps README, Smoothing length)", type: number, minimum: 0.6, maximum: 1.5}
       threads: {description: "sph: OpenMP threads per MPI rank in the SPH pair passes (pair_style sph/wendland threads; the rule books ranks x threads cores); 1 runs the serial passes", type: integer, minimum: 1, maximum: 64}
       cases: {description: "run this solver for these built-in cases only (default: every case of the regime that lists it; cases from a --configfile always run)", type: array, minItems: 1, uniqueItems: true, items: {type: string, pattern: "^[a-z0-9_]+$"}}
   preset:
@@ -202,9 +203,9 @@ $defs:
     # inside allOf, so that additionalProperties above still checks every solver's regimes
     allOf:
       - properties:
-          openfoam: {additionalProperties: {properties: {ranks: {const: 1}, threads: {const: 1}}}}
-          cfd_dem: {additionalProperties: {properties: {ranks: {const: 1}, threads: {const: 1}}}}
-          sph_dem: {additionalProperties: {properties: {threads: {const: 1}}}}
+          openfoam: {additionalProperties: {properties: {ranks: {const: 1}, threads: {const: 1}, coefh: {const: 1}}}}
+          cfd_dem: {additionalProperties: {properties: {ranks: {const: 1}, threads: {const: 1}, coefh: {const: 1}}}}
+          sph_dem: {additionalProperties: {properties: {threads: {const: 1}, coefh: {const: 1}}}}
   fluid:
     type: object
     additionalProperties: false
