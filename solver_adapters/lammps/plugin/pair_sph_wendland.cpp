@@ -69,7 +69,8 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
     shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
     pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL), nthreads(1),
-    ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1)
+    ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
+    keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -509,7 +510,28 @@ void PairSPHWendland::compact_lists()
 PairSPHWendland::Span PairSPHWendland::near_pairs(int ii, int i) const
 {
   if (!compact) return {list->firstneigh[i], list->numneigh[i]};
+  if (step_kept) return {kept_j.data() + near_first[ii], kept_n[ii]};
   return {near_j.data() + near_first[ii], near_first[ii + 1] - near_first[ii]};
+}
+
+// before the first pair pass of a step; nothing is kept for a step of one pass, nor with full
+// lists (`lists full`)
+void PairSPHWendland::begin_step_pairs(bool later_passes)
+{
+  step_kept = false;
+  keep_j = nullptr;
+  if (!compact || !later_passes) return;
+  if (kept_j.size() < near_j.size()) kept_j.resize(near_j.size());
+  kept_n.resize(list->inum);
+  keep_j = kept_j.data();
+}
+
+// after the pass that kept the pairs: the later passes of this step read them
+void PairSPHWendland::end_keep_pairs()
+{
+  if (!keep_j) return;
+  keep_j = nullptr;
+  step_kept = true;
 }
 
 PairSPHWendland::Span PairSPHWendland::node_pairs(int ii, int i) const
@@ -598,6 +620,8 @@ void PairSPHWendland::compute(int eflag, int vflag)
   ncapped = nfallback = 0.0;
   if (compact && (lists_built != neighbor->ncalls || (int)near_first.size() != list->inum + 1))
     compact_lists();
+  const bool gradients = hbp || sps || rate_output || shepard_output;
+  begin_step_pairs(scheme != SCHEME_WCSPH || gradients);
   if (scheme == SCHEME_EDAC) {
     edac_compute();
     if (vflag_fdotr) virial_fdotr_compute();
@@ -619,7 +643,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
     shepard[i] = 0.0;
     mu[i] = mu0;
   }
-  if (hbp || sps || rate_output || shepard_output) velocity_gradients();
+  if (gradients) velocity_gradients();
   pack_state(true);
   pair_forces();
   if (scheme == SCHEME_DELTAPLUS) deltaplus_compute();
@@ -805,6 +829,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
   for (int i = 0; i < nall; i++) std::memset(grad[i], 0, GRAD * sizeof(double));
 
   const SumTarget sums[1] = {{grad[0], GRAD, false}};
+  int *const keep = keep_j;
   threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
     double *grads = out[0];
     alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
@@ -818,6 +843,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
       double gi[NC + 1] = {};
       if (SHEP) gi[NC] = alpha * voli;
       const Span js = near_pairs(ii, i);
+      int *kept = keep ? keep + near_first[ii] : nullptr, nkept = 0;
       for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
         const int nb = std::min(BLOCK, js.n - j0);
         for (int k = 0; k < nb; k++) {
@@ -838,6 +864,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
         for (int k = 0; k < BLOCK; k++) {
           const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
           const double inside = rsq < cutsq_k ? use[k] : 0.0;
+          use[k] = inside;
           const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u * inside;
           const double F = fs * u3;
           const double fx = ux[k] * F, fy = uy[k] * F;
@@ -857,6 +884,10 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
         for (int k = 0; k < nb; k++) {
           for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
           const int j = jidx[k];
+          if (kept) {
+            kept[nkept] = j;
+            nkept += use[k] != 0.0;
+          }
           if (newton || j < nlocal) {
             double *gj = grads + static_cast<size_t>(j) * GRAD;
             for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
@@ -867,8 +898,10 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
       double *g = grads + static_cast<size_t>(i) * GRAD;
       for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
       g[6] += gi[NC];
+      if (kept) kept_n[ii] = nkept;
     }
   });
+  end_keep_pairs();
 }
 
 // (1 - exp(-y+/A+))^2 per local atom, y the distance inside the wall cylinder (0 beyond it) and
@@ -1066,6 +1099,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
   const double fs = fscale, hd = hdiff;
 
   const SumTarget sums[2] = {{atom->f[0], 3, false}, {atom->drho, 1, false}};
+  int *const keep = keep_j;
   threaded_rows(near_offsets(), 2, sums, [&](int ii0, int ii1, double *const *out) {
     double *f = out[0], *drho = out[1];
     Block b;
@@ -1086,6 +1120,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
       const double *taui = tau[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
       const Span js = near_pairs(ii, i);
+      int *kept = keep ? keep + near_first[ii] : nullptr, nkept = 0;
       for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
         const int nb = std::min(BLOCK, js.n - j0);
         for (int k = 0; k < nb; k++) {
@@ -1126,6 +1161,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
           // grad_i W_ij = F (x_i - x_j)
           const double inside = r2 < cutsq_k ? use[k] : 0.0;
+          use[k] = inside;
           const double F = fs * u * u * u * inside;
           const double rr = inv_rhoi * b.irj[k];
           // eq. 15 symmetric pressure term
@@ -1185,6 +1221,10 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           fzi += ofz[k];
           drhoi += odi[k];
           const int j = b.jidx[k];
+          if (kept) {
+            kept[nkept] = j;
+            nkept += use[k] != 0.0;
+          }
           if (newton || j < nlocal) {
             double *fj = f + 3 * static_cast<size_t>(j);
             fj[0] -= ofx[k];
@@ -1199,8 +1239,10 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
       fi[1] += fyi;
       fi[2] += fzi;
       drho[i] += drhoi;
+      if (kept) kept_n[ii] = nkept;
     }
   });
+  end_keep_pairs();
 }
 
 /* ---------------------------------------------------------------------- */

@@ -192,6 +192,15 @@ class PairSPHWendland : public Pair {
     const int *j;
     int n;
   };
+  // pairs within 2h at this step: the first pair pass of a step (the strain rate, the WCSPH
+  // force or the EDAC summation density) keeps, per row and in list order, the compact list's
+  // entries within 2h, and the later passes of the step run over those only (the others give
+  // every pass exact zeros)
+  std::vector<int> kept_j, kept_n;
+  int *keep_j;    // set while the first pass runs: where its rows write their kept entries
+  bool step_kept;
+  void begin_step_pairs(bool later_passes);
+  void end_keep_pairs();
   Span near_pairs(int ii, int i) const;
   Span node_pairs(int ii, int i) const;
   void compact_lists();

@@ -165,6 +165,7 @@ void PairSPHWendland::summation_density()
   const double *ev = porosity ? atom->dvector[ieps] : nullptr;
   for (int i = 0; i < nall; i++) nsum[i] = 0.0;
   const SumTarget sums[1] = {{nsum, 1, false}};
+  int *const keep = keep_j;
   threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
     double *ns = out[0];
     alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], mj[BLOCK], mi_j[BLOCK], use[BLOCK], w[BLOCK];
@@ -176,6 +177,7 @@ void PairSPHWendland::summation_density()
       const double mi = rmass ? rmass[i] : mass[type[i]];
       double si = 0.0;
       const Span js = near_pairs(ii, i);
+      int *kept = keep ? keep + near_first[ii] : nullptr, nkept = 0;
       for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
         const int nb = std::min(BLOCK, js.n - j0);
         for (int k = 0; k < nb; k++) {
@@ -200,16 +202,23 @@ void PairSPHWendland::summation_density()
         for (int k = 0; k < BLOCK; k++) {
           const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
           const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u2 = u * u;
-          w[k] = a * u2 * u2 * (2.0 * q + 1.0) * (rsq < cutsq_k ? use[k] : 0.0);
+          use[k] = rsq < cutsq_k ? use[k] : 0.0;
+          w[k] = a * u2 * u2 * (2.0 * q + 1.0) * use[k];
         }
         for (int k = 0; k < nb; k++) {
           si += mj[k] * w[k];
+          if (kept) {
+            kept[nkept] = jidx[k];
+            nkept += use[k] != 0.0;
+          }
           if (toj[k]) ns[jidx[k]] += mi_j[k] * w[k];
         }
       }
       if (!iwall) ns[i] += si;
+      if (kept) kept_n[ii] = nkept;
     }
   });
+  end_keep_pairs();
   if (force->newton_pair) {
     comm_stage = REV_SUM;
     comm->reverse_comm(this, 1);
