@@ -1013,30 +1013,50 @@ void PairSPHWendland::pair_forces()
         rho0 * std::sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]) * cut;
     if (pb_min <= 0.0 || gmax / pb_min > SERIES_MAX) diff = 3;
   }
+  // deltaplus: the shifting sums are taken in the same pass (pair_sph_wendland_deltaplus.cpp)
+  const bool shift = scheme == SCHEME_DELTAPLUS;
+  if (shift)
+    for (int i = 0; i < atom->nlocal + atom->nghost; i++) dshift[i][0] = dshift[i][1] = dshift[i][2] = 0.0;
   // the branches that do not depend on j become template parameters of the inner loop
   if (porosity) {
     // the coupled scenes: walls or a periodic box, no SPS (WCSPH runs laminar coupled cases)
-    if (walls) sps ? pair_forces_diff<true, true, true>(diff) : pair_forces_diff<true, false, true>(diff);
-    else sps ? pair_forces_diff<false, true, true>(diff) : pair_forces_diff<false, false, true>(diff);
+    if (walls)
+      sps ? pair_forces_diff<true, true, true, false>(diff)
+          : pair_forces_diff<true, false, true, false>(diff);
+    else
+      sps ? pair_forces_diff<false, true, true, false>(diff)
+          : pair_forces_diff<false, false, true, false>(diff);
+  } else if (shift) {
+    if (walls)
+      sps ? pair_forces_diff<true, true, false, true>(diff)
+          : pair_forces_diff<true, false, false, true>(diff);
+    else
+      sps ? pair_forces_diff<false, true, false, true>(diff)
+          : pair_forces_diff<false, false, false, true>(diff);
   } else if (walls) {
-    if (sps) pair_forces_diff<true, true, false>(diff);
-    else pair_forces_diff<true, false, false>(diff);
+    if (sps) pair_forces_diff<true, true, false, false>(diff);
+    else pair_forces_diff<true, false, false, false>(diff);
   } else {
-    if (sps) pair_forces_diff<false, true, false>(diff);
-    else pair_forces_diff<false, false, false>(diff);
+    if (sps) pair_forces_diff<false, true, false, false>(diff);
+    else pair_forces_diff<false, false, false, false>(diff);
   }
 }
 
-template <bool WALLS, bool SPS, bool POROUS> void PairSPHWendland::pair_forces_diff(int diff)
+template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void PairSPHWendland::pair_forces_diff(int diff)
 {
   const bool var = hbp;    // per-particle viscosity differs from mu0 (SPS acts through tau)
   if (diff == 0)
-    var ? pair_forces_t<WALLS, SPS, 0, true, POROUS>() : pair_forces_t<WALLS, SPS, 0, false, POROUS>();
+    var ? pair_forces_t<WALLS, SPS, 0, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 0, false, POROUS, SHIFT>();
   else if (diff == 1)
-    var ? pair_forces_t<WALLS, SPS, 1, true, POROUS>() : pair_forces_t<WALLS, SPS, 1, false, POROUS>();
+    var ? pair_forces_t<WALLS, SPS, 1, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 1, false, POROUS, SHIFT>();
   else if (diff == 2)
-    var ? pair_forces_t<WALLS, SPS, 2, true, POROUS>() : pair_forces_t<WALLS, SPS, 2, false, POROUS>();
-  else var ? pair_forces_t<WALLS, SPS, 3, true, POROUS>() : pair_forces_t<WALLS, SPS, 3, false, POROUS>();
+    var ? pair_forces_t<WALLS, SPS, 2, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 2, false, POROUS, SHIFT>();
+  else
+    var ? pair_forces_t<WALLS, SPS, 3, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 3, false, POROUS, SHIFT>();
 }
 
 void PairSPHWendland::pack_state(bool wcsph)
@@ -1085,8 +1105,11 @@ void PairSPHWendland::pack_state(bool wcsph)
 // the superficial density eps rho (see the header).
 // Each row's neighbours go in blocks of BLOCK: gathered into local arrays, the pair terms
 // computed in a branch-free loop that the compiler vectorises (pairs beyond 2h and wall-wall
-// pairs get F = 0), then summed into i and scattered to j in list order.
-template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
+// pairs get F = 0), then summed into i and scattered to j in list order. SHIFT: also the delta+
+// shifting sums into dshift, sum_b [1 + R (W_ab/W(dp))^n] grad_a W_ab V_b over fluid and wall
+// neighbours, for fluid particles only.
+template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS, bool SHIFT>
+void PairSPHWendland::pair_forces_t()
 {
   const int nlocal = atom->nlocal;
   const State *st = state.data();
@@ -1096,16 +1119,20 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
-  const double fs = fscale, hd = hdiff;
+  const double fs = fscale, hd = hdiff, a = alpha;
+  const double inv_wdp = SHIFT ? 1.0 / kernel_w(dp) : 0.0;
 
-  const SumTarget sums[2] = {{atom->f[0], 3, false}, {atom->drho, 1, false}};
+  const SumTarget sums[3] = {
+      {atom->f[0], 3, false}, {atom->drho, 1, false}, {SHIFT ? dshift[0] : nullptr, 3, false}};
   int *const keep = keep_j;
-  threaded_rows(near_offsets(), 2, sums, [&](int ii0, int ii1, double *const *out) {
-    double *f = out[0], *drho = out[1];
+  threaded_rows(near_offsets(), SHIFT ? 3 : 2, sums, [&](int ii0, int ii1, double *const *out) {
+    double *f = out[0], *drho = out[1], *ds = SHIFT ? out[2] : nullptr;
     Block b;
     alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
     alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
     alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+    alignas(64) double osi[BLOCK], osj[BLOCK];    // SHIFT: the shifting sums' factors for i and j
+    int jfluid[BLOCK];
 
     for (int ii = ii0; ii < ii1; ii++) {
       const int i = list->ilist[ii];
@@ -1118,7 +1145,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
       const double inv_pbi = si.aux;
       const double mui = si.mu;
       const double *taui = tau[i];
-      double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, sxi = 0.0, syi = 0.0, szi = 0.0;
       const Span js = near_pairs(ii, i);
       int *kept = keep ? keep + near_first[ii] : nullptr, nkept = 0;
       for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
@@ -1139,6 +1166,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           }
           use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
           fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
+          if (SHIFT) jfluid[k] = !jwall;
           if (VARVISC) {
             // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
             const double muj = jwall ? mui : sj.mu;
@@ -1214,6 +1242,13 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           }
           odi[k] = drho_i;
           odj[k] = drho_j;
+          if (SHIFT) {
+            const double u3 = u * u * u;
+            const double ratio = a * u3 * u * (2.0 * q + 1.0) * inv_wdp, rw2 = ratio * ratio;
+            const double gs = (1.0 + SHIFT_R * rw2 * rw2) * fs * u3 * inside;    // weighted F
+            osi[k] = gs * b.mj[k] * b.irj[k];
+            osj[k] = gs * voli;
+          }
         }
         for (int k = 0; k < nb; k++) {
           fxi += ofx[k];
@@ -1225,14 +1260,31 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
             kept[nkept] = j;
             nkept += use[k] != 0.0;
           }
+          if (SHIFT) {
+            sxi += osi[k] * b.dx[k];
+            syi += osi[k] * b.dy[k];
+            szi += osi[k] * b.dz[k];
+          }
           if (newton || j < nlocal) {
             double *fj = f + 3 * static_cast<size_t>(j);
             fj[0] -= ofx[k];
             fj[1] -= ofy[k];
             fj[2] -= ofz[k];
             drho[j] += odj[k];
+            if (SHIFT && jfluid[k]) {
+              double *dj = ds + 3 * static_cast<size_t>(j);
+              dj[0] -= osj[k] * b.dx[k];
+              dj[1] -= osj[k] * b.dy[k];
+              dj[2] -= osj[k] * b.dz[k];
+            }
           }
         }
+      }
+      if (SHIFT && !iwall) {    // walls are never shifted
+        double *di = ds + 3 * static_cast<size_t>(i);
+        di[0] += sxi;
+        di[1] += syi;
+        di[2] += szi;
       }
       double *fi = f + 3 * static_cast<size_t>(i);
       fi[0] += fxi;

@@ -215,8 +215,8 @@ class PairSPHWendland : public Pair {
   void sps_damping_factors();
   int effective_viscosity(int);
   void pair_forces();
-  template <bool WALLS, bool SPS, bool POROUS> void pair_forces_diff(int);
-  template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void pair_forces_t();
+  template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void pair_forces_diff(int);
+  template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS, bool SHIFT> void pair_forces_t();
 
   // scheme edac (pair_sph_wendland_edac.cpp)
   void edac_compute();
@@ -225,7 +225,9 @@ class PairSPHWendland : public Pair {
   template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void edac_forces_t();
   template <bool POROUS> void edac_forces();
 
-  // scheme deltaplus (pair_sph_wendland_deltaplus.cpp)
+  // scheme deltaplus (pair_sph_wendland_deltaplus.cpp); Sun et al. 2017's anti-clustering weight
+  // R (W/W(dp))^4 of the shifting sums, which the force pass takes
+  static constexpr double SHIFT_R = 0.2;
   void deltaplus_compute();
   void shifting_velocities();
   template <int FORM> void ale_terms_t();

@@ -33,10 +33,6 @@
 
 using namespace LAMMPS_NS;
 
-namespace {
-constexpr double SHIFT_R = 0.2;    // Sun et al. 2017: the anti-clustering weight R (W/W(dp))^4
-}
-
 void PairSPHWendland::deltaplus_compute()
 {
   shifting_velocities();
@@ -45,53 +41,12 @@ void PairSPHWendland::deltaplus_compute()
   if (zero_mean) remove_mean_rate();
 }
 
-// dshift of every local fluid atom, then forwarded to ghosts; reads the state packed for the
-// force pass (positions, masses, densities)
+// the shifting sums of the force pass (pair_forces_t) into the shifting velocity of every local
+// fluid atom, then forwarded to ghosts
 void PairSPHWendland::shifting_velocities()
 {
   const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
   const int newton = force->newton_pair;
-  const State *st = state.data();
-  const unsigned char *wall = wall_atom.data();
-  const double cutsq_k = cut * cut, inv_h = 1.0 / h, fs = fscale, a = alpha;
-  const double inv_wdp = 1.0 / kernel_w(dp);
-  for (int i = 0; i < nall; i++) dshift[i][0] = dshift[i][1] = dshift[i][2] = 0.0;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    const State &si = st[i];
-    const int iwall = wall[i];
-    const double voli = si.m * si.inv_rho;
-    double sx = 0.0, sy = 0.0, sz = 0.0;
-    const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const int jwall = wall[j];
-      if (iwall && jwall) continue;
-      const State &sj = st[j];
-      const double dx = si.x - sj.x, dy = si.y - sj.y, dz = si.z - sj.z;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u;
-      const double ratio = a * u3 * u * (2.0 * q + 1.0) * inv_wdp, r2 = ratio * ratio;
-      const double g = (1.0 + SHIFT_R * r2 * r2) * fs * u3;    // weighted grad_i W_ij / r_ij
-      if (!iwall) {
-        const double c = g * sj.m * sj.inv_rho;
-        sx += c * dx;
-        sy += c * dy;
-        sz += c * dz;
-      }
-      if (!jwall && (newton || j < nlocal)) {
-        const double c = g * voli;
-        dshift[j][0] -= c * dx;
-        dshift[j][1] -= c * dy;
-        dshift[j][2] -= c * dz;
-      }
-    }
-    dshift[i][0] += sx;
-    dshift[i][1] += sy;
-    dshift[i][2] += sz;
-  }
   if (newton) {
     comm_stage = REV_SHIFT;
     comm->reverse_comm(this, 3);
