@@ -38,7 +38,13 @@ STYLES = {
     "hbp_omp2": {"hbp": True, "threads": 2},
     "edac_omp2": {"edac": True, "threads": 2},
     "deltaplus_omp2": {"deltaplus": True, "threads": 2},
+    "deltaplus_strong": {"deltaplus": True},
+    "deltaplus_strong_conservative": {"deltaplus": True},
+    "deltaplus_strong_conservative_omp2": {"deltaplus": True, "threads": 2},
 }
+# a shift scale 33 times the bench's, so that the shifting velocity and its ALE terms leave
+# differences above the positions' and velocities' round-off
+STRONG = {"deltaplus_strong": " shift_velocity 1.0", "deltaplus_strong_conservative": " shift_velocity 1.0 shift_ale conservative"}
 PIPE = {"edac": ("newt_re20", "edac"), "deltaplus": ("newt_re20", "deltaplus"),
         "paper": ("newt_re20", "paper"), "hbp_paper": ("bingham_ty3", "paper")}
 DUMP = "write_dump {group} custom final.dump id x y z vx vy vz modify sort id\n"
@@ -46,7 +52,9 @@ DUMP = "write_dump {group} custom final.dump id x y z vx vy vz modify sort id\n"
 
 def lattice_input(style: str, n: int, steps: int, lib: Path) -> str:
     kw = dict(STYLES[style])
-    return wendland_input(n, steps, kw.pop("hbp", False), library=lib, **kw)
+    text = wendland_input(n, steps, kw.pop("hbp", False), library=lib, **kw)
+    strong = STRONG.get(style.removesuffix("_omp2"))
+    return text.replace(" shift_velocity 0.03", strong) if strong else text
 
 
 def threads_of(style: str) -> int:
@@ -77,7 +85,7 @@ def spacing(text: str) -> float:
 
 def answer(args, libs, tmp: Path) -> int:
     worst = 0.0
-    for style in STYLES:
+    for style in [s for s in STYLES if args.only in s]:
         v = []
         for tag, lib in zip("AB", libs):
             text = lattice_input(style, args.n, args.steps, lib) + DUMP.format(group="all")
@@ -88,7 +96,7 @@ def answer(args, libs, tmp: Path) -> int:
         worst = max(worst, diff, dx)
         print(f"lattice {style:16s} {args.n ** 3} particles {args.steps} steps: max |dv|/v_max {diff:.3g}  "
               f"max |dx|/dp {dx:.3g}")
-    for name, (case, scheme) in PIPE.items():
+    for name, (case, scheme) in [kv for kv in PIPE.items() if args.only in kv[0]]:
         v = []
         for tag, lib in zip("AB", libs):
             case_dir, text, U = pipe_input(case, scheme, args.pipe_steps, lib, tmp / f"pipe_{name}_{tag}")
@@ -128,6 +136,7 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=30, help="answer: lattice edge")
     ap.add_argument("--steps", type=int, default=40, help="answer: lattice steps")
     ap.add_argument("--pipe-steps", type=int, default=200)
+    ap.add_argument("--only", default="", help="answer: only the lattice styles and pipe schemes naming this")
     ap.add_argument("--tol", type=float, default=1.0e-12, help="answer: largest accepted difference")
     ap.add_argument("--styles", default="newtonian,hbp,edac,deltaplus", help="time: comma-separated")
     ap.add_argument("--repeat", type=int, default=2, help="time: interleaved runs; the fastest counts")

@@ -230,7 +230,7 @@ class PairSPHWendland : public Pair {
   static constexpr double SHIFT_R = 0.2;
   void deltaplus_compute();
   void shifting_velocities();
-  template <int FORM> void ale_terms_t();
+  template <int FORM, bool WALLS> void ale_terms_t();
 };
 
 }    // namespace LAMMPS_NS

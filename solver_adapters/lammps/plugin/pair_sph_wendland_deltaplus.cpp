@@ -21,6 +21,7 @@
 // Walls are never shifted and get no ALE terms; their no-slip velocity (mDBC mirror) enters
 // the velocity gradient as in the viscous term.
 #include "pair_sph_wendland.h"
+#include "pair_sph_wendland_threads.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -36,8 +37,11 @@ using namespace LAMMPS_NS;
 void PairSPHWendland::deltaplus_compute()
 {
   shifting_velocities();
-  if (ale_form == ALE_GRADIENT) ale_terms_t<ALE_GRADIENT>();
-  else if (ale_form == ALE_CONSERVATIVE) ale_terms_t<ALE_CONSERVATIVE>();
+  const bool walls = !wall_types.empty();
+  if (ale_form == ALE_GRADIENT)
+    walls ? ale_terms_t<ALE_GRADIENT, true>() : ale_terms_t<ALE_GRADIENT, false>();
+  else if (ale_form == ALE_CONSERVATIVE)
+    walls ? ale_terms_t<ALE_CONSERVATIVE, true>() : ale_terms_t<ALE_CONSERVATIVE, false>();
   if (zero_mean) remove_mean_rate();
 }
 
@@ -70,68 +74,91 @@ void PairSPHWendland::shifting_velocities()
 
 // The ALE terms of shift_ale FORM into drho and f (see the head of this file). A pair adds to j
 // only where j is a fluid particle, owned here or a ghost that newton's reverse comm folds back.
-template <int FORM> void PairSPHWendland::ale_terms_t()
+// Blocked like the force pass (pair_forces_t).
+template <int FORM, bool WALLS> void PairSPHWendland::ale_terms_t()
 {
   const int nlocal = atom->nlocal;
   const int newton = force->newton_pair;
-  double **f = atom->f;
-  double *drho = atom->drho;
   const State *st = state.data();
   const unsigned char *wall = wall_atom.data();
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, fs = fscale;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    const State &si = st[i];
-    const int iwall = wall[i];
-    const double voli = si.m * si.inv_rho, rhoi = si.rho;
-    const double *dui = dshift[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, dri = 0.0;
-    const Span js = near_pairs(ii, i);
-    for (int jj = 0; jj < js.n; jj++) {
-      const int j = js.j[jj] & NEIGHMASK;
-      const int jwall = wall[j];
-      if (iwall && jwall) continue;
-      const State &sj = st[j];
-      const double dx = si.x - sj.x, dy = si.y - sj.y, dz = si.z - sj.z;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= cutsq_k) continue;
-      const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
-      const double F = fs * u * u * u;    // grad_i W_ij = F r_ij
-      const double *duj = dshift[j];
-      const double rdi = F * (dui[0] * dx + dui[1] * dy + dui[2] * dz);    // du_i . grad_i W_ij
-      const double rdj = F * (duj[0] * dx + duj[1] * dy + duj[2] * dz);    // du_j . grad_i W_ij
-      const double wx = sj.vvx - si.vvx, wy = sj.vvy - si.vvy, wz = sj.vvz - si.vvz;
-      const double volj = sj.m * sj.inv_rho, drho_ji = sj.rho - rhoi;
-      double ci, cj, ai, aj;    // density rates and velocity-difference factors for i and j
-      if (FORM == ALE_GRADIENT) {
-        ci = drho_ji * volj * rdi;
-        cj = drho_ji * voli * rdj;
-        ai = volj * rdi;
-        aj = voli * rdj;
-      } else {
-        ci = volj * (drho_ji * rdj + 2.0 * rhoi * rdi);
-        cj = voli * (drho_ji * rdi - 2.0 * sj.rho * rdj);
-        ai = sj.m / rhoi * rdj;
-        aj = si.m / sj.rho * rdi;
+  const SumTarget sums[2] = {{atom->f[0], 3, false}, {atom->drho, 1, false}};
+  threaded_rows(near_offsets(), 2, sums, [&](int ii0, int ii1, double *const *out) {
+    double *f = out[0], *drho = out[1];
+    Block b;
+    alignas(64) double dux[BLOCK], duy[BLOCK], duz[BLOCK], use[BLOCK];
+    alignas(64) double oci[BLOCK], ocj[BLOCK], oai[BLOCK], oaj[BLOCK];
+    int toj[BLOCK];
+    for (int ii = ii0; ii < ii1; ii++) {
+      const int i = list->ilist[ii];
+      const State &si = st[i];
+      const int iwall = WALLS ? wall[i] : 0;
+      const double voli = si.m * si.inv_rho, rhoi = si.rho, mi = si.m, inv_rhoi = si.inv_rho;
+      const double *dui = dshift[i];
+      const double duix = dui[0], duiy = dui[1], duiz = dui[2];
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, dri = 0.0;
+      const Span js = near_pairs(ii, i);
+      for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
+        const int nb = std::min(BLOCK, js.n - j0);
+        for (int k = 0; k < nb; k++) {
+          const int j = js.j[j0 + k] & NEIGHMASK;
+          const State &sj = st[j];
+          const int jwall = WALLS ? wall[j] : 0;
+          b.gather(k, j, si, sj);
+          const double *duj = dshift[j];
+          dux[k] = duj[0];
+          duy[k] = duj[1];
+          duz[k] = duj[2];
+          toj[k] = !jwall && (newton || j < nlocal);
+          use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
+        }
+        for (int k = nb; k < BLOCK; k++) {
+          b.pad(k);
+          dux[k] = duy[k] = duz[k] = use[k] = 0.0;
+        }
+        for (int k = 0; k < BLOCK; k++) {
+          const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+          const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q;
+          const double F = fs * u * u * u * (rsq < cutsq_k ? use[k] : 0.0);    // grad_i W_ij = F r_ij
+          const double rdi = F * (duix * b.dx[k] + duiy * b.dy[k] + duiz * b.dz[k]);    // du_i . grad_i W_ij
+          const double rdj =
+              F * (dux[k] * b.dx[k] + duy[k] * b.dy[k] + duz[k] * b.dz[k]);    // du_j . grad_i W_ij
+          const double volj = b.mj[k] * b.irj[k], drho_ji = b.rhoj[k] - rhoi;
+          // density rates and velocity-difference factors for i and j
+          if (FORM == ALE_GRADIENT) {
+            oci[k] = drho_ji * volj * rdi;
+            ocj[k] = drho_ji * voli * rdj;
+            oai[k] = volj * rdi;
+            oaj[k] = b.mj[k] * voli * rdj;
+          } else {
+            oci[k] = volj * (drho_ji * rdj + 2.0 * rhoi * rdi);
+            ocj[k] = voli * (drho_ji * rdi - 2.0 * b.rhoj[k] * rdj);
+            oai[k] = b.mj[k] * inv_rhoi * rdj;
+            oaj[k] = b.mj[k] * mi * b.irj[k] * rdi;
+          }
+        }
+        // the velocity difference v_j - v_i is -dv of the block
+        for (int k = 0; k < nb; k++) {
+          dri += oci[k];
+          fxi -= oai[k] * b.dvx[k];
+          fyi -= oai[k] * b.dvy[k];
+          fzi -= oai[k] * b.dvz[k];
+          if (toj[k]) {
+            const int j = b.jidx[k];
+            drho[j] += ocj[k];
+            double *fj = f + 3 * static_cast<size_t>(j);
+            fj[0] -= oaj[k] * b.dvx[k];
+            fj[1] -= oaj[k] * b.dvy[k];
+            fj[2] -= oaj[k] * b.dvz[k];
+          }
+        }
       }
-      if (!iwall) {
-        dri += ci;
-        fxi += ai * wx;
-        fyi += ai * wy;
-        fzi += ai * wz;
-      }
-      if (!jwall && (newton || j < nlocal)) {
-        drho[j] += cj;
-        const double mj = sj.m * aj;
-        f[j][0] += mj * wx;
-        f[j][1] += mj * wy;
-        f[j][2] += mj * wz;
-      }
+      if (iwall) continue;
+      drho[i] += dri;
+      double *fi = f + 3 * static_cast<size_t>(i);
+      fi[0] += mi * fxi;
+      fi[1] += mi * fyi;
+      fi[2] += mi * fzi;
     }
-    if (iwall) continue;
-    drho[i] += dri;
-    f[i][0] += si.m * fxi;
-    f[i][1] += si.m * fyi;
-    f[i][2] += si.m * fzi;
-  }
+  });
 }
