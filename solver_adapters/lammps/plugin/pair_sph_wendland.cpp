@@ -791,7 +791,7 @@ void PairSPHWendland::velocity_gradients()
   }
   if (force->newton_pair) {
     comm_stage = REV_GRAD;
-    comm->reverse_comm(this, GRAD);
+    comm->reverse_comm(this, NGRAD);
   }
   const int *type = atom->type;
   if (sps) sps_damping_factors();
@@ -1357,7 +1357,7 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
     else if (comm_stage == REV_SHIFT)
       for (int k = 0; k < 3; k++) buf[m++] = dshift[i][k];
     else
-      for (int k = 0; k < GRAD; k++) buf[m++] = grad[i][k];
+      for (int k = 0; k < NGRAD; k++) buf[m++] = grad[i][k];
   }
   return m;
 }
@@ -1377,7 +1377,7 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
     else if (comm_stage == REV_SHIFT)
       for (int k = 0; k < 3; k++) dshift[j][k] += buf[m++];
     else
-      for (int k = 0; k < GRAD; k++) grad[j][k] += buf[m++];
+      for (int k = 0; k < NGRAD; k++) grad[j][k] += buf[m++];
   }
 }
 

@@ -81,7 +81,8 @@ class PairSPHWendland : public Pair {
     FWD_SHIFT
   };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
-  static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
+  static constexpr int NGRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
+  static constexpr int GRAD = 8;    // their row, padded to 64 bytes: a pair's scatter touches one cache line
 
   // inputs
   double rho0, c0, dp, coefh, delta;
