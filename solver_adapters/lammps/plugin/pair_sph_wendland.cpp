@@ -68,8 +68,8 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0),
     reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
     shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
-    pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL), nthreads(1),
-    ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
+    pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL),
+    nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
     keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
@@ -94,6 +94,7 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
+  memory->destroy(pass_sums);
   memory->destroy(pavg);
   memory->destroy(nsum);
   memory->destroy(ahat);
@@ -585,7 +586,9 @@ void PairSPHWendland::grow_work()
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
+  memory->destroy(pass_sums);
   memory->create(damp, nmax_work, "sph/wendland:damp");
+  if (scheme != SCHEME_EDAC) memory->create(pass_sums, 8 * nmax_work, "sph/wendland:pass_sums");
   memory->create(pressure, nmax_work, "sph/wendland:pressure");
   memory->create(mu, nmax_work, "sph/wendland:mu");
   memory->create(gammadot, nmax_work, "sph/wendland:gammadot");
@@ -1015,8 +1018,6 @@ void PairSPHWendland::pair_forces()
   }
   // deltaplus: the shifting sums are taken in the same pass (pair_sph_wendland_deltaplus.cpp)
   const bool shift = scheme == SCHEME_DELTAPLUS;
-  if (shift)
-    for (int i = 0; i < atom->nlocal + atom->nghost; i++) dshift[i][0] = dshift[i][1] = dshift[i][2] = 0.0;
   // the branches that do not depend on j become template parameters of the inner loop
   if (porosity) {
     // the coupled scenes: walls or a periodic box, no SPS (WCSPH runs laminar coupled cases)
@@ -1122,11 +1123,16 @@ void PairSPHWendland::pair_forces_t()
   const double fs = fscale, hd = hdiff, a = alpha;
   const double inv_wdp = SHIFT ? 1.0 / kernel_w(dp) : 0.0;
 
-  const SumTarget sums[3] = {
-      {atom->f[0], 3, false}, {atom->drho, 1, false}, {SHIFT ? dshift[0] : nullptr, 3, false}};
+  // the pass's sums per atom in one row of NA (force, density rate, SHIFT: shifting sum), so that
+  // a scattered pair touches one cache line; added to f, drho and dshift after the rows
+  constexpr int NA = SHIFT ? 8 : 4;
+  const int nall = nlocal + atom->nghost;
+  double *const acc = pass_sums;
+  std::memset(acc, 0, sizeof(double) * NA * nall);
+  const SumTarget sums[1] = {{acc, NA, false}};
   int *const keep = keep_j;
-  threaded_rows(near_offsets(), SHIFT ? 3 : 2, sums, [&](int ii0, int ii1, double *const *out) {
-    double *f = out[0], *drho = out[1], *ds = SHIFT ? out[2] : nullptr;
+  threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
+    double *const sum = out[0];
     Block b;
     alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
     alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
@@ -1266,35 +1272,48 @@ void PairSPHWendland::pair_forces_t()
             szi += osi[k] * b.dz[k];
           }
           if (newton || j < nlocal) {
-            double *fj = f + 3 * static_cast<size_t>(j);
-            fj[0] -= ofx[k];
-            fj[1] -= ofy[k];
-            fj[2] -= ofz[k];
-            drho[j] += odj[k];
+            double *sj = sum + NA * static_cast<size_t>(j);
+            sj[0] -= ofx[k];
+            sj[1] -= ofy[k];
+            sj[2] -= ofz[k];
+            sj[3] += odj[k];
             if (SHIFT && jfluid[k]) {
-              double *dj = ds + 3 * static_cast<size_t>(j);
-              dj[0] -= osj[k] * b.dx[k];
-              dj[1] -= osj[k] * b.dy[k];
-              dj[2] -= osj[k] * b.dz[k];
+              sj[4] -= osj[k] * b.dx[k];
+              sj[5] -= osj[k] * b.dy[k];
+              sj[6] -= osj[k] * b.dz[k];
             }
           }
         }
       }
+      double *s = sum + NA * static_cast<size_t>(i);
       if (SHIFT && !iwall) {    // walls are never shifted
-        double *di = ds + 3 * static_cast<size_t>(i);
-        di[0] += sxi;
-        di[1] += syi;
-        di[2] += szi;
+        s[4] += sxi;
+        s[5] += syi;
+        s[6] += szi;
       }
-      double *fi = f + 3 * static_cast<size_t>(i);
-      fi[0] += fxi;
-      fi[1] += fyi;
-      fi[2] += fzi;
-      drho[i] += drhoi;
+      s[0] += fxi;
+      s[1] += fyi;
+      s[2] += fzi;
+      s[3] += drhoi;
       if (kept) kept_n[ii] = nkept;
     }
   });
   end_keep_pairs();
+  double **f = atom->f;
+  double *drho = atom->drho;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
+  for (int i = 0; i < nall; i++) {
+    const double *s = acc + NA * static_cast<size_t>(i);
+    f[i][0] += s[0];
+    f[i][1] += s[1];
+    f[i][2] += s[2];
+    drho[i] += s[3];
+    if (SHIFT) {
+      dshift[i][0] = s[4];
+      dshift[i][1] = s[5];
+      dshift[i][2] = s[6];
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1412,7 +1431,8 @@ double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
   const int edac_cols = scheme == SCHEME_EDAC ? 7 : (scheme == SCHEME_DELTAPLUS ? 3 : 0);
-  return static_cast<double>(nmax_work) * (6 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
+  const int sum_cols = scheme == SCHEME_EDAC ? 0 : 8;
+  return static_cast<double>(nmax_work) * (6 + 3 + GRAD + 6 + NODE + edac_cols + sum_cols) * sizeof(double) +
       lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
       static_cast<double>(wall_used.capacity()) * sizeof(double);
 }

@@ -115,6 +115,7 @@ class PairSPHWendland : public Pair {
   double *pressure, *mu, *gammadot, *shepard, *vol;
   double *damp;    // SPS: (1 - exp(-y+/A+))^2 of each local atom (1 without damping)
   double **vstar, **grad, **tau, **node;
+  double *pass_sums;    // the WCSPH force pass's sums, 8 doubles per atom (pair_forces_t)
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   double **dshift;    // deltaplus: the shifting sum, then the shifting velocity
   int comm_stage;
