@@ -68,8 +68,9 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0),
     reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
     shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
-    pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL), nthreads(1),
-    ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1)
+    pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL),
+    nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
+    keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -93,6 +94,7 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
+  memory->destroy(pass_sums);
   memory->destroy(pavg);
   memory->destroy(nsum);
   memory->destroy(ahat);
@@ -509,7 +511,28 @@ void PairSPHWendland::compact_lists()
 PairSPHWendland::Span PairSPHWendland::near_pairs(int ii, int i) const
 {
   if (!compact) return {list->firstneigh[i], list->numneigh[i]};
+  if (step_kept) return {kept_j.data() + near_first[ii], kept_n[ii]};
   return {near_j.data() + near_first[ii], near_first[ii + 1] - near_first[ii]};
+}
+
+// before the first pair pass of a step; nothing is kept for a step of one pass, nor with full
+// lists (`lists full`)
+void PairSPHWendland::begin_step_pairs(bool later_passes)
+{
+  step_kept = false;
+  keep_j = nullptr;
+  if (!compact || !later_passes) return;
+  if (kept_j.size() < near_j.size()) kept_j.resize(near_j.size());
+  kept_n.resize(list->inum);
+  keep_j = kept_j.data();
+}
+
+// after the pass that kept the pairs: the later passes of this step read them
+void PairSPHWendland::end_keep_pairs()
+{
+  if (!keep_j) return;
+  keep_j = nullptr;
+  step_kept = true;
 }
 
 PairSPHWendland::Span PairSPHWendland::node_pairs(int ii, int i) const
@@ -563,7 +586,9 @@ void PairSPHWendland::grow_work()
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
+  memory->destroy(pass_sums);
   memory->create(damp, nmax_work, "sph/wendland:damp");
+  if (scheme != SCHEME_EDAC) memory->create(pass_sums, 8 * nmax_work, "sph/wendland:pass_sums");
   memory->create(pressure, nmax_work, "sph/wendland:pressure");
   memory->create(mu, nmax_work, "sph/wendland:mu");
   memory->create(gammadot, nmax_work, "sph/wendland:gammadot");
@@ -598,6 +623,8 @@ void PairSPHWendland::compute(int eflag, int vflag)
   ncapped = nfallback = 0.0;
   if (compact && (lists_built != neighbor->ncalls || (int)near_first.size() != list->inum + 1))
     compact_lists();
+  const bool gradients = hbp || sps || rate_output || shepard_output;
+  begin_step_pairs(scheme != SCHEME_WCSPH || gradients);
   if (scheme == SCHEME_EDAC) {
     edac_compute();
     if (vflag_fdotr) virial_fdotr_compute();
@@ -619,7 +646,7 @@ void PairSPHWendland::compute(int eflag, int vflag)
     shepard[i] = 0.0;
     mu[i] = mu0;
   }
-  if (hbp || sps || rate_output || shepard_output) velocity_gradients();
+  if (gradients) velocity_gradients();
   pack_state(true);
   pair_forces();
   if (scheme == SCHEME_DELTAPLUS) deltaplus_compute();
@@ -767,7 +794,7 @@ void PairSPHWendland::velocity_gradients()
   }
   if (force->newton_pair) {
     comm_stage = REV_GRAD;
-    comm->reverse_comm(this, GRAD);
+    comm->reverse_comm(this, NGRAD);
   }
   const int *type = atom->type;
   if (sps) sps_damping_factors();
@@ -805,6 +832,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
   for (int i = 0; i < nall; i++) std::memset(grad[i], 0, GRAD * sizeof(double));
 
   const SumTarget sums[1] = {{grad[0], GRAD, false}};
+  int *const keep = keep_j;
   threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
     double *grads = out[0];
     alignas(64) double dx[BLOCK], dy[BLOCK], dz[BLOCK], ux[BLOCK], uy[BLOCK], uz[BLOCK];
@@ -818,6 +846,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
       double gi[NC + 1] = {};
       if (SHEP) gi[NC] = alpha * voli;
       const Span js = near_pairs(ii, i);
+      int *kept = keep ? keep + near_first[ii] : nullptr, nkept = 0;
       for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
         const int nb = std::min(BLOCK, js.n - j0);
         for (int k = 0; k < nb; k++) {
@@ -838,6 +867,7 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
         for (int k = 0; k < BLOCK; k++) {
           const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
           const double inside = rsq < cutsq_k ? use[k] : 0.0;
+          use[k] = inside;
           const double q = std::sqrt(rsq) * inv_h, u = 1.0 - 0.5 * q, u3 = u * u * u * inside;
           const double F = fs * u3;
           const double fx = ux[k] * F, fy = uy[k] * F;
@@ -857,6 +887,10 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
         for (int k = 0; k < nb; k++) {
           for (int c = 0; c < NC + SHEP; c++) gi[c] += volj[k] * p[c][k];
           const int j = jidx[k];
+          if (kept) {
+            kept[nkept] = j;
+            nkept += use[k] != 0.0;
+          }
           if (newton || j < nlocal) {
             double *gj = grads + static_cast<size_t>(j) * GRAD;
             for (int c = 0; c < NC; c++) gj[slot[c]] += voli * p[c][k];
@@ -867,8 +901,10 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
       double *g = grads + static_cast<size_t>(i) * GRAD;
       for (int c = 0; c < NC; c++) g[slot[c]] += gi[c];
       g[6] += gi[NC];
+      if (kept) kept_n[ii] = nkept;
     }
   });
+  end_keep_pairs();
 }
 
 // (1 - exp(-y+/A+))^2 per local atom, y the distance inside the wall cylinder (0 beyond it) and
@@ -980,30 +1016,48 @@ void PairSPHWendland::pair_forces()
         rho0 * std::sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]) * cut;
     if (pb_min <= 0.0 || gmax / pb_min > SERIES_MAX) diff = 3;
   }
+  // deltaplus: the shifting sums are taken in the same pass (pair_sph_wendland_deltaplus.cpp)
+  const bool shift = scheme == SCHEME_DELTAPLUS;
   // the branches that do not depend on j become template parameters of the inner loop
   if (porosity) {
     // the coupled scenes: walls or a periodic box, no SPS (WCSPH runs laminar coupled cases)
-    if (walls) sps ? pair_forces_diff<true, true, true>(diff) : pair_forces_diff<true, false, true>(diff);
-    else sps ? pair_forces_diff<false, true, true>(diff) : pair_forces_diff<false, false, true>(diff);
+    if (walls)
+      sps ? pair_forces_diff<true, true, true, false>(diff)
+          : pair_forces_diff<true, false, true, false>(diff);
+    else
+      sps ? pair_forces_diff<false, true, true, false>(diff)
+          : pair_forces_diff<false, false, true, false>(diff);
+  } else if (shift) {
+    if (walls)
+      sps ? pair_forces_diff<true, true, false, true>(diff)
+          : pair_forces_diff<true, false, false, true>(diff);
+    else
+      sps ? pair_forces_diff<false, true, false, true>(diff)
+          : pair_forces_diff<false, false, false, true>(diff);
   } else if (walls) {
-    if (sps) pair_forces_diff<true, true, false>(diff);
-    else pair_forces_diff<true, false, false>(diff);
+    if (sps) pair_forces_diff<true, true, false, false>(diff);
+    else pair_forces_diff<true, false, false, false>(diff);
   } else {
-    if (sps) pair_forces_diff<false, true, false>(diff);
-    else pair_forces_diff<false, false, false>(diff);
+    if (sps) pair_forces_diff<false, true, false, false>(diff);
+    else pair_forces_diff<false, false, false, false>(diff);
   }
 }
 
-template <bool WALLS, bool SPS, bool POROUS> void PairSPHWendland::pair_forces_diff(int diff)
+template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void PairSPHWendland::pair_forces_diff(int diff)
 {
   const bool var = hbp;    // per-particle viscosity differs from mu0 (SPS acts through tau)
   if (diff == 0)
-    var ? pair_forces_t<WALLS, SPS, 0, true, POROUS>() : pair_forces_t<WALLS, SPS, 0, false, POROUS>();
+    var ? pair_forces_t<WALLS, SPS, 0, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 0, false, POROUS, SHIFT>();
   else if (diff == 1)
-    var ? pair_forces_t<WALLS, SPS, 1, true, POROUS>() : pair_forces_t<WALLS, SPS, 1, false, POROUS>();
+    var ? pair_forces_t<WALLS, SPS, 1, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 1, false, POROUS, SHIFT>();
   else if (diff == 2)
-    var ? pair_forces_t<WALLS, SPS, 2, true, POROUS>() : pair_forces_t<WALLS, SPS, 2, false, POROUS>();
-  else var ? pair_forces_t<WALLS, SPS, 3, true, POROUS>() : pair_forces_t<WALLS, SPS, 3, false, POROUS>();
+    var ? pair_forces_t<WALLS, SPS, 2, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 2, false, POROUS, SHIFT>();
+  else
+    var ? pair_forces_t<WALLS, SPS, 3, true, POROUS, SHIFT>()
+        : pair_forces_t<WALLS, SPS, 3, false, POROUS, SHIFT>();
 }
 
 void PairSPHWendland::pack_state(bool wcsph)
@@ -1052,8 +1106,11 @@ void PairSPHWendland::pack_state(bool wcsph)
 // the superficial density eps rho (see the header).
 // Each row's neighbours go in blocks of BLOCK: gathered into local arrays, the pair terms
 // computed in a branch-free loop that the compiler vectorises (pairs beyond 2h and wall-wall
-// pairs get F = 0), then summed into i and scattered to j in list order.
-template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSPHWendland::pair_forces_t()
+// pairs get F = 0), then summed into i and scattered to j in list order. SHIFT: also the delta+
+// shifting sums into dshift, sum_b [1 + R (W_ab/W(dp))^n] grad_a W_ab V_b over fluid and wall
+// neighbours, for fluid particles only.
+template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS, bool SHIFT>
+void PairSPHWendland::pair_forces_t()
 {
   const int nlocal = atom->nlocal;
   const State *st = state.data();
@@ -1063,15 +1120,25 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
-  const double fs = fscale, hd = hdiff;
+  const double fs = fscale, hd = hdiff, a = alpha;
+  const double inv_wdp = SHIFT ? 1.0 / kernel_w(dp) : 0.0;
 
-  const SumTarget sums[2] = {{atom->f[0], 3, false}, {atom->drho, 1, false}};
-  threaded_rows(near_offsets(), 2, sums, [&](int ii0, int ii1, double *const *out) {
-    double *f = out[0], *drho = out[1];
+  // the pass's sums per atom in one row of NA (force, density rate, SHIFT: shifting sum), so that
+  // a scattered pair touches one cache line; added to f, drho and dshift after the rows
+  constexpr int NA = SHIFT ? 8 : 4;
+  const int nall = nlocal + atom->nghost;
+  double *const acc = pass_sums;
+  std::memset(acc, 0, sizeof(double) * NA * nall);
+  const SumTarget sums[1] = {{acc, NA, false}};
+  int *const keep = keep_j;
+  threaded_rows(near_offsets(), 1, sums, [&](int ii0, int ii1, double *const *out) {
+    double *const sum = out[0];
     Block b;
     alignas(64) double auxj[BLOCK], trj[BLOCK], epj[BLOCK], v4[BLOCK], dcx[BLOCK], dcy[BLOCK], dcz[BLOCK];
     alignas(64) double use[BLOCK], fluid[BLOCK], t[6][BLOCK];
     alignas(64) double ofx[BLOCK], ofy[BLOCK], ofz[BLOCK], odi[BLOCK], odj[BLOCK];
+    alignas(64) double osi[BLOCK], osj[BLOCK];    // SHIFT: the shifting sums' factors for i and j
+    int jfluid[BLOCK];
 
     for (int ii = ii0; ii < ii1; ii++) {
       const int i = list->ilist[ii];
@@ -1084,8 +1151,9 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
       const double inv_pbi = si.aux;
       const double mui = si.mu;
       const double *taui = tau[i];
-      double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, sxi = 0.0, syi = 0.0, szi = 0.0;
       const Span js = near_pairs(ii, i);
+      int *kept = keep ? keep + near_first[ii] : nullptr, nkept = 0;
       for (int j0 = 0; j0 < js.n; j0 += BLOCK) {
         const int nb = std::min(BLOCK, js.n - j0);
         for (int k = 0; k < nb; k++) {
@@ -1104,6 +1172,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           }
           use[k] = (WALLS && iwall && jwall) ? 0.0 : 1.0;
           fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
+          if (SHIFT) jfluid[k] = !jwall;
           if (VARVISC) {
             // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
             const double muj = jwall ? mui : sj.mu;
@@ -1126,6 +1195,7 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           const double q = std::sqrt(r2) * inv_h, u = 1.0 - 0.5 * q;
           // grad_i W_ij = F (x_i - x_j)
           const double inside = r2 < cutsq_k ? use[k] : 0.0;
+          use[k] = inside;
           const double F = fs * u * u * u * inside;
           const double rr = inv_rhoi * b.irj[k];
           // eq. 15 symmetric pressure term
@@ -1178,6 +1248,13 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           }
           odi[k] = drho_i;
           odj[k] = drho_j;
+          if (SHIFT) {
+            const double u3 = u * u * u;
+            const double ratio = a * u3 * u * (2.0 * q + 1.0) * inv_wdp, rw2 = ratio * ratio;
+            const double gs = (1.0 + SHIFT_R * rw2 * rw2) * fs * u3 * inside;    // weighted F
+            osi[k] = gs * b.mj[k] * b.irj[k];
+            osj[k] = gs * voli;
+          }
         }
         for (int k = 0; k < nb; k++) {
           fxi += ofx[k];
@@ -1185,22 +1262,58 @@ template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void PairSP
           fzi += ofz[k];
           drhoi += odi[k];
           const int j = b.jidx[k];
+          if (kept) {
+            kept[nkept] = j;
+            nkept += use[k] != 0.0;
+          }
+          if (SHIFT) {
+            sxi += osi[k] * b.dx[k];
+            syi += osi[k] * b.dy[k];
+            szi += osi[k] * b.dz[k];
+          }
           if (newton || j < nlocal) {
-            double *fj = f + 3 * static_cast<size_t>(j);
-            fj[0] -= ofx[k];
-            fj[1] -= ofy[k];
-            fj[2] -= ofz[k];
-            drho[j] += odj[k];
+            double *sj = sum + NA * static_cast<size_t>(j);
+            sj[0] -= ofx[k];
+            sj[1] -= ofy[k];
+            sj[2] -= ofz[k];
+            sj[3] += odj[k];
+            if (SHIFT && jfluid[k]) {
+              sj[4] -= osj[k] * b.dx[k];
+              sj[5] -= osj[k] * b.dy[k];
+              sj[6] -= osj[k] * b.dz[k];
+            }
           }
         }
       }
-      double *fi = f + 3 * static_cast<size_t>(i);
-      fi[0] += fxi;
-      fi[1] += fyi;
-      fi[2] += fzi;
-      drho[i] += drhoi;
+      double *s = sum + NA * static_cast<size_t>(i);
+      if (SHIFT && !iwall) {    // walls are never shifted
+        s[4] += sxi;
+        s[5] += syi;
+        s[6] += szi;
+      }
+      s[0] += fxi;
+      s[1] += fyi;
+      s[2] += fzi;
+      s[3] += drhoi;
+      if (kept) kept_n[ii] = nkept;
     }
   });
+  end_keep_pairs();
+  double **f = atom->f;
+  double *drho = atom->drho;
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
+  for (int i = 0; i < nall; i++) {
+    const double *s = acc + NA * static_cast<size_t>(i);
+    f[i][0] += s[0];
+    f[i][1] += s[1];
+    f[i][2] += s[2];
+    drho[i] += s[3];
+    if (SHIFT) {
+      dshift[i][0] = s[4];
+      dshift[i][1] = s[5];
+      dshift[i][2] = s[6];
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1263,7 +1376,7 @@ int PairSPHWendland::pack_reverse_comm(int n, int first, double *buf)
     else if (comm_stage == REV_SHIFT)
       for (int k = 0; k < 3; k++) buf[m++] = dshift[i][k];
     else
-      for (int k = 0; k < GRAD; k++) buf[m++] = grad[i][k];
+      for (int k = 0; k < NGRAD; k++) buf[m++] = grad[i][k];
   }
   return m;
 }
@@ -1283,7 +1396,7 @@ void PairSPHWendland::unpack_reverse_comm(int n, int *list_, double *buf)
     else if (comm_stage == REV_SHIFT)
       for (int k = 0; k < 3; k++) dshift[j][k] += buf[m++];
     else
-      for (int k = 0; k < GRAD; k++) grad[j][k] += buf[m++];
+      for (int k = 0; k < NGRAD; k++) grad[j][k] += buf[m++];
   }
 }
 
@@ -1318,7 +1431,8 @@ double PairSPHWendland::memory_usage()
 {
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
   const int edac_cols = scheme == SCHEME_EDAC ? 7 : (scheme == SCHEME_DELTAPLUS ? 3 : 0);
-  return static_cast<double>(nmax_work) * (6 + 3 + GRAD + 6 + NODE + edac_cols) * sizeof(double) +
+  const int sum_cols = scheme == SCHEME_EDAC ? 0 : 8;
+  return static_cast<double>(nmax_work) * (6 + 3 + GRAD + 6 + NODE + edac_cols + sum_cols) * sizeof(double) +
       lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
       static_cast<double>(wall_used.capacity()) * sizeof(double);
 }

@@ -81,7 +81,8 @@ class PairSPHWendland : public Pair {
     FWD_SHIFT
   };
   static constexpr int NODE = 32;    // mDBC sums: 4x4 matrix, 4 density, 3x4 velocity
-  static constexpr int GRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
+  static constexpr int NGRAD = 7;    // strain rate (6, Voigt order) and the Shepard sum
+  static constexpr int GRAD = 8;    // their row, padded to 64 bytes: a pair's scatter touches one cache line
 
   // inputs
   double rho0, c0, dp, coefh, delta;
@@ -114,6 +115,7 @@ class PairSPHWendland : public Pair {
   double *pressure, *mu, *gammadot, *shepard, *vol;
   double *damp;    // SPS: (1 - exp(-y+/A+))^2 of each local atom (1 without damping)
   double **vstar, **grad, **tau, **node;
+  double *pass_sums;    // the WCSPH force pass's sums, 8 doubles per atom (pair_forces_t)
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
   double **dshift;    // deltaplus: the shifting sum, then the shifting velocity
   int comm_stage;
@@ -192,6 +194,15 @@ class PairSPHWendland : public Pair {
     const int *j;
     int n;
   };
+  // pairs within 2h at this step: the first pair pass of a step (the strain rate, the WCSPH
+  // force or the EDAC summation density) keeps, per row and in list order, the compact list's
+  // entries within 2h, and the later passes of the step run over those only (the others give
+  // every pass exact zeros)
+  std::vector<int> kept_j, kept_n;
+  int *keep_j;    // set while the first pass runs: where its rows write their kept entries
+  bool step_kept;
+  void begin_step_pairs(bool later_passes);
+  void end_keep_pairs();
   Span near_pairs(int ii, int i) const;
   Span node_pairs(int ii, int i) const;
   void compact_lists();
@@ -206,8 +217,8 @@ class PairSPHWendland : public Pair {
   void sps_damping_factors();
   int effective_viscosity(int);
   void pair_forces();
-  template <bool WALLS, bool SPS, bool POROUS> void pair_forces_diff(int);
-  template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS> void pair_forces_t();
+  template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void pair_forces_diff(int);
+  template <bool WALLS, bool SPS, int DIFF, bool VARVISC, bool POROUS, bool SHIFT> void pair_forces_t();
 
   // scheme edac (pair_sph_wendland_edac.cpp)
   void edac_compute();
@@ -216,10 +227,12 @@ class PairSPHWendland : public Pair {
   template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void edac_forces_t();
   template <bool POROUS> void edac_forces();
 
-  // scheme deltaplus (pair_sph_wendland_deltaplus.cpp)
+  // scheme deltaplus (pair_sph_wendland_deltaplus.cpp); Sun et al. 2017's anti-clustering weight
+  // R (W/W(dp))^4 of the shifting sums, which the force pass takes
+  static constexpr double SHIFT_R = 0.2;
   void deltaplus_compute();
   void shifting_velocities();
-  template <int FORM> void ale_terms_t();
+  template <int FORM, bool WALLS> void ale_terms_t();
 };
 
 }    // namespace LAMMPS_NS
