@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import shutil
 import sys
 from collections import deque
 from pathlib import Path
@@ -91,6 +92,13 @@ def archive(preset, results="results", campaign="campaign", unreadable=None):
             if unreadable is not None:
                 unreadable.append((str(rel), str(exc)))
             continue
+        # a rerun replaces the archived run as a whole: no log, packing or monitor tail of the
+        # earlier run is left beside the new result
+        for old in (dest / "logs", dest / "run.log", dest / PACKING_NAME, dest / "monitor_tail.jsonl"):
+            if old.is_dir():
+                shutil.rmtree(old)
+            elif old.exists():
+                old.unlink()
         copy_atomic(run / RESULT, dest / RESULT)
         if (run / "monitor.jsonl").exists():
             write_text_atomic(tail(run / "monitor.jsonl", MONITOR_LINES),

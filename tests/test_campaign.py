@@ -160,3 +160,31 @@ def test_a_restored_particle_run_gets_its_packing_and_is_not_rerun(tmp_path, con
     assert packing.read_bytes() == (tmp_path / "campaign" / "smoke" / "cfd_dem" / "cs10_cmc" / "L0"
                                     / "packing.nc").read_bytes()
     assert np.array_equal(load_packing(packing)["x"].values, made["x"].values)
+
+
+def test_a_rerun_replaces_the_archived_run_and_none_of_its_old_logs_stay(tmp_path):
+    """The second archive of one run path keeps only the new run's files: a log the new run
+    does not have (and the rule log) are gone, the result is the new one. No solver runs."""
+    from pipebench.campaign import archive, workflow_config
+    from pipebench.result import base_attrs, make_result, read_result, write_atomic
+    from pipebench.scene import build_scene
+
+    scene = build_scene(workflow_config("default"), "newt_re20", "sph", "L0")
+    run = tmp_path / "results" / "runs" / "default" / "sph" / "newt_re20" / "L0"
+    for wall_s, log in ((11.0, "log.old"), (22.0, "log.new")):
+        shutil.rmtree(run, ignore_errors=True)
+        run.mkdir(parents=True)
+        (run / log).write_text(f"{log}\n")
+        write_atomic(make_result(dict(base_attrs(scene), status="ok", reason="", wall_s=wall_s)),
+                     run / "result.nc")
+        rule_log = tmp_path / "results" / "logs" / "runs" / "default" / "sph" / "newt_re20" / "L0.log"
+        if log == "log.old":
+            rule_log.parent.mkdir(parents=True)
+            rule_log.write_text("old rule log\n")
+        else:
+            rule_log.unlink()
+        archive("default", tmp_path / "results", tmp_path / "campaign")
+    kept = tmp_path / "campaign" / "default" / "sph" / "newt_re20" / "L0"
+    assert sorted(p.name for p in (kept / "logs").iterdir()) == ["log.new.tail"]
+    assert not (kept / "run.log").exists()
+    assert read_result(kept / "result.nc").attrs["wall_s"] == 22.0
