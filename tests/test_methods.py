@@ -1,6 +1,6 @@
 """Coupled methods against each other (analysis.methods, results/tables/particle_methods*.csv):
 results written by the test through the result writer, and the repository's archived CFD-DEM and
-SPH-DEM runs of the laminar C_s 10 % case. No solver runs."""
+SPH-DEM runs of the laminar C_s 30 % case. No solver runs."""
 
 import csv
 import math
@@ -171,17 +171,19 @@ def test_both_methods_must_share_pipebenchs_binning(cfg, tmp_path):
         particle_method_rows(cfg, ["cs10_cmc"], paths)
 
 
-def test_the_archived_cs10_cmc_pair_gives_finite_numbers(cfg, tmp_path):
-    # copied directly: restore lists the SPH-DEM run stale once its settings changed
+def test_the_archived_cs30_cmc_pair_gives_finite_numbers(cfg, tmp_path):
+    # copied directly: restore would leave a run out once its settings changed (stale)
     paths = []
     for key in ("cfd_dem", "sph_dem"):
-        dest = tmp_path / "runs" / "default" / key / "cs10_cmc" / "L0" / "result.nc"
+        dest = tmp_path / "runs" / "default" / key / "cs30_cmc" / "L0" / "result.nc"
         dest.parent.mkdir(parents=True)
-        shutil.copyfile(ROOT / "campaign" / "default" / key / "cs10_cmc" / "L0" / "result.nc", dest)
+        shutil.copyfile(ROOT / "campaign" / "default" / key / "cs30_cmc" / "L0" / "result.nc", dest)
         paths.append(dest)
-    row = only(particle_method_rows(cfg, ["cs10_cmc"], paths), "cs10_cmc")
+    row = only(particle_method_rows(cfg, ["cs30_cmc"], paths), "cs30_cmc")
     numbers = {k: row[k] for k in COLUMNS if k.startswith(("rms_", "c_over_cs_"))}
-    print("archived cs10_cmc, sph_dem against cfd_dem:", row["verdict"], numbers)
+    print("archived cs30_cmc, sph_dem against cfd_dem:", row["verdict"], numbers)
     assert row["status"] == "ok" and row["n_sections_u_liquid"] == N_SECTIONS
     assert all(math.isfinite(v) for v in numbers.values())
     assert row["verdict"].startswith(("pass", "fail"))
+    # the pair's known split: the core within the bar, the wall layer not
+    assert row["rms_u_liquid_core"] < LAMINAR_LIQUID_RMS_BAR < row["rms_u_liquid_wall_layer"]
