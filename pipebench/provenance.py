@@ -1,7 +1,8 @@
 """Is a result still what today's config would run? Its config_hash against today's.
 
 A result stores `config_hash` and `config_settings` (the JSON it hashes: case entry, preset
-settings of its solver and regime, resolution). `stale_reason` rebuilds today's scene for the
+settings of its solver and regime, resolution, and for some solvers the adapter's method choices,
+pipebench.scene.METHOD). `stale_reason` rebuilds today's scene for the
 result's case, run key (solver, or solver@scheme) and level and names the fields that differ; an empty string means current.
 """
 
@@ -12,7 +13,7 @@ import json
 from .config import ConfigError, run_key, split_run_key
 from .scene import build_scene
 
-PARTS = ("case", "settings", "resolution")  # the order of config_settings' list
+PARTS = ("case", "settings", "resolution", "method")  # the order of config_settings' list
 
 
 def _flatten(value, prefix):

@@ -49,7 +49,7 @@ class Scene:
     turbulence: Optional[Turbulence] = None
     particles: Optional[Particles] = None
     config_hash: str = ""
-    config_settings: str = ""  # JSON of the hashed (case, settings, resolution)
+    config_settings: str = ""  # JSON of the hashed (case, settings, resolution[, method])
     reynolds: dict = field(default_factory=dict)
     scheme: str = ""  # the SPH scheme (sph, sph_dem); '' for solvers without one
     run_key: str = ""  # the run's path component: solver, or solver@scheme for a further scheme
@@ -95,6 +95,17 @@ def turbulence_of(case, Re):
     return Turbulence(case.get("turbulence_model", LOW_RE_MODEL if Re < 10000 else "kEpsilon"))
 
 
+# Choices inside a solver's adapter that change its answer and that no config field names: they
+# are hashed with the config, so that a result from before such a change is stale, by name
+# (`method.flux`), instead of restored as if today's code had made it. Add a key, never edit one
+# silently; solvers without an entry keep the three-part hash.
+METHOD = {
+    # the flux the SPH flow-rate controller holds: the particles' area mean (drive.profile_flux),
+    # not their number mean, which weighs lattice radii by their point count
+    "sph": {"flux": "area_mean"},
+}
+
+
 def build_scene(config, case_name, key, level):
     """Scene for case_name at ladder level (L0 coarsest) under the config's preset; key is a
     solver or a run key solver@scheme (pipebench.config.split_run_key)."""
@@ -114,7 +125,7 @@ def build_scene(config, case_name, key, level):
         settings["ranks"] = case["openfoam_ranks"]
     R = PIPE_DIAMETER / 2
     particles = case.get("particles")
-    hashed = (case, settings, ladder[index])
+    hashed = (case, settings, ladder[index]) + ((METHOD[solver],) if solver in METHOD else ())
     return Scene(
         case=case_name, family=case["family"], solver=solver, level=level,
         resolution=ladder[index], settings=dict(settings), rheology=rheology, U=case["U"],

@@ -33,3 +33,23 @@ def test_changed_preset_setting_removed_case_and_old_result(config):
     assert stale_reason(changed, attrs) == "case 'newt_re20' is no longer in the config"
     old = dict(attrs, config_hash="0123456789abcdef", config_settings="")
     assert "predates stored settings" in stale_reason(config, old)
+
+
+def test_an_sph_result_from_before_a_method_change_names_it_and_other_solvers_keep_their_hash():
+    """SPH hashes its adapter's method choices (pipebench.scene.METHOD) with the config: a result
+    written before the flux became the area mean is stale by that name. OpenFOAM has no entry,
+    so its hash is the three-part one the archive was written with."""
+    import json
+
+    from pipebench.campaign import workflow_config
+    from pipebench.config import config_hash
+
+    config = workflow_config("default")
+    sph = build_scene(config, "newt_re20", "sph", "L0")
+    parts = json.loads(sph.config_settings)
+    assert parts[3] == {"flux": "area_mean"}
+    old = dict(base_attrs(sph), config_settings=json.dumps(parts[:3]), config_hash=config_hash(*parts[:3]))
+    assert stale_reason(config, old) == "changed method.flux: (absent) -> area_mean"
+    foam = build_scene(config, "bingham_ty3", "openfoam", "L0")
+    assert len(json.loads(foam.config_settings)) == 3
+    assert foam.config_hash == "0afb5dfcc4615c51"  # campaign/default/openfoam/bingham_ty3/L0

@@ -93,7 +93,7 @@ def test_campaign_archives_and_restores_each_scheme_and_the_sph_dem_archive(tmp_
     restored, _, stale = campaign.restore("default", campaign.workflow_config("default"),
                                           tmp_path / "default", ROOT / "campaign")
     assert any(r.startswith("sph_dem/") for r in restored)
-    assert all(reason.startswith("changed settings.") for _, reason in stale), stale
+    assert all(reason.startswith(("changed settings.", "changed method.")) for _, reason in stale), stale
     assert len(restored) + len(stale) == len(campaign.run_dirs(ROOT / "campaign" / "default"))
 
 

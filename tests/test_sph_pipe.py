@@ -15,13 +15,15 @@ import numpy as np
 import pytest
 
 from pipebench.binning import bin_profile
+from pipebench.campaign import workflow_config
 from analysis.errors import profile_errors
 from pipebench.pipeline import run_case
 from pipebench.result import REQUIRED_ATTRS
 from pipebench.scene import build_scene
 from references.laminar import laminar_profile
 from solver_adapters.lammps import plugin, render, run
-from solver_adapters.lammps.drive import FIRST_CHUNK, FluxController, sampling_se, window_change, window_steady
+from solver_adapters.lammps.drive import (FIRST_CHUNK, FluxController, profile_flux, sampling_se, window_change,
+                                          window_steady)
 from solver_adapters.lammps.pipe import (CFL, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
                                         stiffened_sound_speed,
                                         wall_layer_types)
@@ -242,6 +244,25 @@ def test_density_check_ends_the_run_as_unstable(config, tmp_path):
     out = run(sc, tmp_path, 60)
     assert out.status == "unstable" and "density variation" in out.reason, out.reason
     assert out.n_steps == FIRST_CHUNK
+
+
+@pytest.mark.parametrize("level, number_mean", [("L0", 0.984), ("L1", 1.026), ("L2", 0.995), ("L3", 0.987)])
+def test_the_flux_is_the_area_mean_not_the_lattice_particles_mean(level, number_mean):
+    """The exact laminar profile sampled at the cubic lattice's fluid particles: their plain mean
+    is off U by the lattice's uneven share of points per radius (the offset a controller on it
+    put on the whole profile); the area mean the controller holds is U within 0.2 %, also for a
+    shear-thinning profile, whatever the particles' order."""
+    config = workflow_config("default")  # its ladder D/dp 10, 15, 20, 30
+    p = pipe_numbers(scene(config, "newt_re100", level))
+    pos, types = lattice(p)
+    y, z = pos[types == 1, 1], pos[types == 1, 2]
+    xi = np.hypot(y, z) / p.R
+    for case in ("newt_re100", "pl_n06"):
+        u = laminar_profile(xi, scene(config, case).rheology, 1.0, p.R)
+        assert np.mean(u) == pytest.approx(number_mean, abs=0.002)
+        assert profile_flux(y, z, u, p.R) == pytest.approx(1.0, abs=0.002)
+        back = np.arange(len(u))[::-1]
+        assert profile_flux(y[back], z[back], u[back], p.R) == pytest.approx(profile_flux(y, z, u, p.R), rel=1e-12)
 
 
 def test_flux_controller_removes_a_plant_mismatch():

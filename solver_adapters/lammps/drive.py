@@ -159,15 +159,33 @@ def snapshot(world, ctl):
         ke = float(0.5 * np.sum(vf * vf))  # per unit particle mass
         # cross-stream velocity of an axial laminar flow is all particle disorder
         v_cross = float(np.sqrt(np.mean(vf[:, 1] ** 2 + vf[:, 2] ** 2)))
+    profile = bin_lagrangian(xf[:, 1], xf[:, 2], vf[:, 0], ctl["R"])[0]
     snap = {"y": xf[:, 1], "z": xf[:, 2], "u": vf[:, 0], "v": vf[:, 1], "w": vf[:, 2], "rho": rho,
             "drho": float(abs(dev[worst])), "drho_rms": float(np.sqrt(np.mean(dev**2))),
             "drho_mean": float(np.mean(dev)),
             # where the largest density deviation sits (r/R), to tell a wall layer from the bulk
             "r_drho": float(np.hypot(xf[worst, 1], xf[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross,
-            "flux": float(np.mean(vf[:, 0]))}
+            "profile": profile, "flux": profile_flux(xf[:, 1], xf[:, 2], vf[:, 0], ctl["R"]), "flux_particles": float(np.mean(vf[:, 0]))}
     if coupled:
         snap.update(sphere_snapshot(world, ctl, types, x, v, f, eps, rho))
     return snap
+
+
+def profile_flux(y, z, u, R):
+    """Bulk velocity of the particles' axial velocities u at (y, z): the area mean of u over the
+    disc, integral_0^1 u d(r^2/R^2) by the trapezoid rule over the particles sorted by r^2, with
+    the no-slip u = 0 at r = R (and u held flat from the innermost particle to the axis).
+
+    The particles' plain mean is not the flux: in a laminar pipe they stay near the lattice's
+    radii, so it weighs each radius by its share of lattice points instead of its area (the
+    cubic lattice fills the circle 1.019 times at D/dp 10, 0.973 at 15), which showed as a
+    uniform offset of the whole profile against the exact one at the same U. The equal-area
+    sections' mean is no better at D/dp 10: lattice radii leave some sections empty."""
+    s = np.minimum((y * y + z * z) / (R * R), 1.0)
+    order = np.argsort(s)
+    s = np.concatenate([[0.0], s[order], [1.0]])
+    v = np.concatenate([[u[order[0]]], u[order], [0.0]])
+    return float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(s)))
 
 
 def sphere_snapshot(world, ctl, types, x, v, f, eps, rho):
@@ -317,8 +335,7 @@ class Windows:
 
     def add(self, steps, flux, snap, a):
         """Add a chunk; True when it completes a window."""
-        profile = bin_lagrangian(snap["y"], snap["z"], snap["u"], self.ctl["R"])[0]
-        self.chunks.append({"flux": flux, "profile": profile, "snap": snap, "drive": a,
+        self.chunks.append({"flux": flux, "profile": snap["profile"], "snap": snap, "drive": a,
                             "height": sphere_height(snap, self.ctl)})
         self.steps += steps
         if self.steps < self.ctl["window_steps"]:
@@ -543,6 +560,7 @@ def write_samples(case_dir, samples, out):
         out["density_variation_max"] = max(s["drho"] for s in samples)
         out["cross_velocity_rms"] = float(np.sqrt(np.mean([s["v_cross"] ** 2 for s in samples])))
         out["U_measured"] = float(np.mean([s["flux"] for s in samples]))
+        out["U_particles"] = float(np.mean([s["flux_particles"] for s in samples]))
     keys = ("y", "z", "u") + (("sx", "sy", "sz", "su") if samples and "sx" in samples[0] else ())
     arrays = {k: np.concatenate([s[k] for s in samples]) if samples else np.zeros(0) for k in keys}
     np.savez(case_dir / "samples.npz", snapshots=len(samples), **arrays)

@@ -79,5 +79,8 @@ def read(scene, case_dir, run):
     mean, std, count = bin_lagrangian(s["y"], s["z"], s["u"], scene.geometry.R)
     attrs["U_measured"] = out.get("U_measured", float(np.mean(s["u"])))
     attrs["flow_rate_error"] = (attrs["U_measured"] - scene.U) / scene.U
+    # the particles' number mean over U: not the flux (drive.profile_flux); kept to show the gap
+    if np.isfinite(out.get("U_particles", np.nan)):
+        attrs["U_particles_over_U"] = out["U_particles"] / scene.U
     attrs["n_sections_sampled"] = int((count > 0).sum())
     return make_result(attrs, u_liquid=mean, u_liquid_std=std)
