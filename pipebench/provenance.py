@@ -2,8 +2,9 @@
 
 A result stores `config_hash` and `config_settings` (the JSON it hashes: case entry, preset
 settings of its solver and regime, resolution, and for some solvers the adapter's method choices,
-pipebench.scene.METHOD). `stale_reason` rebuilds today's scene for the
-result's case, run key (solver, or solver@scheme) and level and names the fields that differ; an empty string means current.
+pipebench.scene.METHOD). `stale_reason` rebuilds today's scene for the result's case, run key
+(solver, or solver@scheme) and level and names the fields that differ; an empty string means
+current.
 """
 
 from __future__ import annotations

@@ -165,7 +165,8 @@ def snapshot(world, ctl):
             "drho_mean": float(np.mean(dev)),
             # where the largest density deviation sits (r/R), to tell a wall layer from the bulk
             "r_drho": float(np.hypot(xf[worst, 1], xf[worst, 2])) / ctl["R"], "ke": ke, "v_cross": v_cross,
-            "profile": profile, "flux": profile_flux(xf[:, 1], xf[:, 2], vf[:, 0], ctl["R"]), "flux_particles": float(np.mean(vf[:, 0]))}
+            "profile": profile, "flux": profile_flux(xf[:, 1], xf[:, 2], vf[:, 0], ctl["R"]),
+            "flux_particles": float(np.mean(vf[:, 0]))}
     if coupled:
         snap.update(sphere_snapshot(world, ctl, types, x, v, f, eps, rho))
     return snap
@@ -178,8 +179,8 @@ def profile_flux(y, z, u, R):
 
     The particles' plain mean is not the flux: in a laminar pipe they stay near the lattice's
     radii, so it weighs each radius by its share of lattice points instead of its area (the
-    cubic lattice fills the circle 1.019 times at D/dp 10, 0.973 at 15), which showed as a
-    uniform offset of the whole profile against the exact one at the same U. The equal-area
+    exact profile's plain mean at the lattice's particles is 0.984 U at D/dp 10, 1.026 U at 15),
+    which showed as a uniform offset of the whole profile against the exact one at the same U. The equal-area
     sections' mean is no better at D/dp 10: lattice radii leave some sections empty."""
     s = np.minimum((y * y + z * z) / (R * R), 1.0)
     order = np.argsort(s)

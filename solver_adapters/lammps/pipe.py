@@ -11,8 +11,8 @@ ghost node mirrored radially across r = R.
 The flow is driven by a body force along x that starts at the analytical driving gradient,
 a0 = 2 tau_w / (rho R) (tau_w the laminar or Colebrook wall shear stress at U), and is then
 corrected by a PI controller on the measured flux, the particles' area mean (drive.py), like
-OpenFOAM's meanVelocityForce: the profile's shape is compared at the right flux, and the converged drive over a0 measures the
-wall shear stress. The remaining flux error is reported (`flow_rate_error`).
+OpenFOAM's meanVelocityForce: the profile's shape is compared at the right flux, and the
+converged drive over a0 measures the wall shear stress. The remaining flux error is reported (`flow_rate_error`).
 
 Gravity: a single-phase incompressible flow feels gravity across the pipe only as a hydrostatic
 pressure, which leaves the velocity unchanged; in WCSPH the hydrostatic density step would

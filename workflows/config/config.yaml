@@ -48,8 +48,8 @@ presets:
       # the paper's WCSPH beside it where it holds and is cheap: Re 20 and 100 (U dp/nu <= 10 at
       # D/dp 10-20, minutes per run); Re 500 and 1000 cross the wall or end over budget there,
       # and D/dp 30 is the edac ladder's cost (lammps/README.md, "Particle Reynolds number")
-      # coefh 0.7 (h 1.21 dp): 17-77 % less error than the paper's 1 at D/dp 10, at no more
-      # cost (lammps/README.md, "Smoothing length"); the paper's WCSPH keeps its 1
+      # coefh 0.7 (h 1.21 dp): less error than the paper's 1 at D/dp 10, at no more cost
+      # (lammps/README.md, "Smoothing length"); the paper's WCSPH keeps its 1
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac, coefh: 0.7,
                 schemes: {paper: {ladder: [10, 15, 20], cases: [newt_re20, newt_re100], coefh: 1.0}}}
       # van Driest damping of the SPS length: lower profile and friction errors at D/dp 10
