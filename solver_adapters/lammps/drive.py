@@ -213,7 +213,9 @@ def sphere_snapshot(world, ctl, types, x, v, f, eps, rho):
             "n_spheres": int(s.sum()), "spheres_out": int(np.sum(r > R)),
             "sphere_finite": bool(np.all(np.isfinite(xs)) and np.all(np.isfinite(vs))),
             "overlap": max(pair, wall), "eps_min": fix[0], "eps_max": fix[1], "eps_clamped": fix[2],
-            "uncorrected": fix[3]}
+            "uncorrected": fix[3],
+            # the fluid's superficial volumes, which fill the closed section: their sum is fixed
+            "fluid_volume": float(np.sum(mass[f] / rho))}
 
 
 # The steady test looks at the last STEADY_WINDOWS window means, per quantity (flux, drive,
@@ -473,10 +475,13 @@ def chunk_loop(world, ctl, out, windows, sampled, monitor, budget_s):
             out["eps_clamped"] = max(out.get("eps_clamped", 0.0), snap["eps_clamped"])
             # spheres whose slip the self-induced velocity correction could not correct
             out["self_uncorrected_max"] = max(out.get("self_uncorrected_max", 0.0), snap["uncorrected"])
-        monitor.write(json.dumps({"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"],
-                                  "drho_rms": snap["drho_rms"], "drho_mean": snap["drho_mean"],
-                                  "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
-                                  "ke": snap["ke"], "wall_s": world.elapsed()}) + "\n")
+            out["fluid_volume_drift"] = snap["fluid_volume"] / first["fluid_volume"] - 1
+        line = {"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"], "drho_rms": snap["drho_rms"],
+                "drho_mean": snap["drho_mean"], "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
+                "ke": snap["ke"], "wall_s": world.elapsed()}
+        if ctl.get("coupled"):
+            line["volume_drift"] = out["fluid_volume_drift"]
+        monitor.write(json.dumps(line) + "\n")
         monitor.flush()
         reason = checks(snap, n_fluid)
         if reason:

@@ -258,7 +258,7 @@ def read(scene, case_dir, run):
         "C_s_packing": ctl["packing_C_s"],
     })
     for key in ("eps_min", "eps_max", "eps_clamped", "overlap_max_over_dp", "spheres_lost", "self_uncorrected_max",
-                "settle_trend_R_per_s", "settled"):
+                "settle_trend_R_per_s", "settled", "fluid_volume_drift"):
         if key in out:
             attrs[key] = out[key]
     profiles = {"u_liquid": ds["u_liquid"].values, "u_liquid_std": ds["u_liquid_std"].values}
