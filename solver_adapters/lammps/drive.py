@@ -475,11 +475,12 @@ def chunk_loop(world, ctl, out, windows, sampled, monitor, budget_s):
             out["eps_clamped"] = max(out.get("eps_clamped", 0.0), snap["eps_clamped"])
             # spheres whose slip the self-induced velocity correction could not correct
             out["self_uncorrected_max"] = max(out.get("self_uncorrected_max", 0.0), snap["uncorrected"])
-            out["fluid_volume_drift"] = snap["fluid_volume"] / first["fluid_volume"] - 1
+            if ctl.get("scheme") != "edac":    # EDAC's density is a summation, not evolved
+                out["fluid_volume_drift"] = snap["fluid_volume"] / first["fluid_volume"] - 1
         line = {"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"], "drho_rms": snap["drho_rms"],
                 "drho_mean": snap["drho_mean"], "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
                 "ke": snap["ke"], "wall_s": world.elapsed()}
-        if ctl.get("coupled"):
+        if "fluid_volume_drift" in out:
             line["volume_drift"] = out["fluid_volume_drift"]
         monitor.write(json.dumps(line) + "\n")
         monitor.flush()
