@@ -105,6 +105,19 @@ def _label(row):
     return f"{row['parameter']} = {text}"
 
 
+def grid_columns(rows):
+    """The map's column labels: parameters in the order they first appear, each one's values
+    ascending (the config lists a sweep in any order)."""
+    first = {p: k for k, p in reversed(list(enumerate(r["parameter"] for r in rows)))}
+    ordered = sorted(rows, key=lambda r: (first[r["parameter"]], _sort_value(r["value"])))
+    return list(dict.fromkeys(_label(r) for r in ordered))
+
+
+def _sort_value(value):
+    """Numbers by value, before any word value (a parameter's values are all one or the other)."""
+    return (0, float(value), "") if isinstance(value, (int, float)) else (1, 0.0, str(value))
+
+
 def _cell_text(row):
     bound = row.get("limiting_bound") or row["status"]
     lines = [row["status"], bound]
@@ -122,7 +135,7 @@ def stability_figure(rows, png, svg=None):
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
-    columns = list(dict.fromkeys(_label(r) for r in rows))
+    columns = grid_columns(rows)
     lines = list(dict.fromkeys(f"{r['solver']}\n{r['case']}" for r in rows))
     fig, ax = plt.subplots(figsize=(max(6.0, 1.5 * len(columns) + 2), max(2.5, 1.0 * len(lines) + 1.5)))
     for r in rows:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis.stability import COLUMNS, stability_figure, stability_rows, write_stability_table
+from analysis.stability import COLUMNS, grid_columns, stability_figure, stability_rows, write_stability_table
 from pipebench.config import builtin_config, stability_config, stability_points
 from pipebench.scene import build_scene
 from pipebench.status import OK, UNSTABLE
@@ -130,3 +130,11 @@ def test_smoke_subset_runs_and_the_unstable_points_end_unstable(tmp_path, config
     with open(tmp_path / "stability.csv") as fh:
         check_stability_table(list(csv.DictReader(fh)))
     assert (tmp_path / "stability.png").stat().st_size > 0
+
+
+def test_the_map_orders_each_parameters_values_ascending():
+    rows = [{"parameter": "dt_factor", "value": v} for v in (1.5, 2.0, 0.5, 1.0)]
+    rows += [{"parameter": "hbp_m", "value": 100}, {"parameter": "dt_factor", "value": 1.5},
+             {"parameter": "hbp_m", "value": 10}]
+    assert grid_columns(rows) == ["dt_factor = 0.5", "dt_factor = 1", "dt_factor = 1.5", "dt_factor = 2",
+                                  "hbp_m = 10", "hbp_m = 100"]
