@@ -108,7 +108,9 @@ def _label(row):
 def grid_columns(rows):
     """The map's column labels: parameters in the order they first appear, each one's values
     ascending (the config lists a sweep in any order)."""
-    first = {p: k for k, p in reversed(list(enumerate(r["parameter"] for r in rows)))}
+    first = {}
+    for k, r in enumerate(rows):
+        first.setdefault(r["parameter"], k)
     ordered = sorted(rows, key=lambda r: (first[r["parameter"]], _sort_value(r["value"])))
     return list(dict.fromkeys(_label(r) for r in ordered))
 
