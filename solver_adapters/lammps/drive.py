@@ -209,13 +209,15 @@ def sphere_snapshot(world, ctl, types, x, v, f, eps, rho):
     np.fill_diagonal(gap, np.inf)
     pair = float(max(-gap.min(), 0.0)) / ctl["d_p"] if len(xs) > 1 else 0.0
     fix = [lmp.extract_fix("couple", 0, 1, k) for k in (0, 1, 2, 7)]
-    return {"sx": np.mod(xs[:, 0], L), "sy": xs[:, 1], "sz": xs[:, 2], "su": vs[:, 0], "flux": float(flux),
+    snap = {"sx": np.mod(xs[:, 0], L), "sy": xs[:, 1], "sz": xs[:, 2], "su": vs[:, 0], "flux": float(flux),
             "n_spheres": int(s.sum()), "spheres_out": int(np.sum(r > R)),
             "sphere_finite": bool(np.all(np.isfinite(xs)) and np.all(np.isfinite(vs))),
             "overlap": max(pair, wall), "eps_min": fix[0], "eps_max": fix[1], "eps_clamped": fix[2],
-            "uncorrected": fix[3],
-            # the fluid's superficial volumes, which fill the closed section: their sum is fixed
-            "fluid_volume": float(np.sum(mass[f] / rho))}
+            "uncorrected": fix[3]}
+    if ctl.get("scheme") != "edac":  # EDAC's density is a summation, not evolved
+        # the fluid's superficial volumes, which fill the closed section: their sum is fixed
+        snap["fluid_volume"] = float(np.sum(mass[f] / rho))
+    return snap
 
 
 # The steady test looks at the last STEADY_WINDOWS window means, per quantity (flux, drive,
@@ -475,7 +477,7 @@ def chunk_loop(world, ctl, out, windows, sampled, monitor, budget_s):
             out["eps_clamped"] = max(out.get("eps_clamped", 0.0), snap["eps_clamped"])
             # spheres whose slip the self-induced velocity correction could not correct
             out["self_uncorrected_max"] = max(out.get("self_uncorrected_max", 0.0), snap["uncorrected"])
-            if ctl.get("scheme") != "edac":    # EDAC's density is a summation, not evolved
+            if "fluid_volume" in snap:
                 out["fluid_volume_drift"] = snap["fluid_volume"] / first["fluid_volume"] - 1
         line = {"step": out["n_steps"], "flux": flux, "drive": a, "drho": snap["drho"], "drho_rms": snap["drho_rms"],
                 "drho_mean": snap["drho_mean"], "r_drho": snap["r_drho"], "v_cross": snap["v_cross"] / ctl["U"],
