@@ -103,6 +103,8 @@ METHOD = {
     # the flux the SPH flow-rate controller holds: the particles' area mean (drive.profile_flux),
     # not their number mean, which weighs lattice radii by their point count
     "sph": {"flux": "area_mean"},
+    # the paper scheme's fluid holds its true volume in the closed section (hold_volume)
+    "sph_dem": {"fluid_volume": "held"},
 }
 
 

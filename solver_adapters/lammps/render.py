@@ -142,9 +142,11 @@ def neighbor_lines(p, style="multi"):
     return [f"neighbor {num(0.2 * p.dp)} {style}", "neigh_modify every 1 delay 0 check yes one 10000 page 200000"]
 
 
-def fluid_motion_lines(p):
-    """The fluid's integrator and the flux-controlled drive (the driver sets v_drive)."""
-    lines = ["fix integrate fluid sph/wendland/integrate" + (" predict" if p.integrator == "predict" else ""),
+def fluid_motion_lines(p, hold_volume=False):
+    """The fluid's integrator and the flux-controlled drive (the driver sets v_drive);
+    hold_volume: the integrator holds the fluid's true volume (a closed section, WCSPH)."""
+    lines = ["fix integrate fluid sph/wendland/integrate" + (" predict" if p.integrator == "predict" else "")
+             + (" hold_volume" if hold_volume else ""),
              f"variable drive equal {num(p.drive)}", "fix drive fluid gravity v_drive vector 1 0 0"]
     if p.gravity is not None:
         g = sum(c * c for c in p.gravity) ** 0.5

@@ -220,7 +220,7 @@ def input_text(scene, p, c, n_wall_types, solid_type):
     cylinder = f" wall_cylinder x 0 0 {num(p.R)}" if wall != "none" else ""
     lines += [f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
               f"eps_min {num(c.eps_min)} self_correction {correction(c)} wall_correction {wall}{cylinder}"]
-    lines += fluid_motion_lines(p)
+    lines += fluid_motion_lines(p, hold_volume=p.scheme != "edac" and bool(scene.settings.get("hold_volume", True)))
     lines += ["fix move solid nve/sphere",
               f"region pipe cylinder x 0 0 {num(p.R)} INF INF side in units box",
               f"fix pipe_wall solid wall/gran/region granular {law} region pipe",

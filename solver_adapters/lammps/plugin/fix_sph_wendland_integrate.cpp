@@ -12,13 +12,21 @@
 // it. `predict` removes the lag. With scheme edac a transport velocity, where the pair has one,
 // drifts the position by dt^2 ahat(n) on top (Adami et al. 2013: advection velocity v + dt ahat);
 // with scheme deltaplus the particle moves with v + du(n), the pair's shifting velocity.
+// hold_volume: in a closed domain (periodic with walls) the fluid's mean density is its mass over
+// its volume, but continuity does not conserve sum m / rho, and nothing restores a uniform drift
+// of it (SPH-DEM: the porous continuity, README "SPH-DEM pipe adapter"); after each step rho is
+// scaled by one factor over the group so that sum m eps / rho = sum m / rho0 (eps the pair's
+// porosity, 1 without), a uniform pressure shift that leaves the density differences alone.
 #include "fix_sph_wendland_integrate.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "force.h"
 #include "pair_sph_wendland.h"
 #include "update.h"
+
+#include <mpi.h>
 
 #include <cstring>
 
@@ -26,15 +34,24 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixSPHWendlandIntegrate::FixSPHWendlandIntegrate(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), density_only(0), predict(0), edac(0), pair(nullptr)
+    Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), last_scale(0.0), density_only(0), predict(0), edac(0),
+    hold_volume(0), ieps(-1), rho0(0.0), pair(nullptr)
 {
   for (int iarg = 3; iarg < narg; iarg++) {
     if (strcmp(arg[iarg], "density_only") == 0) density_only = 1;
     else if (strcmp(arg[iarg], "predict") == 0) predict = 1;
+    else if (strcmp(arg[iarg], "hold_volume") == 0) hold_volume = 1;
     else
-      error->all(FLERR, "Illegal fix sph/wendland/integrate keyword {}: use density_only or predict",
+      error->all(FLERR,
+                 "Illegal fix sph/wendland/integrate keyword {}: use density_only, predict or hold_volume",
                  arg[iarg]);
   }
+  if (hold_volume && density_only)
+    error->all(FLERR,
+               "fix sph/wendland/integrate hold_volume is for fluid particles, not density_only walls");
+  scalar_flag = 1;
+  global_freq = 1;
+  extscalar = 0;
   if (!atom->rho_flag || !atom->vest_flag)
     error->all(FLERR, "fix sph/wendland/integrate needs atom_style sph (alone or in hybrid)");
   if (predict && !atom->cv_flag)
@@ -54,6 +71,18 @@ void FixSPHWendlandIntegrate::init()
   edac = pair && pair->edac();
   if (edac && density_only)
     error->all(FLERR, "fix sph/wendland/integrate density_only has no use with scheme edac");
+  if (hold_volume) {
+    if (!pair || edac)
+      error->all(FLERR,
+                 "fix sph/wendland/integrate hold_volume needs pair sph/wendland with the WCSPH density "
+                 "(not scheme edac, whose density is a summation)");
+    rho0 = pair->reference_density();
+    ieps = -1;
+    if (pair->porous()) {
+      int flag = 0, cols = 0;
+      ieps = atom->find_custom("sph_eps", flag, cols);
+    }
+  }
 }
 
 void FixSPHWendlandIntegrate::reset_dt()
@@ -111,4 +140,31 @@ void FixSPHWendlandIntegrate::final_integrate()
     const double s = dtf / m;
     for (int k = 0; k < 3; k++) v[i][k] += s * f[i][k];
   }
+  if (hold_volume) hold_fluid_volume();
+}
+
+void FixSPHWendlandIntegrate::hold_fluid_volume()
+{
+  double *rho = atom->rho;
+  const double *eps = ieps >= 0 ? atom->dvector[ieps] : nullptr;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  double local[2] = {0.0, 0.0}, sum[2] = {0.0, 0.0};    // sum m eps / rho, sum m
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double m = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
+    local[0] += m * (eps ? eps[i] : 1.0) / rho[i];
+    local[1] += m;
+  }
+  MPI_Allreduce(local, sum, 2, MPI_DOUBLE, MPI_SUM, world);
+  if (sum[1] <= 0.0) return;
+  const double scale = sum[0] * rho0 / sum[1];
+  last_scale = scale - 1.0;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) rho[i] *= scale;
+}
+
+double FixSPHWendlandIntegrate::compute_scalar()
+{
+  return last_scale;
 }

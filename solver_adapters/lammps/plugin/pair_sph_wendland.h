@@ -51,6 +51,7 @@ class PairSPHWendland : public Pair {
   double output(int i, int which) const;
   bool edac() const { return scheme == SCHEME_EDAC; }
   bool porous() const { return porosity; }
+  double reference_density() const { return rho0; }
   // EDAC transport velocity: the background-pressure acceleration of each local atom at the
   // last force evaluation, which fix sph/wendland/integrate adds to the drift as dt^2 ahat
   double **transport_acceleration() const { return tvf ? ahat : nullptr; }
