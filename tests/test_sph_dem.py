@@ -197,6 +197,39 @@ def test_momentum_conserved_without_gravity(scheme, tmp_path):
         assert np.max(np.abs(p_fluid)) > 0 and abs(np.mean(p_fluid)) < 1e-9 * np.max(np.abs(p_fluid))
 
 
+# --------------------------------------------------------------------------- the fluid's volume
+
+
+def true_volume_drift(out, rho0):
+    """sum m eps / rho of the fluid (its true volume) over its mass / rho0, minus 1."""
+    f = out["type"] == 1
+    m, eps, rho = out["mass"][f], out["eps"][f], out["rho"][f]
+    return float(np.sum(m * eps / rho) * rho0 / np.sum(m) - 1)
+
+
+def test_hold_volume_keeps_the_fluids_true_volume(tmp_path):
+    """Spheres settling through the paper scheme's fluid in a periodic box (closed): its true
+    volume sum m eps / rho drifts from its mass / rho0 by itself, and `hold_volume` holds it to
+    round-off; the density differences, which drive the flow, stay those of the free run."""
+    c, u_t = scene(1.0)
+    L = 6 * D
+    spheres = random_spheres(int(round(0.1 * L**3 / c.volume)), D, L, seed=3)
+    runs = {}
+    for hold in (False, True):
+        work = tmp_path / f"hold{int(hold)}"
+        runs[hold] = run_box(box(c, L, spheres, 600, every=100, workdir=work, hold_volume=hold), work)
+    free, held = (true_volume_drift(runs[h], c.rho_f) for h in (False, True))
+    assert abs(free) > 1e-8, f"the free run's drift {free:.2e} is no test of the hold"
+    assert abs(held) < 1e-12, f"held: {held:.2e} (free {free:.2e})"
+
+    def spread(out):
+        f = out["type"] == 1
+        true = out["rho"][f] / out["eps"][f]
+        return float(np.std(true) / np.mean(true))
+
+    assert spread(runs[False]) > 0 and abs(spread(runs[True]) / spread(runs[False]) - 1) < 0.2
+
+
 # --------------------------------------------------------------------------- the fluid stress on a sphere
 
 
@@ -374,12 +407,13 @@ def test_two_mpi_ranks_reproduce_serial(scheme, tmp_path):
     L = 8 * D
     spheres = [[0.3 * L, 0.5 * L, 0.5 * L], [0.52 * L, 0.45 * L, 0.5 * L], [0.5 * L, 0.2 * L, 0.8 * L],
                [0.9 * L, 0.9 * L, 0.1 * L]]    # across the split, at it, and across the periodic seam
-    text = box(c, L, spheres, 200, every=50, workdir=tmp_path / "np1", scheme=scheme)
+    hold = scheme == "paper"    # the fluid volume's sum over the ranks too
+    text = box(c, L, spheres, 200, every=50, workdir=tmp_path / "np1", scheme=scheme, hold_volume=hold)
     serial = run_box(text, tmp_path / "np1")
-    parallel = run_box(box(c, L, spheres, 200, every=50, workdir=tmp_path / "np2", scheme=scheme), tmp_path / "np2",
-                       nprocs=2)
+    parallel = run_box(box(c, L, spheres, 200, every=50, workdir=tmp_path / "np2", scheme=scheme, hold_volume=hold),
+                       tmp_path / "np2", nprocs=2)
     assert "2 MPI processor grid" in parallel["log"]
-    for key in ("x", "y", "z", "vx", "vy", "vz", "eps"):
+    for key in ("x", "y", "z", "vx", "vy", "vz", "eps", "rho"):
         scale = np.abs(serial[key]).max()
         diff = np.abs(serial[key] - parallel[key]).max()
         assert diff <= 1e-8 * scale, f"{key}: serial vs 2 ranks differ by {diff:.2e} (scale {scale:.2e})"

@@ -54,6 +54,13 @@ def test_render_holds_the_coupled_scene_and_only_it(config, tmp_path):
     # the porosity's spheres are mirrored at the pipe wall, whose geometry the adapter writes
     fix = next(line for line in lines if line.startswith("fix couple "))
     assert fix.endswith(f" wall_correction mirror wall_cylinder x 0 0 {p.R!r}")
+    # the closed section's fluid holds its true volume, unless the preset says not
+    assert "fix integrate fluid sph/wendland/integrate hold_volume" in lines
+    cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["hold_volume"] = False
+    off = build_scene(validate_config(cfg), "cs10_cmc", "sph_dem", "L0")
+    assert off.config_hash != scene.config_hash
+    text = (sph_dem.render_spheres(off, tmp_path / "off", spheres, [0.004, 0.004]) / "in.lmp").read_text()
+    assert "fix integrate fluid sph/wendland/integrate\n" in text and "hold_volume" not in text
 
 
 def test_render_with_the_wall_correction_passes_the_pipe(config, tmp_path):
@@ -85,6 +92,7 @@ def test_edac_couples_with_its_porosity_rate_and_deltaplus_is_refused(config, tm
     assert "fix deps all property/atom d_sph_deps" in lines
     assert any(line.startswith("pair_style hybrid sph/wendland") and " scheme edac " in line
                and "porosity yes" in line for line in lines)
+    assert not any("hold_volume" in line for line in lines)    # EDAC's density is a summation
     cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["scheme"] = "deltaplus"
     scene = build_scene(cfg, "cs10_cmc", "sph_dem", "L0")
     with pytest.raises(ValueError, match="case 'cs10_cmc': field 'scheme' = 'deltaplus'"):

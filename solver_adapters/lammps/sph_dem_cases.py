@@ -27,7 +27,7 @@ from solver_adapters.lammps.sph_cases import num, run_input
 W3D = 21.0 / (16.0 * math.pi)
 SERIES_NAME, DATA_NAME = "series.txt", "box.data"
 # dump columns of the final state
-DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass", "fcx", "fcy", "fcz", "esph")
+DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "eps", "mass", "fcx", "fcy", "fcz", "esph", "rho")
 
 
 @dataclass(frozen=True)
@@ -198,7 +198,7 @@ def correction(c: Coupled) -> str:
 
 def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=None, solid_velocity=None,
         fluid_jitter=0.0, seed=1, workdir: Path | None = None, mixture_buoyancy=False, dt=None,
-        u_max=None, true_density=None, scheme="paper", pressure=None, bql=True) -> str:
+        u_max=None, true_density=None, scheme="paper", pressure=None, bql=True, hold_volume=False) -> str:
     """A periodic box input (the data file is written into workdir); series.txt gets, every
     `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
     (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped, the largest slip, the
@@ -211,8 +211,9 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     scheme `edac` runs the EDAC pair (its pressure, `pressure(points)`, the start field; 0 by
     default) with the porosity rate d_sph_deps; bql False leaves out its average-pressure
     correction, which is not antisymmetric (the pair then conserves momentum to round-off).
+    hold_volume: the paper scheme's integrator holds the fluid's true volume (`hold_volume`).
     The final dump holds each atom's coupling force (the fix's per-atom output) as fcx fcy fcz,
-    and esph (EDAC's pressure)."""
+    esph (EDAC's pressure) and rho (the superficial density eps rho)."""
     lib = str(plugin_path())
     if any(ch.isspace() or ch in "\"'$#&" for ch in lib):
         raise ValueError(f"plugin path {lib!r} must not contain blanks, quotes or $#&")
@@ -239,8 +240,10 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
         lines += [f"velocity fluid create {num(fluid_velocity)} {int(seed)} mom yes dist gaussian"]
     if solid_velocity is not None:
         lines += [f"velocity solid create {num(solid_velocity)} {int(seed) + 1} mom yes dist gaussian"]
-    lines += ["fix integrate fluid sph/wendland/integrate" + (" predict" if scheme == "edac" else ""),
-              "fix move solid nve/sphere"]
+    if hold_volume and scheme != "paper":
+        raise ValueError("hold_volume is the paper scheme's (EDAC's density is a summation)")
+    lines += ["fix integrate fluid sph/wendland/integrate" + (" predict" if scheme == "edac" else "")
+              + (" hold_volume" if hold_volume else ""), "fix move solid nve/sphere"]
     if gravity:
         # buoyant weight on the spheres; the fluid carries the opposite total force
         share = 1.0 - n_s * c.volume / L**3 if mixture_buoyancy else 1.0
@@ -266,9 +269,10 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
         f"fix series all print {int(every)} \"$(step) ${{t}} ${{vsx}} ${{vsy}} ${{vsz}} ${{ufx}} ${{ufy}} "
         f"${{ufz}} ${{p1}} ${{p2}} ${{p3}} ${{p4}} ${{f1}} ${{f2}} ${{f3}} ${{f7}} ${{f8}}\" file {SERIES_NAME} screen no",
         "compute epsa all property/atom d_sph_eps", "compute esph all property/atom esph",
+        "compute rhoa all property/atom rho",
         f"run {int(steps)}",
         "write_dump all custom final.dump id type x y z vx vy vz c_epsa mass f_couple[1] f_couple[2] f_couple[3] c_esph "
-        "modify sort id format float %.17g",
+        "c_rhoa modify sort id format float %.17g",
     ]
     return "\n".join(lines) + "\n"
 
