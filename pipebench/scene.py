@@ -103,8 +103,9 @@ METHOD = {
     # the flux the SPH flow-rate controller holds: the particles' area mean (drive.profile_flux),
     # not their number mean, which weighs lattice radii by their point count
     "sph": {"flux": "area_mean"},
-    # the paper scheme's fluid holds its true volume in the closed section (hold_volume)
-    "sph_dem": {"fluid_volume": "held"},
+    # the paper scheme's fluid holds its mean true density in the closed section at rho0 (1 + 5e-4)
+    # (solver_adapters/lammps/sph_dem.HOLD_VOLUME, the regime setting hold_volume's default)
+    "sph_dem": {"fluid_volume": "held 5e-4"},
 }
 
 

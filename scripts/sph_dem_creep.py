@@ -88,8 +88,8 @@ def main(argv=None):
     ap.add_argument("--freeze-spheres", action="store_true",
                     help="leave the spheres out of the time integration (a fixed bed)")
     ap.add_argument("--no-diffusion", action="store_true", help="run the fluid without density diffusion")
-    ap.add_argument("--hold-volume", action="store_true",
-                    help="fix sph/wendland/integrate hold_volume: the fluid's true volume held at its mass over rho0")
+    ap.add_argument("--hold-volume", default=None,
+                    help="regime setting hold_volume: the held mean true density over rho0 minus 1, or 'free'")
     ap.add_argument("--tag", default="")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "sph_dem_creep")
     args = ap.parse_args(argv)
@@ -103,12 +103,14 @@ def main(argv=None):
         settings["coupling_hc_dp"] = args.hc
     if args.wall_correction is not None:
         settings["wall_correction"] = args.wall_correction
+    if args.hold_volume is not None:
+        settings["hold_volume"] = False if args.hold_volume == "free" else float(args.hold_volume)
     settings["max_steps"] = args.steps
     config = validate_config(config)
     scene = build_scene(config, args.case, "sph_dem", "L0")
     tag = f"{args.case}_hc{settings['coupling_hc_dp']:g}_{settings.get('wall_correction', 'preset')}" + (
         "_bed" if args.bed else "") + ("_frozen" if args.freeze_spheres else "") + (
-        "_nodiff" if args.no_diffusion else "") + ("_hold" if args.hold_volume else "") + (f"_{args.tag}" if args.tag else "")
+        "_nodiff" if args.no_diffusion else "") + (f"_hold{args.hold_volume}" if args.hold_volume else "") + (f"_{args.tag}" if args.tag else "")
     case_dir = args.out / tag / "case"
     p, _ = sph_dem.numbers(scene)
     packing = packing_for(scene, args.out / tag, sph_dem.packing_length(scene))
@@ -119,9 +121,7 @@ def main(argv=None):
     case = sph_dem.render_spheres(scene, case_dir, spheres, d)
     text = (case / "in.lmp").read_text()
     edits = {"freeze_spheres": ("fix move solid nve/sphere\n", "velocity solid set 0 0 0\n"),
-             "no_diffusion": (" diffusion fourtakas delta 0.1 ", " diffusion none "),
-             "hold_volume": ("fix integrate fluid sph/wendland/integrate\n",
-                             "fix integrate fluid sph/wendland/integrate hold_volume\n")}
+             "no_diffusion": (" diffusion fourtakas delta 0.1 ", " diffusion none ")}
     for name, (old, new) in edits.items():
         if getattr(args, name):
             if old not in text:

@@ -200,34 +200,36 @@ def test_momentum_conserved_without_gravity(scheme, tmp_path):
 # --------------------------------------------------------------------------- the fluid's volume
 
 
-def true_volume_drift(out, rho0):
-    """sum m eps / rho of the fluid (its true volume) over its mass / rho0, minus 1."""
+def mean_true_density(out):
+    """The fluid's mass over its true volume sum m eps / rho."""
     f = out["type"] == 1
     m, eps, rho = out["mass"][f], out["eps"][f], out["rho"][f]
-    return float(np.sum(m * eps / rho) * rho0 / np.sum(m) - 1)
+    return float(np.sum(m) / np.sum(m * eps / rho))
 
 
-def test_hold_volume_keeps_the_fluids_true_volume(tmp_path):
-    """Spheres settling through the paper scheme's fluid in a periodic box (closed): its true
-    volume sum m eps / rho drifts from its mass / rho0 by itself, and `hold_volume` holds it to
-    round-off; the density differences, which drive the flow, stay those of the free run."""
+def test_hold_volume_holds_the_fluids_mean_true_density(tmp_path):
+    """Spheres settling through the paper scheme's fluid in a periodic box (closed): its mean true
+    density (mass over sum m eps / rho) drifts from rho0 by itself, and `hold_volume D` holds it at
+    rho0 (1 + D) to round-off; the density differences, which drive the flow, stay the free run's."""
     c, u_t = scene(1.0)
     L = 6 * D
     spheres = random_spheres(int(round(0.1 * L**3 / c.volume)), D, L, seed=3)
     runs = {}
-    for hold in (False, True):
-        work = tmp_path / f"hold{int(hold)}"
+    for hold in (None, 0.0, 1e-3):
+        work = tmp_path / f"hold{hold}"
         runs[hold] = run_box(box(c, L, spheres, 600, every=100, workdir=work, hold_volume=hold), work)
-    free, held = (true_volume_drift(runs[h], c.rho_f) for h in (False, True))
-    assert abs(free) > 1e-8, f"the free run's drift {free:.2e} is no test of the hold"
-    assert abs(held) < 1e-12, f"held: {held:.2e} (free {free:.2e})"
+    drift = {hold: mean_true_density(out) / (c.rho_f * (1 + (hold or 0.0))) - 1 for hold, out in runs.items()}
+    assert abs(drift[None]) > 1e-8, f"the free run's drift {drift[None]:.2e} is no test of the hold"
+    assert abs(drift[0.0]) < 1e-12 and abs(drift[1e-3]) < 1e-12, drift
 
     def spread(out):
         f = out["type"] == 1
         true = out["rho"][f] / out["eps"][f]
         return float(np.std(true) / np.mean(true))
 
-    assert spread(runs[False]) > 0 and abs(spread(runs[True]) / spread(runs[False]) - 1) < 0.2
+    assert spread(runs[None]) > 0
+    for hold in (0.0, 1e-3):
+        assert abs(spread(runs[hold]) / spread(runs[None]) - 1) < 0.2, (hold, spread(runs[hold]), spread(runs[None]))
 
 
 # --------------------------------------------------------------------------- the fluid stress on a sphere
@@ -355,6 +357,10 @@ def bad_input(tmp_path, change):
 
 BAD = {
     "missing group": ((r"solid solid hc", "solid grains hc"), "sph/dem/couple solid: no group grains"),
+    "hold beyond 1 %": ((r"sph/wendland/integrate", "sph/wendland/integrate hold_volume 0.5"),
+                        "sph/wendland/integrate hold_volume 0.5 must be between 0 and 0.01"),
+    "hold no value": ((r"sph/wendland/integrate\n", "sph/wendland/integrate hold_volume\n"),
+                      "Illegal fix sph/wendland/integrate hold_volume: needs a value"),
     "hc zero": ((r" hc \S+", " hc 0"), "sph/dem/couple needs hc > 0"),
     "unknown correction": ((r"self_correction suspension", "self_correction pairs"),
                            "sph/dem/couple self_correction must be suspension, own, yes (= own) or no, got pairs"),
@@ -407,7 +413,7 @@ def test_two_mpi_ranks_reproduce_serial(scheme, tmp_path):
     L = 8 * D
     spheres = [[0.3 * L, 0.5 * L, 0.5 * L], [0.52 * L, 0.45 * L, 0.5 * L], [0.5 * L, 0.2 * L, 0.8 * L],
                [0.9 * L, 0.9 * L, 0.1 * L]]    # across the split, at it, and across the periodic seam
-    hold = scheme == "paper"    # the fluid volume's sum over the ranks too
+    hold = 1e-3 if scheme == "paper" else None    # the fluid volume's sum over the ranks too
     text = box(c, L, spheres, 200, every=50, workdir=tmp_path / "np1", scheme=scheme, hold_volume=hold)
     serial = run_box(text, tmp_path / "np1")
     parallel = run_box(box(c, L, spheres, 200, every=50, workdir=tmp_path / "np2", scheme=scheme, hold_volume=hold),

@@ -54,8 +54,8 @@ def test_render_holds_the_coupled_scene_and_only_it(config, tmp_path):
     # the porosity's spheres are mirrored at the pipe wall, whose geometry the adapter writes
     fix = next(line for line in lines if line.startswith("fix couple "))
     assert fix.endswith(f" wall_correction mirror wall_cylinder x 0 0 {p.R!r}")
-    # the closed section's fluid holds its true volume, unless the preset says not
-    assert "fix integrate fluid sph/wendland/integrate hold_volume" in lines
+    # the closed section's fluid holds its mean true density, unless the preset says not
+    assert f"fix integrate fluid sph/wendland/integrate hold_volume {sph_dem.HOLD_VOLUME!r}" in lines
     cfg["presets"]["smoke"]["sph_dem"]["particle_laden"]["hold_volume"] = False
     off = build_scene(validate_config(cfg), "cs10_cmc", "sph_dem", "L0")
     assert off.config_hash != scene.config_hash

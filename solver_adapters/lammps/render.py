@@ -142,11 +142,12 @@ def neighbor_lines(p, style="multi"):
     return [f"neighbor {num(0.2 * p.dp)} {style}", "neigh_modify every 1 delay 0 check yes one 10000 page 200000"]
 
 
-def fluid_motion_lines(p, hold_volume=False):
+def fluid_motion_lines(p, hold_volume=None):
     """The fluid's integrator and the flux-controlled drive (the driver sets v_drive);
-    hold_volume: the integrator holds the fluid's true volume (a closed section, WCSPH)."""
+    hold_volume D: the integrator holds the fluid's mean true density at rho0 (1 + D) (a closed
+    section, WCSPH)."""
     lines = ["fix integrate fluid sph/wendland/integrate" + (" predict" if p.integrator == "predict" else "")
-             + (" hold_volume" if hold_volume else ""),
+             + ("" if hold_volume is None else f" hold_volume {num(hold_volume)}"),
              f"variable drive equal {num(p.drive)}", "fix drive fluid gravity v_drive vector 1 0 0"]
     if p.gravity is not None:
         g = sum(c * c for c in p.gravity) ** 0.5

@@ -169,6 +169,18 @@ def render_spheres(scene, case_dir, spheres, d, packing_C_s=None):
     return case_dir
 
 
+# the paper scheme's held mean true density over rho0, minus 1 (regime setting `hold_volume`): a
+# background pressure of about rho0 c0^2 times it (lammps README, "SPH-DEM pipe adapter"); it is
+# hashed with every sph_dem run as pipebench.scene.METHOD['sph_dem']: change both together
+HOLD_VOLUME = 5.0e-4
+
+
+def hold_volume_of(scene):
+    """The regime's `hold_volume` offset, None where the preset sets it false (the free drift)."""
+    value = scene.settings.get("hold_volume", HOLD_VOLUME)
+    return None if value is False else float(value)
+
+
 def down_of(scene):
     """Unit vector of gravity across the pipe (y, z) or None: the particle height is measured
     against it."""
@@ -220,7 +232,7 @@ def input_text(scene, p, c, n_wall_types, solid_type):
     cylinder = f" wall_cylinder x 0 0 {num(p.R)}" if wall != "none" else ""
     lines += [f"fix couple all sph/dem/couple fluid fluid solid solid hc {num(c.hc)} rho_f {num(c.rho_f)} "
               f"eps_min {num(c.eps_min)} self_correction {correction(c)} wall_correction {wall}{cylinder}"]
-    lines += fluid_motion_lines(p, hold_volume=p.scheme != "edac" and bool(scene.settings.get("hold_volume", True)))
+    lines += fluid_motion_lines(p, hold_volume=hold_volume_of(scene) if p.scheme != "edac" else None)
     lines += ["fix move solid nve/sphere",
               f"region pipe cylinder x 0 0 {num(p.R)} INF INF side in units box",
               f"fix pipe_wall solid wall/gran/region granular {law} region pipe",

@@ -198,7 +198,7 @@ def correction(c: Coupled) -> str:
 
 def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=None, solid_velocity=None,
         fluid_jitter=0.0, seed=1, workdir: Path | None = None, mixture_buoyancy=False, dt=None,
-        u_max=None, true_density=None, scheme="paper", pressure=None, bql=True, hold_volume=False) -> str:
+        u_max=None, true_density=None, scheme="paper", pressure=None, bql=True, hold_volume=None) -> str:
     """A periodic box input (the data file is written into workdir); series.txt gets, every
     `every` steps: step, time, mean sphere velocity (x y z), mass-weighted mean fluid velocity
     (x y z), total momentum (x y z), sum of m|v|, min eps, max eps, clamped, the largest slip, the
@@ -211,7 +211,7 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
     scheme `edac` runs the EDAC pair (its pressure, `pressure(points)`, the start field; 0 by
     default) with the porosity rate d_sph_deps; bql False leaves out its average-pressure
     correction, which is not antisymmetric (the pair then conserves momentum to round-off).
-    hold_volume: the paper scheme's integrator holds the fluid's true volume (`hold_volume`).
+    hold_volume D: the paper scheme's integrator holds the fluid's mean true density at rho0 (1 + D).
     The final dump holds each atom's coupling force (the fix's per-atom output) as fcx fcy fcz,
     esph (EDAC's pressure) and rho (the superficial density eps rho)."""
     lib = str(plugin_path())
@@ -240,10 +240,10 @@ def box(c: Coupled, L, spheres, steps, every=50, gravity=True, fluid_velocity=No
         lines += [f"velocity fluid create {num(fluid_velocity)} {int(seed)} mom yes dist gaussian"]
     if solid_velocity is not None:
         lines += [f"velocity solid create {num(solid_velocity)} {int(seed) + 1} mom yes dist gaussian"]
-    if hold_volume and scheme != "paper":
+    if hold_volume is not None and scheme != "paper":
         raise ValueError("hold_volume is the paper scheme's (EDAC's density is a summation)")
     lines += ["fix integrate fluid sph/wendland/integrate" + (" predict" if scheme == "edac" else "")
-              + (" hold_volume" if hold_volume else ""), "fix move solid nve/sphere"]
+              + ("" if hold_volume is None else f" hold_volume {num(hold_volume)}"), "fix move solid nve/sphere"]
     if gravity:
         # buoyant weight on the spheres; the fluid carries the opposite total force
         share = 1.0 - n_s * c.volume / L**3 if mixture_buoyancy else 1.0

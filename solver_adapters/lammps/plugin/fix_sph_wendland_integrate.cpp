@@ -12,11 +12,12 @@
 // it. `predict` removes the lag. With scheme edac a transport velocity, where the pair has one,
 // drifts the position by dt^2 ahat(n) on top (Adami et al. 2013: advection velocity v + dt ahat);
 // with scheme deltaplus the particle moves with v + du(n), the pair's shifting velocity.
-// hold_volume: in a closed domain (periodic with walls) the fluid's mean density is its mass over
-// its volume, but continuity does not conserve sum m / rho, and nothing restores a uniform drift
-// of it (SPH-DEM: the porous continuity, README "SPH-DEM pipe adapter"); after each step rho is
-// scaled by one factor over the group so that sum m eps / rho = sum m / rho0 (eps the pair's
-// porosity, 1 without), a uniform pressure shift that leaves the density differences alone.
+// hold_volume D: in a closed domain (periodic with walls) the fluid's mean density is its mass
+// over its volume, but continuity does not conserve sum m / rho, and nothing restores a uniform
+// drift of it (SPH-DEM: the porous continuity, README "SPH-DEM pipe adapter"); after each step
+// rho is scaled by one factor over the group so that sum m eps / rho = sum m / (rho0 (1 + D))
+// (eps the pair's porosity, 1 without): the mean true density held at rho0 (1 + D), a background
+// pressure of about rho0 c0^2 D, and the density differences left alone.
 #include "fix_sph_wendland_integrate.h"
 
 #include "atom.h"
@@ -25,6 +26,7 @@
 #include "force.h"
 #include "pair_sph_wendland.h"
 #include "update.h"
+#include "utils.h"
 
 #include <mpi.h>
 
@@ -35,15 +37,21 @@ using namespace FixConst;
 
 FixSPHWendlandIntegrate::FixSPHWendlandIntegrate(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dtv(0.0), dtf(0.0), last_scale(0.0), density_only(0), predict(0), edac(0),
-    hold_volume(0), ieps(-1), rho0(0.0), pair(nullptr)
+    hold_volume(0), ieps(-1), rho0(0.0), offset(0.0), pair(nullptr)
 {
   for (int iarg = 3; iarg < narg; iarg++) {
     if (strcmp(arg[iarg], "density_only") == 0) density_only = 1;
     else if (strcmp(arg[iarg], "predict") == 0) predict = 1;
-    else if (strcmp(arg[iarg], "hold_volume") == 0) hold_volume = 1;
-    else
+    else if (strcmp(arg[iarg], "hold_volume") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal fix sph/wendland/integrate hold_volume: needs a value");
+      hold_volume = 1;
+      offset = utils::numeric(FLERR, arg[++iarg], false, lmp);
+      if (!(offset >= 0.0 && offset <= 0.01))
+        error->all(FLERR, "fix sph/wendland/integrate hold_volume {} must be between 0 and 0.01", offset);
+    } else
       error->all(FLERR,
-                 "Illegal fix sph/wendland/integrate keyword {}: use density_only, predict or hold_volume",
+                 "Illegal fix sph/wendland/integrate keyword {}: use density_only, predict or hold_volume D",
                  arg[iarg]);
   }
   if (hold_volume && density_only)
@@ -158,7 +166,7 @@ void FixSPHWendlandIntegrate::hold_fluid_volume()
   }
   MPI_Allreduce(local, sum, 2, MPI_DOUBLE, MPI_SUM, world);
   if (sum[1] <= 0.0) return;
-  const double scale = sum[0] * rho0 / sum[1];
+  const double scale = sum[0] * rho0 * (1.0 + offset) / sum[1];
   last_scale = scale - 1.0;
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) rho[i] *= scale;
