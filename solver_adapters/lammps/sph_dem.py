@@ -17,7 +17,9 @@ force on the fluid (the mean pressure gradient G = rho_f a) and V_p G on each sp
 the spheres less
 their buoyancy, and none on the fluid, whose hydrostatic pressure would only balance that
 buoyancy (an exact split for a constant-density fluid, and it keeps the WCSPH density variation
-below 1 % without raising c0 to 10 sqrt(g D)).
+below 1 % without raising c0 to 10 sqrt(g D)); for the paper scheme the fluid's mean true density
+held at rho0 (1 + hold_volume) (fix sph/wendland/integrate hold_volume), which the closed
+section's continuity alone lets creep.
 
 The time step is the smallest of the SPH bounds, the drag relaxation 0.1 tau_p and the Hertz
 contact time at the largest reference velocity over `contact_steps` (12 by default, DPMFoam's

@@ -21,7 +21,6 @@
 #include "fix_sph_wendland_integrate.h"
 
 #include "atom.h"
-#include "comm.h"
 #include "error.h"
 #include "force.h"
 #include "pair_sph_wendland.h"
