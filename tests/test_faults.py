@@ -551,7 +551,7 @@ def test_cfd_dem_solver_killed_mid_run_is_failed(config, tmp_path):
 @pytest.mark.openfoam
 @pytest.mark.yade
 def test_cfd_dem_over_budget_keeps_its_log(config, tmp_path):
-    tiny_cfd_dem(config, chunk_s=0.5, budget_s=4)  # the budget ends inside the first chunk
+    tiny_cfd_dem(config, chunk_s=5.0, budget_s=4)  # the budget ends inside the first chunk (5 000 steps)
     out = tmp_path / "result.nc"
     run_case(config, "cfd_dem", "cs10_cmc", "L0", out)
     # a killed chunk was `failed` while its message lacked the word the loop looks for
