@@ -23,7 +23,6 @@ import argparse
 import copy
 import json
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -35,8 +34,8 @@ sys.path.insert(0, str(ROOT))
 from pipebench.config import builtin_config, regime_of, validate_config  # noqa: E402
 from pipebench.runner import check_name  # noqa: E402
 from pipebench.scene import build_scene  # noqa: E402
-from solver_adapters.lammps import drive, sph_dem  # noqa: E402
-from solver_adapters.lammps.run import lammps_env  # noqa: E402
+from solver_adapters.lammps import sph_dem  # noqa: E402
+from scripts.lammps_diag import drive_with_hook, reexec_with_lammps_env  # noqa: E402
 from solver_adapters.yade.packing import packing_for  # noqa: E402
 
 
@@ -73,10 +72,7 @@ def budget(world, ctl, start):
 
 
 def main(argv=None):
-    env = lammps_env()
-    if env["LD_LIBRARY_PATH"].split(":")[0] not in os.environ.get("LD_LIBRARY_PATH", "").split(":"):
-        # the LAMMPS module needs the venv's lib at load time: run again with the driver's environment
-        os.execve(sys.executable, [sys.executable, *sys.argv], dict(os.environ, **env))
+    reexec_with_lammps_env()
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", default="cs10_cmc")
     ap.add_argument("--hc", type=float, default=None, help="coupling length over d_p (default: the preset's)")
@@ -131,21 +127,15 @@ def main(argv=None):
     ctl = json.loads((case / "control.json").read_text())
     ctl["V_s"] = float(math.pi / 6 * np.sum(d**3))
     log = open(case / "creep.jsonl", "w")
-    base_snapshot = drive.snapshot
     state = {}
 
-    def snapshot(world, c):
-        snap = base_snapshot(world, c)
+    def record(world, c):
         row = budget(world, ctl, state.get("start"))
         state.setdefault("start", row)
         log.write(json.dumps(row) + "\n")
         log.flush()
-        return snap
 
-    drive.snapshot = snapshot
-    drive.next_chunk = lambda c, steps_per_s, remaining_s: args.chunk
-    os.chdir(case)
-    out = drive.drive(case, args.budget)
+    out = drive_with_hook(case, args.budget, args.chunk, record)
     print(out["status"], out["reason"], out["n_steps"], f"{out['wall_s']:.0f} s")
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import copy
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -30,8 +29,8 @@ sys.path.insert(0, str(ROOT))
 from pipebench.config import builtin_config, regime_of, validate_config  # noqa: E402
 from pipebench.runner import check_name  # noqa: E402
 from pipebench.scene import build_scene  # noqa: E402
-from solver_adapters.lammps import drive, sph_dem  # noqa: E402
-from solver_adapters.lammps.run import lammps_env  # noqa: E402
+from solver_adapters.lammps import sph_dem  # noqa: E402
+from scripts.lammps_diag import drive_with_hook, reexec_with_lammps_env  # noqa: E402
 
 
 def wall_state(world, ctl, top, log):
@@ -68,10 +67,7 @@ def wall_state(world, ctl, top, log):
 
 
 def main(argv=None):
-    env = lammps_env()
-    if env["LD_LIBRARY_PATH"].split(":")[0] not in os.environ.get("LD_LIBRARY_PATH", "").split(":"):
-        # the LAMMPS module needs the venv's lib at load time: run again with the driver's environment
-        os.execve(sys.executable, [sys.executable, *sys.argv], dict(os.environ, **env))
+    reexec_with_lammps_env()
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", default="cs30_cmc")
     ap.add_argument("--hc", type=float, default=1.5)
@@ -112,17 +108,7 @@ def main(argv=None):
         (case / "in.lmp").write_text(text.replace("fix move solid nve/sphere\n", "velocity solid set 0 0 0\n"))
     ctl = json.loads((case / "control.json").read_text())
     log = open(case / "diag.jsonl", "w")
-    base_snapshot = drive.snapshot
-
-    def snapshot(world, c):
-        snap = base_snapshot(world, c)
-        wall_state(world, ctl, args.top, log)
-        return snap
-
-    drive.snapshot = snapshot
-    drive.next_chunk = lambda c, steps_per_s, remaining_s: args.chunk
-    os.chdir(case)
-    out = drive.drive(case, args.budget)
+    out = drive_with_hook(case, args.budget, args.chunk, lambda world, c: wall_state(world, ctl, args.top, log))
     print(out["status"], out["reason"], out["n_steps"], f"{out['wall_s']:.0f} s")
 
 

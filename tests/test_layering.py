@@ -150,8 +150,9 @@ POPEN_ALLOWED = {"pipebench/runner.py", "tests/test_faults.py"}
 # per sweep point; a solver is never started this way.
 RUN_ALLOWED = {"pipebench/result.py", "solver_adapters/lammps/plugin.py", "reports/build.py",
                "reports/pictures.py", "scripts/sph_probe.py"}
-# developer scripts that re-execute themselves with the LAMMPS loader path: they start no other program
-EXEC_SELF_ALLOWED = {"scripts/sph_dem_wall_diag.py", "scripts/sph_dem_creep.py"}
+# the diagnostic scripts' helper, which re-executes a script with the LAMMPS loader path: it starts
+# no other program
+EXEC_SELF_ALLOWED = {"scripts/lammps_diag.py"}
 SPAWNERS = {"os": {"system", "popen", "fork", "forkpty", "posix_spawn", "posix_spawnp", "spawnl",
                    "spawnle", "spawnlp", "spawnv", "spawnve", "spawnvp", "execv", "execve", "execvp"},
             "subprocess": {"Popen", "run", "call", "check_call", "check_output", "getoutput",
