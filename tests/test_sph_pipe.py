@@ -24,7 +24,7 @@ from references.laminar import laminar_profile
 from solver_adapters.lammps import plugin, render, run
 from solver_adapters.lammps.drive import (FIRST_CHUNK, FluxController, profile_flux, sampling_se, window_change,
                                           window_steady)
-from solver_adapters.lammps.pipe import (CFL, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
+from solver_adapters.lammps.pipe import (CFL, MIXING_NU_BOUND, VISCOUS, jitter_fluid, lattice, particle_reynolds, pipe_numbers,
                                         stiffened_sound_speed,
                                         wall_layer_types)
 from solver_adapters.lammps.sph_cases import SPHFluid, timestep
@@ -94,6 +94,27 @@ def test_van_driest_damping_renders_the_pipe_wall_and_rejects_bad_settings(confi
     assert pipe_numbers(undamped).sps_damping == ()
     bad = dataclasses.replace(turb, settings={**turb.settings, "sps_damping": "wall"})
     with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'sps_damping' = 'wall' is not one of none, van_driest"):
+        pipe_numbers(bad)
+
+
+def test_nikuradse_length_renders_the_pipe_wall_and_bounds_the_step(config, tmp_path):
+    """sps_length nikuradse on a turbulent scene: the keyword beside the damping, with the pipe
+    wall, and the eddy viscosity's bound MIXING_NU_BOUND u_tau R added to the viscous bound's nu;
+    nothing on a laminar scene; a bad value names case, field and the allowed values."""
+    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    settings = {"sps_length": "nikuradse", "sps_damping": "van_driest"}
+    for sc, name in ((turb, "turb"), (lam, "lam")):
+        render(dataclasses.replace(sc, settings={**sc.settings, **settings}), tmp_path / name)
+    p = pipe_numbers(dataclasses.replace(turb, settings={**turb.settings, **settings}))
+    assert (f"sps yes sps_length nikuradse sps_damping van_driest 26.0 {p.sps_damping[1]!r} "
+            f"wall_cylinder x 0 0 {p.R!r}") in (tmp_path / "turb" / "in.lmp").read_text()
+    assert "sps" not in (tmp_path / "lam" / "in.lmp").read_text()
+    smag = pipe_numbers(dataclasses.replace(turb, settings={**turb.settings, "sps_length": "smagorinsky"}))
+    nu_t = MIXING_NU_BOUND * math.sqrt(turb.wall_shear_stress / turb.rheology.rho) * turb.geometry.R
+    assert math.isclose(p.dt_bounds["viscous"], VISCOUS * p.h**2 / (turb.rheology.K / turb.rheology.rho + nu_t))
+    assert p.dt_bounds["viscous"] < smag.dt_bounds["viscous"] / 10
+    bad = dataclasses.replace(turb, settings={**turb.settings, "sps_length": "prandtl"})
+    with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'sps_length' = 'prandtl' is not one of smagorinsky, nikuradse"):
         pipe_numbers(bad)
 
 

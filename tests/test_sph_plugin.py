@@ -254,6 +254,68 @@ def test_van_driest_damps_the_sps_length_at_the_wall_only(tmp_path):
     assert np.max(np.abs(undamped[5][fluid_rows] / (0.12**2 * fluid.dp**2 * undamped[4][fluid_rows]) - 1)) < 1e-12
 
 
+def test_nikuradse_length_is_the_pipe_mixing_length_with_its_damping(tmp_path):
+    """sps_length nikuradse: nu_t = l^2 |S| with l = R (0.14 - 0.08 xi^2 - 0.06 xi^4), xi = r/R,
+    times van Driest's factor where sps_damping is given, to round-off; walls carry none."""
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
+    cases = {"mixing": "sps_length nikuradse wall_cylinder x 0 0 1.0",
+             "damped": "sps_length nikuradse " + VAN_DRIEST}
+    for name, words in cases.items():
+        run_input(damped_pipe(fluid, words), tmp_path / name)
+        lines = (tmp_path / name / "nut.dump").read_text().splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+        _, types, y, z, rate, nut = np.loadtxt(lines[start:], ndmin=2).T
+        f = types == 1
+        xi2 = np.minimum(np.hypot(y, z), 1.0) ** 2
+        length = 0.14 - 0.08 * xi2 - 0.06 * xi2**2
+        if name == "damped":
+            length = length * -np.expm1(-(1.0 - np.sqrt(xi2)) * 12.5 / 0.1 / 26.0)
+        assert np.all(rate[f] > 0)
+        assert np.max(np.abs(nut[f] / (length[f] ** 2 * rate[f]) - 1)) < 1e-12
+        assert np.all(nut[~f] == 0.0)
+
+
+def spalding_u_plus(re, kappa=0.41, b=5.2):
+    """u+ of Spalding's law at y+ u+ = re (= u y / nu)."""
+    from scipy.optimize import brentq
+
+    def y_plus(u):
+        k = kappa * u
+        return u + np.exp(-kappa * b) * (np.expm1(k) - k - k * k / 2 - k**3 / 6)
+    return brentq(lambda u: u * y_plus(u) - re, 1e-9, np.sqrt(re) + 1.0, xtol=1e-14)
+
+
+def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
+    """wall_function spalding: in a plug at 40 (u y / nu 50-150 over the first two layers) each
+    fluid particle's wall-pair viscosity is mu max(1, y+/u+), y+ u+ = u y / nu with Spalding's u+,
+    to 1e-3 (it is computed from the integrator's velocity estimate, not the dumped one); it raises the wall drag on the plug against the
+    same run without it."""
+    fluid = SPHFluid(rho0=1.0, c0=100.0, dp=0.25, mu=0.1, sps=True)
+    words = "wall_function spalding 0.41 5.2 wall_cylinder x 0 0 1.0"
+    rows = {}
+    for name, extra in (("none", ""), ("spalding", words)):
+        text = damped_pipe(fluid, extra).replace("velocity fluid set v_u0 0 0 units box",
+                                                 "velocity fluid set 40 0 0 units box", 1)
+        fix = "fix wf all pair 1 sph/wendland wall_viscosity 0\n" if extra else ""
+        column = " f_wf" if extra else " vx"
+        text = text.replace("write_dump all custom nut.dump id type y z c_out[4] c_out[6]",
+                            fix + "run 0\nwrite_dump all custom nut.dump id type y z vx" + column, 1)
+        run_input(text, tmp_path / name)
+        lines = (tmp_path / name / "nut.dump").read_text().splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+        rows[name] = np.loadtxt(lines[start:], ndmin=2)
+    _, types, y, z, vx, muw = rows["spalding"].T
+    f = types == 1
+    wall_y = 1.0 - np.hypot(y, z)[f]
+    re = vx[f] * wall_y / 0.1
+    expected = np.array([max(1.0, r / spalding_u_plus(r) ** 2) if r > 25 else 1.0 for r in re])
+    assert re.max() > 100 and expected.max() > 1.5, (re.max(), expected.max())
+    assert np.max(np.abs(muw[f] / 0.1 / expected - 1)) < 1e-3, np.max(np.abs(muw[f] / 0.1 / expected - 1))
+    # the same plug, one step on: the outer layer is slowed more with the wall function
+    outer = f & (np.hypot(y, z) > 0.8)
+    assert np.mean(rows["spalding"][outer, 4]) < np.mean(rows["none"][outer, 4])
+
+
 @pytest.mark.parametrize("damping,message", [
     (VAN_DRIEST.replace("26.0", "0"), "sps_damping van_driest needs A+ > 0, got 0"),
     (VAN_DRIEST.replace("12.5", "-1"), "sps_damping van_driest needs u_tau > 0, got -1"),
@@ -261,19 +323,30 @@ def test_van_driest_damps_the_sps_length_at_the_wall_only(tmp_path):
     (VAN_DRIEST.replace(" 1.0", " 0"), "wall_cylinder needs a radius > 0, got 0"),
     (VAN_DRIEST.split(" wall_cylinder")[0], "sps_damping van_driest needs wall_cylinder x|y|z C1 C2 R"),
     ("sps_damping smagorinsky", "sps_damping smagorinsky: use none or van_driest"),
+    ("sps_length nikuradse", "sps_length nikuradse needs wall_cylinder x|y|z C1 C2 R"),
+    ("sps_length prandtl wall_cylinder x 0 0 1.0", "sps_length prandtl: use smagorinsky or nikuradse"),
+    ("wall_function spalding 0.41 5.2", "wall_function spalding needs wall_cylinder x|y|z C1 C2 R"),
+    ("wall_function spalding 0 5.2 wall_cylinder x 0 0 1.0", "needs 0 < kappa <= 1, got 0"),
+    ("wall_function spalding 0.41 -1 wall_cylinder x 0 0 1.0", "needs 0 <= B <= 20, got -1"),
+    ("wall_function log wall_cylinder x 0 0 1.0", "wall_function log: use none or spalding"),
 ])
-def test_sps_damping_bad_input_is_a_lammps_error_naming_the_keyword(damping, message, tmp_path):
+def test_sps_keywords_bad_input_is_a_lammps_error_naming_the_keyword(damping, message, tmp_path):
     fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
     with pytest.raises(RuntimeError) as err:
         run_input(damped_pipe(fluid, damping), tmp_path)
     assert message in str(err.value)
 
 
-def test_sps_damping_needs_sps(tmp_path):
+@pytest.mark.parametrize("words,message", [
+    (VAN_DRIEST, "sps_damping van_driest needs sps yes"),
+    ("sps_length nikuradse wall_cylinder x 0 0 1.0", "sps_length nikuradse needs sps yes"),
+    ("wall_function spalding 0.41 5.2 wall_cylinder x 0 0 1.0", "wall_function spalding needs sps yes"),
+])
+def test_sps_keywords_need_sps(words, message, tmp_path):
     fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
     with pytest.raises(RuntimeError) as err:
-        run_input(damped_pipe(fluid, VAN_DRIEST).replace("sps yes", "sps no", 1), tmp_path)
-    assert "sps_damping van_driest needs sps yes" in str(err.value)
+        run_input(damped_pipe(fluid, words).replace("sps yes", "sps no", 1), tmp_path)
+    assert message in str(err.value)
 
 
 def test_bingham_channel_plug_width(tmp_path):
@@ -327,6 +400,23 @@ def test_two_mpi_ranks_reproduce_serial_edac(tmp_path):
     f = serial["type"] == 1
     assert np.abs(serial["vx"]).max() > 0.01 and np.abs(serial["pressure"][f]).max() > 0
     assert abs(serial["pressure"][f].mean()) < 1e-9 * np.abs(serial["pressure"][f]).max()  # held at zero
+
+
+def test_two_mpi_ranks_reproduce_serial_wall_function(tmp_path):
+    """EDAC + SPS with the Nikuradse length and Spalding's wall function, a pipe plug at 40 (u y /
+    nu up to 150) split across the pipe: the wall-pair viscosities reach the ghosts, so the 2-rank
+    run agrees with the serial one to 1e-8 relative."""
+    fluid = SPHFluid(rho0=1.0, c0=100.0, dp=0.25, mu=0.1, sps=True, scheme="edac", integrator="predict")
+    text = pipe(fluid, 4, 8, 40, body_force=1.0).replace("velocity fluid set v_u0 0 0 units box",
+                                                         "velocity fluid set 40 0 0 units box", 1)
+    text = text.replace("sps yes", "sps yes sps_length nikuradse wall_function spalding 0.41 5.2 "
+                        "wall_cylinder x 0 0 1.0", 1)
+    assert "wall_function spalding" in text and "scheme edac" in text
+    serial = run_input(text, tmp_path / "np1")
+    parallel = run_input(text, tmp_path / "np2", nprocs=2)
+    assert_two_ranks_agree(serial, parallel, ("x", "y", "z", "vx", "vy", "vz", "pressure"), layout=("by 2",))
+    f = serial["type"] == 1
+    assert serial["vx"][f].min() < 39.0  # the wall slowed the plug's outer layer
 
 
 def test_two_mpi_ranks_reproduce_serial_deltaplus(tmp_path):

@@ -81,6 +81,10 @@ class PipeNumbers:
     integrator: str = "half"
     # SPS only: van Driest damping (A+, u_tau) of the Smagorinsky length at the wall, or ()
     sps_damping: tuple = ()
+    # SPS only: the length of nu_SPS = l^2 |S|, smagorinsky (C_s dp, the paper's) or nikuradse
+    sps_length: str = "smagorinsky"
+    # SPS only: Spalding's wall function (kappa, B) for the fluid's wall pairs, or ()
+    wall_function: tuple = ()
     threads: int = 1  # OpenMP threads per rank in the pair passes (pair keyword threads)
 
     @property
@@ -159,7 +163,7 @@ def pipe_numbers(scene):
         r = scene.rheology
         mu, hbp = None, (r.K, r.n, r.tau_y, papanastasiou_m(scene), viscosity_cap(scene))
     drive = 2 * scene.wall_shear_stress / (rho * R)
-    nu_max, accel = (hbp[4] if hbp else mu) / rho, math.hypot(drive, g)
+    nu_max, accel = (hbp[4] if hbp else mu) / rho + mixing_viscosity_bound(scene), math.hypot(drive, g)
     c0 = stiffened_sound_speed(h, c0_mach, u_max, nu_max, accel)
     bounds = stability_bounds(h, c0, u_max, nu_max, accel)
     return PipeNumbers(
@@ -169,7 +173,7 @@ def pipe_numbers(scene):
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
         deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene),
-        threads=threads_of(scene))
+        sps_length=sps_length_of(scene), wall_function=wall_function_of(scene), threads=threads_of(scene))
 
 
 def coefh_of(scene):
@@ -251,6 +255,48 @@ def sps_damping_of(scene):
     if value == "none" or scene.turbulence is None:
         return ()
     return (VAN_DRIEST_A_PLUS, math.sqrt(scene.wall_shear_stress / scene.rheology.rho))
+
+
+SPS_LENGTHS = ("smagorinsky", "nikuradse")
+# the bound's eddy viscosity over u_tau R: three times the largest of Nikuradse's mixing length
+# on the log law (about 0.07 at y = R/2), for the particle noise in the SPH strain rate
+MIXING_NU_BOUND = 0.2
+
+
+def sps_length_of(scene):
+    """The SPS length of a turbulent scene (regime setting `sps_length`): `smagorinsky`, the
+    paper's C_s dp, or `nikuradse`, the pipe mixing length R (0.14 - 0.08 xi^2 - 0.06 xi^4) of a
+    RANS closure (lammps README, SPS)."""
+    value = scene.settings.get("sps_length", "smagorinsky")
+    if value not in SPS_LENGTHS:
+        raise ValueError(f"case {scene.case!r}: field 'sps_length' = {value!r} is not one of {', '.join(SPS_LENGTHS)}")
+    return value if scene.turbulence is not None else "smagorinsky"
+
+
+WALL_FUNCTIONS = ("none", "spalding")
+SPALDING = (0.41, 5.2)  # kappa and B of Spalding's law of the wall
+
+
+def wall_function_of(scene):
+    """(kappa, B) of a turbulent scene with regime setting `wall_function: spalding`, else ():
+    each fluid particle's viscosity in its wall pairs becomes mu y+/u+ (lammps README, SPS)."""
+    value = scene.settings.get("wall_function", "none")
+    if value not in WALL_FUNCTIONS:
+        raise ValueError(f"case {scene.case!r}: field 'wall_function' = {value!r} is not one of {', '.join(WALL_FUNCTIONS)}")
+    if value == "none" or scene.turbulence is None:
+        return ()
+    if scene.rheology.kind != "newtonian":
+        raise ValueError(f"case {scene.case!r}: field 'wall_function' = 'spalding' needs a Newtonian fluid")
+    return SPALDING
+
+
+def mixing_viscosity_bound(scene):
+    """An upper bound of the mixing length's eddy viscosity, m2/s (0 for the Smagorinsky length,
+    whose (C_s dp)^2 |S| stays below the laminar viscosity's bound)."""
+    if sps_length_of(scene) != "nikuradse":
+        return 0.0
+    u_tau = math.sqrt(scene.wall_shear_stress / scene.rheology.rho)
+    return MIXING_NU_BOUND * u_tau * scene.geometry.R
 
 
 def threads_of(scene):

@@ -103,9 +103,15 @@ def pair_style(p, n_wall_types=1, porosity=False):
         words.append("gravity " + " ".join(num(g) for g in p.gravity))
     if p.sps:
         words.append("sps yes")
+        if p.sps_length != "smagorinsky":
+            words.append(f"sps_length {p.sps_length}")
         if p.sps_damping:
             a_plus, u_tau = p.sps_damping
-            words.append(f"sps_damping van_driest {num(a_plus)} {num(u_tau)} wall_cylinder x 0 0 {num(p.R)}")
+            words.append(f"sps_damping van_driest {num(a_plus)} {num(u_tau)}")
+        if p.wall_function:
+            words.append("wall_function spalding " + " ".join(num(c) for c in p.wall_function))
+        if p.sps_damping or p.sps_length != "smagorinsky" or p.wall_function:
+            words.append(f"wall_cylinder x 0 0 {num(p.R)}")
     if porosity:
         words.append("porosity yes")
     if p.threads > 1:
@@ -176,7 +182,8 @@ def control(scene, p, types):
         "coefh": p.h / (3 ** 0.5 * p.dp), "dp": p.dp, "h": p.h, "R": p.R, "length": p.length,
         "U": scene.U, "u_max": p.u_max, "rho0": p.rho0, "drive": p.drive, "t_dev": p.t_dev,
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,
-        "sps_damping": list(p.sps_damping) or None,
+        "sps_damping": list(p.sps_damping) or None, "sps_length": p.sps_length,
+        "wall_function": list(p.wall_function) or None,
         "gravity": list(p.gravity) if p.gravity else None,
         "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),
         "n_wall_layers": p.n_wall_layers, "n_axial": p.n_axial,

@@ -162,6 +162,8 @@ $defs:
       background: {description: "SPH edac: background pressure of the transport velocity over rho0 c0^2 (0: none)", type: number, minimum: 0, maximum: 10}
       bql: {description: "SPH edac: subtract the neighbours' average pressure in the pressure force (Basa, Quinlan & Lastiwka 2009)", type: boolean}
       sps_damping: {description: "SPH turbulent (SPS): the Smagorinsky length near the wall, none (C_s dp everywhere) or van_driest (C_s dp (1 - exp(-y+/26)), y+ from the correlation's friction velocity at the case's Re; lammps README, SPS)", enum: [none, van_driest]}
+      sps_length: {description: "SPH turbulent (SPS): the length of nu_SPS = l^2 |S|, smagorinsky (C_s dp, the paper's LES closure) or nikuradse (the pipe mixing length R (0.14 - 0.08 (r/R)^2 - 0.06 (r/R)^4), a RANS closure with no isotropic part); sps_damping applies to either (lammps README, SPS)", enum: [smagorinsky, nikuradse]}
+      wall_function: {description: "SPH turbulent (SPS), Newtonian: none, or spalding (each fluid particle's viscosity in its pairs with wall particles is mu y+/u+ from Spalding's law at its distance and speed, kappa 0.41, B 5.2; lammps README, SPS)", enum: [none, spalding]}
       shift_factor: {description: "SPH deltaplus: shifting velocity over Sun et al. 2019's 2h u_max sum [1 + 0.2 (W/W(dp))^4] grad W V", type: number, exclusiveMinimum: 0, maximum: 10}
       shift_cap: {description: "SPH deltaplus: largest shifting velocity over u_max", type: number, exclusiveMinimum: 0, maximum: 1}
       mean_density: {description: "SPH deltaplus: zero removes the fluid's mean density rate each step (a closed periodic pipe's mean density is its mass over its volume; the shift otherwise drifts it), free keeps it", enum: [zero, free]}

@@ -62,15 +62,16 @@ double solve_small(double a[4][4], double b[4][4], int n, int nrhs)
 PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
-    tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3), sps_damping(0),
+    tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
+    sps_length(SPS_SMAGORINSKY), sps_damping(0), wall_function(0), wf_kappa(0.41), wf_b(5.2),
     damp_aplus(26.0), damp_utau(0.0), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0),
     ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0), shift_factor(1.0),
     shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0),
     reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
-    shepard(nullptr), vol(nullptr), damp(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
-    pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL),
-    nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
-    keep_j(nullptr), step_kept(false)
+    shepard(nullptr), vol(nullptr), lsq(nullptr), muw(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr),
+    node(nullptr), pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
+    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
+    compact(1), lists_built(-1), keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -89,7 +90,8 @@ PairSPHWendland::~PairSPHWendland()
   memory->destroy(gammadot);
   memory->destroy(shepard);
   memory->destroy(vol);
-  memory->destroy(damp);
+  memory->destroy(lsq);
+  memory->destroy(muw);
   memory->destroy(vstar);
   memory->destroy(grad);
   memory->destroy(tau);
@@ -180,6 +182,33 @@ void PairSPHWendland::settings(int narg, char **arg)
       need(iarg, 1, "sps_ci");
       ci_sps = num(iarg + 1);
       iarg += 2;
+    } else if (kw == "sps_length") {
+      need(iarg, 1, "sps_length");
+      const std::string v = arg[iarg + 1];
+      if (v == "smagorinsky") sps_length = SPS_SMAGORINSKY;
+      else if (v == "nikuradse") sps_length = SPS_NIKURADSE;
+      else
+        error->all(FLERR, "Illegal pair_style sph/wendland sps_length {}: use smagorinsky or nikuradse", v);
+      iarg += 2;
+    } else if (kw == "wall_function") {
+      need(iarg, 1, "wall_function");
+      const std::string v = arg[iarg + 1];
+      if (v == "none") {
+        wall_function = 0;
+        iarg += 2;
+      } else if (v == "spalding") {
+        need(iarg, 3, "wall_function spalding");
+        wall_function = 1;
+        wf_kappa = num(iarg + 2);
+        wf_b = num(iarg + 3);
+        if (wf_kappa <= 0.0 || wf_kappa > 1.0)
+          error->all(FLERR, "pair_style sph/wendland wall_function spalding needs 0 < kappa <= 1, got {}",
+                     wf_kappa);
+        if (wf_b < 0.0 || wf_b > 20.0)
+          error->all(FLERR, "pair_style sph/wendland wall_function spalding needs 0 <= B <= 20, got {}",
+                     wf_b);
+        iarg += 4;
+      } else error->all(FLERR, "Illegal pair_style sph/wendland wall_function {}: use none or spalding", v);
     } else if (kw == "sps_damping") {
       need(iarg, 1, "sps_damping");
       const std::string v = arg[iarg + 1];
@@ -319,6 +348,16 @@ void PairSPHWendland::settings(int narg, char **arg)
   if (shift_factor < 0.0)
     error->all(FLERR, "pair_style sph/wendland needs shift_factor >= 0, got {}", shift_factor);
   if (shift_cap <= 0.0) error->all(FLERR, "pair_style sph/wendland needs shift_cap > 0, got {}", shift_cap);
+  if (sps_length == SPS_NIKURADSE && !sps)
+    error->all(FLERR, "pair_style sph/wendland sps_length nikuradse needs sps yes");
+  if (sps_length == SPS_NIKURADSE && cyl.axis < 0)
+    error->all(FLERR, "pair_style sph/wendland sps_length nikuradse needs wall_cylinder x|y|z C1 C2 R");
+  if (wall_function && !sps)
+    error->all(FLERR, "pair_style sph/wendland wall_function spalding needs sps yes");
+  if (wall_function && (hbp || mu0 <= 0.0))
+    error->all(FLERR, "pair_style sph/wendland wall_function spalding needs a Newtonian viscosity > 0");
+  if (wall_function && cyl.axis < 0)
+    error->all(FLERR, "pair_style sph/wendland wall_function spalding needs wall_cylinder x|y|z C1 C2 R");
   if (sps_damping && !sps) error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs sps yes");
   if (sps_damping && mu0 <= 0.0)
     error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs a viscosity > 0 for y+");
@@ -581,13 +620,15 @@ void PairSPHWendland::grow_work()
   memory->destroy(gammadot);
   memory->destroy(shepard);
   memory->destroy(vol);
-  memory->destroy(damp);
+  memory->destroy(lsq);
+  memory->destroy(muw);
   memory->destroy(vstar);
   memory->destroy(grad);
   memory->destroy(tau);
   memory->destroy(node);
   memory->destroy(pass_sums);
-  memory->create(damp, nmax_work, "sph/wendland:damp");
+  memory->create(lsq, nmax_work, "sph/wendland:lsq");
+  memory->create(muw, nmax_work, "sph/wendland:muw");
   if (scheme != SCHEME_EDAC) memory->create(pass_sums, 8 * nmax_work, "sph/wendland:pass_sums");
   memory->create(pressure, nmax_work, "sph/wendland:pressure");
   memory->create(mu, nmax_work, "sph/wendland:mu");
@@ -797,7 +838,7 @@ void PairSPHWendland::velocity_gradients()
     comm->reverse_comm(this, NGRAD);
   }
   const int *type = atom->type;
-  if (sps) sps_damping_factors();
+  if (sps) sps_lengths();
   const int nlocal = atom->nlocal;
   int capped = 0;
 #pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static) reduction(+ : capped)
@@ -806,8 +847,10 @@ void PairSPHWendland::velocity_gradients()
     if (!is_wall[type[i]]) capped += effective_viscosity(i);
   }
   ncapped += capped;
-  // ghosts need only what the force pass reads: the HBP viscosity and the SPS stress
-  const int nvisc = (hbp ? 1 : 0) + (sps ? 6 : 0);
+  if (wall_function) wall_viscosities();
+  // ghosts need only what the force pass reads: the HBP viscosity, the SPS stress and the
+  // wall function's viscosity
+  const int nvisc = (hbp ? 1 : 0) + (sps ? 6 : 0) + (wall_function ? 1 : 0);
   if (nvisc == 0) return;
   comm_stage = FWD_VISC;
   comm->forward_comm(this, nvisc);
@@ -907,21 +950,64 @@ template <bool WALLS, int DIM, bool SHEP> void PairSPHWendland::gradient_sums()
   end_keep_pairs();
 }
 
-// (1 - exp(-y+/A+))^2 per local atom, y the distance inside the wall cylinder (0 beyond it) and
-// y+ = y u_tau / nu with the laminar viscosity mu0 / rho0: once per step, not per pair
-void PairSPHWendland::sps_damping_factors()
+// l^2 of the SPS length per local atom, once per step, not per pair: C_s dp (smagorinsky) or
+// Nikuradse's pipe mixing length R (0.14 - 0.08 xi^2 - 0.06 xi^4), xi = r/R (0 beyond the wall),
+// either times van Driest's 1 - exp(-y+/A+), y the distance inside the wall cylinder and
+// y+ = y u_tau / nu with the laminar viscosity mu0 / rho0
+void PairSPHWendland::sps_lengths()
 {
   const int nlocal = atom->nlocal;
-  if (!sps_damping) {
-    for (int i = 0; i < nlocal; i++) damp[i] = 1.0;
-    return;
-  }
   double **x = atom->x;
-  const double scale = damp_utau * rho0 / (mu0 * damp_aplus);
+  const double smag = cs_smag * dp;
+  const double scale = sps_damping ? damp_utau * rho0 / (mu0 * damp_aplus) : 0.0;
   for (int i = 0; i < nlocal; i++) {
-    const double r = cyl.radius(x[i]);
-    const double f = -std::expm1(-std::max(cyl.r - r, 0.0) * scale);
-    damp[i] = f * f;
+    double l = smag;
+    if (sps_length == SPS_NIKURADSE || sps_damping) {
+      const double r = cyl.radius(x[i]);
+      if (sps_length == SPS_NIKURADSE) {
+        const double xi2 = std::min(r / cyl.r, 1.0) * std::min(r / cyl.r, 1.0);
+        l = cyl.r * (0.14 - 0.08 * xi2 - 0.06 * xi2 * xi2);
+      }
+      if (sps_damping) l *= -std::expm1(-std::max(cyl.r - r, 0.0) * scale);
+    }
+    lsq[i] = l * l;
+  }
+}
+
+// The wall function: each local fluid atom's viscosity in its pairs with wall atoms, mu0 y+/u+
+// (at least mu0), y+ and u+ of Spalding's law at its distance y from the wall cylinder and its
+// speed along the wall. The discrete viscous term gives a wall stress of about mu0 u / y; this
+// makes it rho u_tau^2 where the first particles sit beyond the viscous sublayer (y+ > 5).
+void PairSPHWendland::wall_viscosities()
+{
+  const int nlocal = atom->nlocal;
+  const int *type = atom->type;
+  double **x = atom->x, **v = atom->vest;
+  const double nu = mu0 / rho0, kb = std::exp(-wf_kappa * wf_b);
+  const int a = (cyl.axis + 1) % 3, b = (cyl.axis + 2) % 3;    // the two axes across the cylinder
+  for (int i = 0; i < nlocal; i++) {
+    muw[i] = mu0;
+    if (is_wall[type[i]]) continue;
+    const double ya = x[i][a] - cyl.c[0], yb = x[i][b] - cyl.c[1], r = std::hypot(ya, yb);
+    const double y = cyl.r - r;
+    if (y <= 0.0 || r <= 0.0) continue;
+    // the speed along the wall: the velocity less its radial part
+    const double vr = (v[i][a] * ya + v[i][b] * yb) / r;
+    const double ut2 = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] - vr * vr;
+    const double re = std::sqrt(std::max(ut2, 0.0)) * y / nu;    // y+ u+ = u y / nu
+    if (re <= 25.0) continue;    // y+ <= 5: the viscous sublayer, u+ = y+
+    // Newton on g(u+) = u+ y+(u+) - re, y+(u+) Spalding's, increasing in u+; start at the
+    // sublayer's u+ = sqrt(re), which lies above the root
+    double up = std::sqrt(re);
+    for (int it = 0; it < 50; it++) {
+      const double k = wf_kappa * up, ek = std::exp(k);
+      const double yp = up + kb * (ek - 1.0 - k - 0.5 * k * k - k * k * k / 6.0);
+      const double dyp = 1.0 + kb * wf_kappa * (ek - 1.0 - k - 0.5 * k * k);
+      const double step = (up * yp - re) / (yp + up * dyp);
+      up -= step;
+      if (std::fabs(step) < 1e-12 * up) break;
+    }
+    muw[i] = mu0 * std::max(re / (up * up), 1.0);
   }
 }
 
@@ -952,15 +1038,12 @@ int PairSPHWendland::effective_viscosity(int i)
     mu[i] = visc;
   }
   if (sps) {
-    // eq. 18 with nu_SPS = (C_s dp)^2 |S|, |S| = sqrt(2 S:S); Voigt order xx yy zz xy xz yz
-    // the van Driest factor damps the length of both: nu_SPS and the isotropic C_I l^2 |S|^2
-    double nut = cs_smag * cs_smag * dp * dp * rate;
+    // eq. 18 with nu_SPS = l^2 |S|, |S| = sqrt(2 S:S); Voigt order xx yy zz xy xz yz. The
+    // isotropic part C_I l^2 |S|^2 is the Smagorinsky closure's; a mixing length has none.
+    const double nut = lsq[i] * rate;
     const double tr = (D[0][0] + D[1][1] + D[2][2]) / 3.0;
-    double iso = 2.0 / 3.0 * ci_sps * dp * dp * rate * rate;
-    if (sps_damping) {
-      nut *= damp[i];
-      iso *= damp[i];
-    }
+    const double iso =
+        sps_length == SPS_SMAGORINSKY ? 2.0 / 3.0 * ci_sps / (cs_smag * cs_smag) * lsq[i] * rate * rate : 0.0;
     const double r = atom->rho[i] / (porosity ? atom->dvector[ieps][i] : 1.0);
     tau[i][0] = r * (2.0 * nut * (D[0][0] - tr) - iso);
     tau[i][1] = r * (2.0 * nut * (D[1][1] - tr) - iso);
@@ -1045,7 +1128,8 @@ void PairSPHWendland::pair_forces()
 
 template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void PairSPHWendland::pair_forces_diff(int diff)
 {
-  const bool var = hbp;    // per-particle viscosity differs from mu0 (SPS acts through tau)
+  // per-particle viscosity differs from mu0 (SPS acts through tau), or a wall function's
+  const bool var = hbp || wall_function;
   if (diff == 0)
     var ? pair_forces_t<WALLS, SPS, 0, true, POROUS, SHIFT>()
         : pair_forces_t<WALLS, SPS, 0, false, POROUS, SHIFT>();
@@ -1119,6 +1203,7 @@ void PairSPHWendland::pair_forces_t()
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
+  const double *muwall = wall_function ? muw : mu;    // a fluid's viscosity in its wall pairs
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
   const double fs = fscale, hd = hdiff, a = alpha;
   const double inv_wdp = SHIFT ? 1.0 / kernel_w(dp) : 0.0;
@@ -1149,7 +1234,7 @@ void PairSPHWendland::pair_forces_t()
       const double epsi = POROUS ? eps[i] : 1.0, trhoi = si.aux2;
       const double mi = si.m, voli = mi * inv_rhoi;
       const double inv_pbi = si.aux;
-      const double mui = si.mu;
+      const double mui = si.mu, muwi = muwall[i];
       const double *taui = tau[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, sxi = 0.0, syi = 0.0, szi = 0.0;
       const Span js = near_pairs(ii, i);
@@ -1174,9 +1259,9 @@ void PairSPHWendland::pair_forces_t()
           fluid[k] = (iwall || jwall) ? 0.0 : 1.0;
           if (SHIFT) jfluid[k] = !jwall;
           if (VARVISC) {
-            // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a wall takes the fluid's
-            const double muj = jwall ? mui : sj.mu;
-            v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
+            // per-particle viscosity: 4 nu0 -> 2 (mu_i + mu_j) / rho0; a fluid-wall pair takes
+            // the fluid's wall viscosity (its own without a wall function)
+            v4[k] = 4.0 * inv_rho0 * (jwall ? muwi : (iwall ? muwall[j] : 0.5 * (mui + sj.mu)));
           }
           if (SPS) {
             // walls carry no SPS stress
@@ -1336,6 +1421,7 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
       if (hbp) buf[m++] = mu[j];
       if (sps)
         for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
+      if (wall_function) buf[m++] = muw[j];
     }
   }
   return m;
@@ -1358,6 +1444,7 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
       if (hbp) mu[i] = buf[m++];
       if (sps)
         for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
+      if (wall_function) muw[i] = buf[m++];
     }
   }
 }
@@ -1409,8 +1496,7 @@ double PairSPHWendland::output(int i, int which) const
     case PRESSURE: return pressure[i];
     case MU_EFF: return is_wall[atom->type[i]] ? 0.0 : mu[i];
     case SHEAR_RATE: return gammadot[i];
-    case SPS_NUT:
-      return (!sps || is_wall[atom->type[i]]) ? 0.0 : cs_smag * cs_smag * dp * dp * damp[i] * gammadot[i];
+    case SPS_NUT: return (!sps || is_wall[atom->type[i]]) ? 0.0 : lsq[i] * gammadot[i];
     default: return shepard[i];
   }
 }
@@ -1422,7 +1508,8 @@ void *PairSPHWendland::extract_peratom(const char *name, int &ncol)
   if (strcmp(name, "mu_eff") == 0) return mu;
   if (strcmp(name, "shear_rate") == 0) return gammadot;
   if (strcmp(name, "shepard") == 0) return shepard;
-  if (strcmp(name, "sps_damping") == 0) return damp;
+  if (strcmp(name, "sps_length2") == 0) return lsq;
+  if (strcmp(name, "wall_viscosity") == 0) return muw;
   if (strcmp(name, "pressure_average") == 0) return pavg;
   return nullptr;
 }
@@ -1432,7 +1519,7 @@ double PairSPHWendland::memory_usage()
   const double lists = near_first.capacity() + near_j.capacity() + node_first.capacity() + node_j.capacity();
   const int edac_cols = scheme == SCHEME_EDAC ? 7 : (scheme == SCHEME_DELTAPLUS ? 3 : 0);
   const int sum_cols = scheme == SCHEME_EDAC ? 0 : 8;
-  return static_cast<double>(nmax_work) * (6 + 3 + GRAD + 6 + NODE + edac_cols + sum_cols) * sizeof(double) +
+  return static_cast<double>(nmax_work) * (7 + 3 + GRAD + 6 + NODE + edac_cols + sum_cols) * sizeof(double) +
       lists * sizeof(int) + static_cast<double>(state.capacity()) * (sizeof(State) + 1) +
       static_cast<double>(wall_used.capacity()) * sizeof(double);
 }

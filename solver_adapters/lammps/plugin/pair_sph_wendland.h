@@ -15,8 +15,11 @@
 // (Anderson-Jackson model A). With EDAC the masses are superficial too (the summation density is
 // eps rho, a wall neighbour's mass counted eps times), and the pressure equation holds the
 // locally averaged constraint, dp/dt = -rho c0^2 (div v + (1/eps) Deps/Dt), its rate from the
-// custom d_sph_deps that fix sph/dem/couple sets. `sps_damping van_driest A+ u_tau` with `wall_cylinder x|y|z C1 C2
-// R` damps the Smagorinsky length near a cylindrical wall, l = C_s dp (1 - exp(-y+/A+)).
+// custom d_sph_deps that fix sph/dem/couple sets. `sps_length nikuradse` with `wall_cylinder x|y|z
+// C1 C2 R` replaces the Smagorinsky length C_s dp by Nikuradse's pipe mixing length (a RANS
+// closure, no isotropic part); `sps_damping van_driest A+ u_tau` with the same cylinder damps
+// either near the wall by 1 - exp(-y+/A+); `wall_function spalding kappa B` with the cylinder sets
+// each fluid particle's viscosity in its wall pairs so that the wall stress follows Spalding's law.
 // Syntax: solver_adapters/lammps/README.md.
 #ifndef PIPEBENCH_PAIR_SPH_WENDLAND_H
 #define PIPEBENCH_PAIR_SPH_WENDLAND_H
@@ -93,7 +96,11 @@ class PairSPHWendland : public Pair {
   double cs_smag, ci_sps, det_min;
   // van Driest damping of the SPS length: A+ and the friction velocity of y+ = y u_tau / nu,
   // y measured from the wall cylinder cyl
-  int sps_damping;
+  enum { SPS_SMAGORINSKY, SPS_NIKURADSE };
+  int sps_length, sps_damping;
+  // `wall_function spalding kappa B`: the fluid's viscosity in its wall pairs from Spalding's law
+  int wall_function;
+  double wf_kappa, wf_b;
   double damp_aplus, damp_utau;
   WallCylinder cyl;
   std::vector<int> wall_types;
@@ -114,7 +121,8 @@ class PairSPHWendland : public Pair {
   // per-atom work arrays sized nmax, rebuilt every step
   int nmax_work;
   double *pressure, *mu, *gammadot, *shepard, *vol;
-  double *damp;    // SPS: (1 - exp(-y+/A+))^2 of each local atom (1 without damping)
+  double *lsq;    // SPS: the squared length l^2 of nu_SPS = l^2 |S| of each local atom
+  double *muw;    // wall function: each fluid atom's viscosity in its pairs with walls
   double **vstar, **grad, **tau, **node;
   double *pass_sums;    // the WCSPH force pass's sums, 8 doubles per atom (pair_forces_t)
   double *pavg, *nsum, **ahat;    // EDAC: average pressure, density sum, transport acceleration
@@ -215,7 +223,8 @@ class PairSPHWendland : public Pair {
   void solve_wall_node(int);
   void velocity_gradients();
   template <bool WALLS, int DIM, bool SHEP> void gradient_sums();
-  void sps_damping_factors();
+  void sps_lengths();
+  void wall_viscosities();
   int effective_viscosity(int);
   void pair_forces();
   template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void pair_forces_diff(int);

@@ -88,7 +88,7 @@ template <bool POROUS> void PairSPHWendland::edac_forces()
   // the average pressure is summed in the force pass: the BQL term needs it only afterwards
   const bool gsum = bql || tvf;
   if (sps) {
-    if (hbp)
+    if (hbp || wall_function)
       bql ? edac_forces_t<true, true, true, true, POROUS>()
           : (gsum ? edac_forces_t<true, true, true, false, POROUS>()
                   : edac_forces_t<true, true, false, false, POROUS>());
@@ -97,7 +97,7 @@ template <bool POROUS> void PairSPHWendland::edac_forces()
           : (gsum ? edac_forces_t<true, false, true, false, POROUS>()
                   : edac_forces_t<true, false, false, false, POROUS>());
   } else {
-    if (hbp)
+    if (hbp || wall_function)
       bql ? edac_forces_t<false, true, true, true, POROUS>()
           : (gsum ? edac_forces_t<false, true, true, false, POROUS>()
                   : edac_forces_t<false, true, false, false, POROUS>());
@@ -243,6 +243,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void PairSPH
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;
+  const double *muwall = wall_function ? muw : mu;    // a fluid's viscosity in its wall pairs
   const double c2 = c0 * c0;
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
   const double fs = fscale;
@@ -269,7 +270,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void PairSPH
       const State &si = st[i];
       const int iwall = wall[i];
       // viscous term: the no-slip wall velocity (vv); pressure equation: the wall's own (vc)
-      const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu;
+      const double rhoi = si.rho, inv_rhoi = si.inv_rho, pi = si.p, mui = si.mu, muwi = muwall[i];
       const double mi = si.m, voli = si.aux, inv_mi = 1.0 / mi;
       const double epsi = POROUS ? ev[i] : 1.0, inv_epsi = POROUS ? 1.0 / epsi : 1.0;
       const double *taui = tau[i];
@@ -291,10 +292,8 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void PairSPH
           dcy[k] = si.vcy - sj.vcy;
           dcz[k] = si.vcz - sj.vcz;
           use[k] = (iwall && jwall) ? 0.0 : 1.0;
-          if (VARVISC) {
-            const double muj = jwall ? mui : sj.mu;
-            v4[k] = 2.0 * ((iwall ? muj : mui) + muj) * inv_rho0;
-          }
+          if (VARVISC)    // a fluid-wall pair takes the fluid's wall viscosity (pair_forces_t)
+            v4[k] = 4.0 * inv_rho0 * (jwall ? muwi : (iwall ? muwall[j] : 0.5 * (mui + sj.mu)));
           if (SPS)
             for (int c = 0; c < 6; c++) t[c][k] = (iwall ? 0.0 : taui[c]) + (jwall ? 0.0 : tau[j][c]);
         }
