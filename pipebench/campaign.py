@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import filecmp
 import json
 import shutil
 import sys
@@ -75,10 +76,12 @@ def rule_log(results, preset, rel):
     return Path(results) / "logs" / "runs" / preset / f"{rel}.log"
 
 
-def archive(preset, results="results", campaign="campaign", unreadable=None):
+def archive(preset, results="results", campaign="campaign", unreadable=None, unchanged=None):
     """Copy every finished run of the preset into the campaign; returns the manifests. A run
     whose result.nc is unreadable is not archived (its archived copy, if any, stays): appended
-    to unreadable as (run, reason)."""
+    to unreadable as (run, reason). A run that restore put back and that has not rerun since is
+    left as archived (appended to unchanged): archiving it again would replace its logs, date
+    and commit with the restore's."""
     source = Path(results) / "runs" / preset
     dest_root = Path(campaign) / preset
     commit = git_commit()
@@ -86,6 +89,10 @@ def archive(preset, results="results", campaign="campaign", unreadable=None):
     for run in run_dirs(source):
         rel = run.relative_to(source)
         dest = dest_root / rel
+        if restored_unchanged(run, dest):
+            if unchanged is not None:
+                unchanged.append(str(rel))
+            continue
         try:
             a = read_result(run / RESULT).attrs
         except UnreadableResult as exc:
@@ -124,6 +131,12 @@ def archive(preset, results="results", campaign="campaign", unreadable=None):
         manifests.append(manifest)
     write_index(dest_root)
     return manifests
+
+
+def restored_unchanged(run, dest):
+    """Whether run is a restored copy of dest, its result.nc byte for byte the archived one."""
+    return ((run / "archived" / "restored_from.json").exists() and (dest / RESULT).exists()
+            and filecmp.cmp(run / RESULT, dest / RESULT, shallow=False))
 
 
 def write_index(dest_root):
@@ -225,13 +238,14 @@ def main(argv=None):
                         help="restore: overwrite runs already present with the same hash")
     args = parser.parse_args(argv)
     if args.action == "archive":
-        unreadable = []
-        manifests = archive(args.preset, args.results, args.campaign, unreadable)
+        unreadable, unchanged = [], []
+        manifests = archive(args.preset, args.results, args.campaign, unreadable, unchanged)
         size = sum(p.stat().st_size for p in (Path(args.campaign) / args.preset).rglob("*")
                    if p.is_file())
         print(f"archived {len(manifests)} runs of preset {args.preset!r} into "
               f"{Path(args.campaign) / args.preset} ({size / 1e6:.2f} MB in all), "
-              f"{len(unreadable)} unreadable (not archived)")
+              f"{len(unreadable)} unreadable (not archived), {len(unchanged)} restored and unchanged "
+              f"(left as archived)")
         for rel, reason in unreadable:
             print(f"not archived {rel}: {reason}")
         return 0

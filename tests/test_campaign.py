@@ -188,3 +188,32 @@ def test_a_rerun_replaces_the_archived_run_and_none_of_its_old_logs_stay(tmp_pat
     assert sorted(p.name for p in (kept / "logs").iterdir()) == ["log.new.tail"]
     assert not (kept / "run.log").exists()
     assert read_result(kept / "result.nc").attrs["wall_s"] == 22.0
+
+
+def test_archiving_a_restored_run_again_keeps_its_archived_logs_and_date(tmp_path):
+    """archive, restore on a fresh results/, archive again: the restored run is left as archived
+    (its log tail, date and commit stay; the restore has no log of its own), and is counted as
+    unchanged. No solver runs."""
+    from pipebench.campaign import archive, restore, workflow_config
+    from pipebench.result import base_attrs, make_result, write_atomic
+    from pipebench.scene import build_scene
+
+    config = workflow_config("default")
+    scene = build_scene(config, "newt_re20", "sph", "L0")
+    run = tmp_path / "results" / "runs" / "default" / "sph" / "newt_re20" / "L0"
+    run.mkdir(parents=True)
+    (run / "log.lammps").write_text("the solver's log\n")
+    write_atomic(make_result(dict(base_attrs(scene), status="ok", reason="", wall_s=5.0)), run / "result.nc")
+    archive("default", tmp_path / "results", tmp_path / "campaign")
+    kept = tmp_path / "campaign" / "default" / "sph" / "newt_re20" / "L0"
+    before = {p.relative_to(kept): p.read_bytes() for p in kept.rglob("*") if p.is_file()}
+    assert (kept / "logs" / "log.lammps.tail").exists()
+
+    shutil.rmtree(tmp_path / "results")
+    restored, _, stale = restore("default", config, tmp_path / "results", tmp_path / "campaign")
+    assert restored == ["sph/newt_re20/L0"] and stale == []
+    unchanged = []
+    assert archive("default", tmp_path / "results", tmp_path / "campaign", unchanged=unchanged) == []
+    assert unchanged == ["sph/newt_re20/L0"]
+    after = {p.relative_to(kept): p.read_bytes() for p in kept.rglob("*") if p.is_file()}
+    assert after == before
