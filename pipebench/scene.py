@@ -7,6 +7,8 @@ computed here once.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -70,6 +72,11 @@ class Scene:
             f = turbulent.friction_factor(self.reynolds["Re"].value, "colebrook")
             return f * r.rho * self.U**2 / 8
         return laminar.hb_wall_shear_stress(self.U, self.geometry.R, r.K, r.n, r.tau_y)
+
+    @property
+    def friction_velocity(self):
+        """u_tau = sqrt(tau_w / rho), m/s, of wall_shear_stress."""
+        return math.sqrt(self.wall_shear_stress / self.rheology.rho)
 
     @property
     def plug_radius(self):

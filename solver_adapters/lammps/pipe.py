@@ -188,12 +188,18 @@ def dt_factor(scene):
     return float(scene.settings.get("dt_factor", 1.0))
 
 
+def setting_choice(scene, key, default, allowed):
+    """Regime setting key (default when unset), refused naming case, field and the allowed values
+    when it is not one of them."""
+    value = scene.settings.get(key, default)
+    if value not in allowed:
+        raise ValueError(f"case {scene.case!r}: field {key!r} = {value!r} is not one of {', '.join(allowed)}")
+    return value
+
+
 def integrator_of(scene):
     """The density/pressure update (regime setting `integrator`, default by scheme)."""
-    value = scene.settings.get("integrator", DEFAULT_INTEGRATOR[scheme_of(scene)])
-    if value not in INTEGRATORS:
-        raise ValueError(f"case {scene.case!r}: field 'integrator' = {value!r} is not one of {', '.join(INTEGRATORS)}")
-    return value
+    return setting_choice(scene, "integrator", DEFAULT_INTEGRATOR[scheme_of(scene)], INTEGRATORS)
 
 
 # background 8 rho0 c0^2, not Adami's 1: a stronger transport velocity keeps the particles more
@@ -249,12 +255,10 @@ def sps_damping_of(scene):
     """(A+, u_tau) of a turbulent scene with regime setting `sps_damping: van_driest`, else ().
     u_tau is the correlation's sqrt(tau_w / rho) at the case's Re: fixed before the run, so the
     damping does not follow the flux controller's transient drive."""
-    value = scene.settings.get("sps_damping", "none")
-    if value not in SPS_DAMPING:
-        raise ValueError(f"case {scene.case!r}: field 'sps_damping' = {value!r} is not one of {', '.join(SPS_DAMPING)}")
+    value = setting_choice(scene, "sps_damping", "none", SPS_DAMPING)
     if value == "none" or scene.turbulence is None:
         return ()
-    return (VAN_DRIEST_A_PLUS, math.sqrt(scene.wall_shear_stress / scene.rheology.rho))
+    return (VAN_DRIEST_A_PLUS, scene.friction_velocity)
 
 
 SPS_LENGTHS = ("smagorinsky", "nikuradse")
@@ -267,9 +271,7 @@ def sps_length_of(scene):
     """The SPS length of a turbulent scene (regime setting `sps_length`): `smagorinsky`, the
     paper's C_s dp, or `nikuradse`, the pipe mixing length R (0.14 - 0.08 xi^2 - 0.06 xi^4) of a
     RANS closure (lammps README, SPS)."""
-    value = scene.settings.get("sps_length", "smagorinsky")
-    if value not in SPS_LENGTHS:
-        raise ValueError(f"case {scene.case!r}: field 'sps_length' = {value!r} is not one of {', '.join(SPS_LENGTHS)}")
+    value = setting_choice(scene, "sps_length", "smagorinsky", SPS_LENGTHS)
     return value if scene.turbulence is not None else "smagorinsky"
 
 
@@ -280,9 +282,7 @@ SPALDING = (0.41, 5.2)  # kappa and B of Spalding's law of the wall
 def wall_function_of(scene):
     """(kappa, B) of a turbulent scene with regime setting `wall_function: spalding`, else ():
     each fluid particle's viscosity in its wall pairs becomes mu y+/u+ (lammps README, SPS)."""
-    value = scene.settings.get("wall_function", "none")
-    if value not in WALL_FUNCTIONS:
-        raise ValueError(f"case {scene.case!r}: field 'wall_function' = {value!r} is not one of {', '.join(WALL_FUNCTIONS)}")
+    value = setting_choice(scene, "wall_function", "none", WALL_FUNCTIONS)
     if value == "none" or scene.turbulence is None:
         return ()
     if scene.rheology.kind != "newtonian":
@@ -295,8 +295,7 @@ def mixing_viscosity_bound(scene):
     whose (C_s dp)^2 |S| stays below the laminar viscosity's bound)."""
     if sps_length_of(scene) != "nikuradse":
         return 0.0
-    u_tau = math.sqrt(scene.wall_shear_stress / scene.rheology.rho)
-    return MIXING_NU_BOUND * u_tau * scene.geometry.R
+    return MIXING_NU_BOUND * scene.friction_velocity * scene.geometry.R
 
 
 def threads_of(scene):
@@ -309,10 +308,7 @@ def threads_of(scene):
 
 def scheme_of(scene):
     """The scene's SPH scheme (regime setting `scheme`, default `paper`)."""
-    scheme = scene.settings.get("scheme", "paper")
-    if scheme not in SCHEMES:
-        raise ValueError(f"case {scene.case!r}: field 'scheme' = {scheme!r} is not one of {', '.join(SCHEMES)}")
-    return scheme
+    return setting_choice(scene, "scheme", "paper", SCHEMES)
 
 
 def particle_reynolds(scene):

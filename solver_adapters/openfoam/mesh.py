@@ -109,7 +109,7 @@ def _core_growth(length, last, n):
 def wall_cell_for(scene, y_plus):
     """Height (m) of a wall cell whose centre sits at y_plus (u_tau from Colebrook)."""
     nu = scene.rheology.K / scene.rheology.rho
-    return 2 * y_plus * nu / math.sqrt(scene.wall_shear_stress / scene.rheology.rho)
+    return 2 * y_plus * nu / scene.friction_velocity
 
 
 WALL_GROWTHS = (1.2, 1.3, 1.4, 1.5)  # tried in turn until the ladder's coarsest level fits
