@@ -79,9 +79,10 @@ def rule_log(results, preset, rel):
 def archive(preset, results="results", campaign="campaign", unreadable=None, unchanged=None):
     """Copy every finished run of the preset into the campaign; returns the manifests. A run
     whose result.nc is unreadable is not archived (its archived copy, if any, stays): appended
-    to unreadable as (run, reason). A run that restore put back and that has not rerun since is
-    left as archived (appended to unchanged): archiving it again would replace its logs, date
-    and commit with the restore's."""
+    to unreadable as (run, reason). A run whose result.nc is byte for byte the archived one (put
+    back by restore, or archived before and not rerun since) is left as archived (appended to
+    unchanged): archiving it again would only replace its commit, and a restored run's logs and
+    date with the restore's."""
     source = Path(results) / "runs" / preset
     dest_root = Path(campaign) / preset
     commit = git_commit()
@@ -89,7 +90,7 @@ def archive(preset, results="results", campaign="campaign", unreadable=None, unc
     for run in run_dirs(source):
         rel = run.relative_to(source)
         dest = dest_root / rel
-        if restored_unchanged(run, dest):
+        if archived_unchanged(run, dest):
             if unchanged is not None:
                 unchanged.append(str(rel))
             continue
@@ -133,10 +134,12 @@ def archive(preset, results="results", campaign="campaign", unreadable=None, unc
     return manifests
 
 
-def restored_unchanged(run, dest):
-    """Whether run is a restored copy of dest, its result.nc byte for byte the archived one."""
-    return ((run / "archived" / "restored_from.json").exists() and (dest / RESULT).exists()
-            and filecmp.cmp(run / RESULT, dest / RESULT, shallow=False))
+def archived_unchanged(run, dest):
+    """Whether run's result.nc, and its packing where it keeps one, are byte for byte the ones
+    archived at dest."""
+    def same(mine, kept):
+        return kept.exists() and filecmp.cmp(mine, kept, shallow=False)
+    return same(run / RESULT, dest / RESULT) and (not (run / PACKING).exists() or same(run / PACKING, dest / PACKING_NAME))
 
 
 def write_index(dest_root):
@@ -244,7 +247,7 @@ def main(argv=None):
                    if p.is_file())
         print(f"archived {len(manifests)} runs of preset {args.preset!r} into "
               f"{Path(args.campaign) / args.preset} ({size / 1e6:.2f} MB in all), "
-              f"{len(unreadable)} unreadable (not archived), {len(unchanged)} restored and unchanged "
+              f"{len(unreadable)} unreadable (not archived), {len(unchanged)} already archived and unchanged "
               f"(left as archived)")
         for rel, reason in unreadable:
             print(f"not archived {rel}: {reason}")

@@ -217,3 +217,25 @@ def test_archiving_a_restored_run_again_keeps_its_archived_logs_and_date(tmp_pat
     assert unchanged == ["sph/newt_re20/L0"]
     after = {p.relative_to(kept): p.read_bytes() for p in kept.rglob("*") if p.is_file()}
     assert after == before
+
+
+def test_archiving_an_archived_run_again_at_a_later_commit_changes_nothing(tmp_path, monkeypatch):
+    """archive twice from the same results/, the second time at another commit: the run is
+    counted as unchanged and no archived file changes (no manifest churn). No solver runs."""
+    import pipebench.campaign as campaign
+    from pipebench.result import base_attrs, make_result, write_atomic
+    from pipebench.scene import build_scene
+
+    scene = build_scene(campaign.workflow_config("default"), "newt_re20", "sph", "L0")
+    run = tmp_path / "results" / "runs" / "default" / "sph" / "newt_re20" / "L0"
+    run.mkdir(parents=True)
+    (run / "log.lammps").write_text("the solver's log\n")
+    write_atomic(make_result(dict(base_attrs(scene), status="ok", reason="", wall_s=5.0)), run / "result.nc")
+    assert len(campaign.archive("default", tmp_path / "results", tmp_path / "campaign")) == 1
+    kept = tmp_path / "campaign" / "default"
+    before = {p.relative_to(kept): p.read_bytes() for p in kept.rglob("*") if p.is_file()}
+    monkeypatch.setattr(campaign, "git_commit", lambda: "a-later-commit")
+    unchanged = []
+    assert campaign.archive("default", tmp_path / "results", tmp_path / "campaign", unchanged=unchanged) == []
+    assert unchanged == ["sph/newt_re20/L0"]
+    assert {p.relative_to(kept): p.read_bytes() for p in kept.rglob("*") if p.is_file()} == before
