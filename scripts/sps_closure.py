@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The SPS closure study (issue 15): one turbulent SPH case at one level with the regime's SPS
 length (`sps_length`: smagorinsky, the paper's LES length C_s dp, or nikuradse, the pipe mixing
-length of a RANS closure) and wall damping (`sps_damping`: none or van_driest), against the DNS
+length of a RANS closure), wall damping (`sps_damping`: none or van_driest), wall function
+(`wall_function`: none or spalding) and form (`sps_form`: stress or viscosity), against the DNS
 profile and Colebrook.
 
 `sps_closure.py --preset default --case turb_re4500 --level L0 --settings smagorinsky:van_driest
@@ -33,7 +34,7 @@ from pipebench.result import read_result  # noqa: E402
 from pipebench.runner import check_name  # noqa: E402
 from pipebench.tables import write_csv_atomic  # noqa: E402
 
-COLUMNS = ["case", "level", "sps_length", "sps_damping", "wall_function", "status", "reason", "wall_s", "n_steps", "rms_error",
+COLUMNS = ["case", "level", "sps_length", "sps_damping", "wall_function", "sps_form", "axial_spacings", "status", "reason", "wall_s", "n_steps", "rms_error",
            "rms_error_measured", "rms_measured_core", "rms_measured_wall_layer", "friction_factor",
            "friction_factor_colebrook", "friction_error"]
 CORE, WALL = 0.7, 0.9  # r/R bounds of the core and the wall layer
@@ -58,7 +59,10 @@ def main(argv=None):
     ap.add_argument("--case", default="turb_re4500")
     ap.add_argument("--level", default="L0")
     ap.add_argument("--settings", nargs="+", default=["smagorinsky:van_driest", "nikuradse:van_driest"],
-                    help="LENGTH:DAMPING[:WALL_FUNCTION] settings")
+                    help="LENGTH:DAMPING[:WALL_FUNCTION[:FORM]] settings (FORM: stress or viscosity, regime setting sps_form)")
+    ap.add_argument("--axial-spacings", type=int, default=None,
+                    help="the periodic section's length in particle spacings (regime setting axial_spacings; "
+                         "the preset's, default 12, when left out)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "sps_closure")
     ap.add_argument("--table", type=Path, default=ROOT / "results" / "tables" / "sps_closure.csv")
     args = ap.parse_args(argv)
@@ -68,22 +72,29 @@ def main(argv=None):
     regime = regime_of(base["cases"][args.case]["family"])
     rows = []
     for setting in args.settings:
-        length, damping, wall = (setting.split(":") + ["none", "none"])[:3]
+        parts = setting.split(":")
+        if not 2 <= len(parts) <= 4:
+            ap.error(f"--settings {setting!r}: use LENGTH:DAMPING[:WALL_FUNCTION[:FORM]]")
+        length, damping, wall, form = parts + ["none", "stress"][len(parts) - 2:]
         config = copy.deepcopy(base)
         config["presets"][args.preset]["sph"][regime].update(sps_length=length, sps_damping=damping,
-                                                             wall_function=wall)
+                                                             wall_function=wall, sps_form=form)
+        if args.axial_spacings is not None:
+            config["presets"][args.preset]["sph"][regime]["axial_spacings"] = args.axial_spacings
         config = validate_config(config)  # a setting outside the schema's enums is refused before any run
-        for value, field in ((length, "sps_length"), (damping, "sps_damping"), (wall, "wall_function")):
+        for value, field in ((length, "sps_length"), (damping, "sps_damping"), (wall, "wall_function"), (form, "sps_form")):
             check_name(value, field)
-        label = f"{length}_{damping}" + ("" if wall == "none" else f"_{wall}")
+        label = f"{length}_{damping}" + ("" if wall == "none" else f"_{wall}") + ("" if form == "stress" else f"_{form}")
+        label += "" if args.axial_spacings is None else f"_ax{args.axial_spacings}"
         target = args.out / args.preset / args.case / args.level / label / "result.nc"
         if not target.exists():
             run_case(config, "sph", args.case, args.level, target, target.with_suffix(".log"))
         row, _ = result_row("fig10", config, target)
         row = row | bands(target)
-        rows.append({"sps_length": length, "sps_damping": damping, "wall_function": wall} |
-                    {k: row.get(k, "") for k in COLUMNS if k not in ("sps_length", "sps_damping", "wall_function")})
-        print({k: rows[-1][k] for k in ("sps_length", "sps_damping", "wall_function", "status", "wall_s", "rms_error_measured",
+        axial = config["presets"][args.preset]["sph"][regime].get("axial_spacings", 12)
+        rows.append({"sps_length": length, "sps_damping": damping, "wall_function": wall, "sps_form": form, "axial_spacings": axial} |
+                    {k: row.get(k, "") for k in COLUMNS if k not in ("sps_length", "sps_damping", "wall_function", "sps_form", "axial_spacings")})
+        print({k: rows[-1][k] for k in ("sps_length", "sps_damping", "wall_function", "sps_form", "axial_spacings", "status", "wall_s", "rms_error_measured",
                                         "rms_measured_core", "rms_measured_wall_layer", "friction_error")},
               flush=True)
     write_csv_atomic(rows, args.table, COLUMNS)

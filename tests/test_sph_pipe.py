@@ -118,6 +118,26 @@ def test_nikuradse_length_renders_the_pipe_wall_and_bounds_the_step(config, tmp_
         pipe_numbers(bad)
 
 
+def test_sps_form_viscosity_renders_its_keyword_on_turbulent_scenes_only(config, tmp_path):
+    """Regime setting sps_form: `viscosity` adds the keyword to the pair line of a turbulent scene
+    and to control.json; the default `stress` leaves the pair line as it was; a bad value names
+    case, field and the allowed values."""
+    import json
+
+    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    for sc, name, form in ((turb, "visc", "viscosity"), (turb, "stress", "stress"), (lam, "lam", "viscosity")):
+        render(dataclasses.replace(sc, settings={**sc.settings, "sps_form": form}), tmp_path / name)
+    text = (tmp_path / "visc" / "in.lmp").read_text()
+    assert "sps yes sps_form viscosity" in text
+    assert json.loads((tmp_path / "visc" / "control.json").read_text())["sps_form"] == "viscosity"
+    assert "sps_form" not in (tmp_path / "stress" / "in.lmp").read_text()
+    assert (tmp_path / "stress" / "in.lmp").read_text() == text.replace(" sps_form viscosity", "")
+    assert "sps" not in (tmp_path / "lam" / "in.lmp").read_text()
+    bad = dataclasses.replace(turb, settings={**turb.settings, "sps_form": "tensor"})
+    with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'sps_form' = 'tensor' is not one of stress, viscosity"):
+        pipe_numbers(bad)
+
+
 def test_coefh_sets_the_smoothing_length_and_its_bounds(config, tmp_path):
     """Regime setting coefh: h = coefh sqrt(3) dp in the pair line, the acoustic and viscous
     bounds follow h and h^2, the wall layers still fill the support; the schema refuses a value

@@ -217,6 +217,29 @@ def test_sps_stress_adds_the_eddy_viscosity(tmp_path):
     assert abs(r["laminar_stress_ratio"] - 1) < 0.03, f"laminar wall stress ratio {r['laminar_stress_ratio']:.4f}"
 
 
+def test_sps_viscosity_form_puts_rho_nu_t_into_the_particle_viscosity(tmp_path):
+    """sps_form viscosity in a damped SPS pipe: each fluid particle's mu_eff (compute column 3) is
+    mu0 + rho nu_t, nu_t the dumped l^2 |S| (up to 0.6 % of mu0 here), to round-off, while its
+    wall-pair viscosity (fix pair wall_viscosity) stays mu0; with the stress form mu_eff is mu0."""
+    fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
+    rows = {}
+    for form in ("stress", "viscosity"):
+        text = damped_pipe(fluid, f"sps_form {form} " + VAN_DRIEST).replace(
+            "write_dump all custom nut.dump id type y z c_out[4] c_out[6]",
+            "fix wp all pair 1 sph/wendland wall_viscosity 0\nrun 0\n"
+            "write_dump all custom nut.dump id type y z c_out[4] c_out[6] c_out[3] c_out[1] f_wp", 1)
+        run_input(text, tmp_path / form)
+        lines = (tmp_path / form / "nut.dump").read_text().splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+        rows[form] = np.loadtxt(lines[start:], ndmin=2)
+    _, types, _, _, rate, nut, mu_eff, rho, mu_wall = rows["viscosity"].T
+    f = types == 1
+    assert np.all(nut[f] > 0) and nut[f].max() > 5e-3 * 0.1, nut[f].max()
+    assert np.max(np.abs(mu_eff[f] / (0.1 + rho[f] * nut[f]) - 1)) < 1e-12
+    assert np.all(mu_wall[f] == 0.1)  # walls carry no eddy viscosity: a fluid-wall pair takes mu0
+    assert np.all(rows["stress"][f, 6] == 0.1)
+
+
 VAN_DRIEST = "sps_damping van_driest 26.0 12.5 wall_cylinder x 0 0 1.0"
 
 
@@ -329,6 +352,7 @@ def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
     ("wall_function spalding 0 5.2 wall_cylinder x 0 0 1.0", "needs 0 < kappa <= 1, got 0"),
     ("wall_function spalding 0.41 -1 wall_cylinder x 0 0 1.0", "needs 0 <= B <= 20, got -1"),
     ("wall_function log wall_cylinder x 0 0 1.0", "wall_function log: use none or spalding"),
+    ("sps_form tensor", "sps_form tensor: use stress or viscosity"),
 ])
 def test_sps_keywords_bad_input_is_a_lammps_error_naming_the_keyword(damping, message, tmp_path):
     fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
@@ -341,6 +365,7 @@ def test_sps_keywords_bad_input_is_a_lammps_error_naming_the_keyword(damping, me
     (VAN_DRIEST, "sps_damping van_driest needs sps yes"),
     ("sps_length nikuradse wall_cylinder x 0 0 1.0", "sps_length nikuradse needs sps yes"),
     ("wall_function spalding 0.41 5.2 wall_cylinder x 0 0 1.0", "wall_function spalding needs sps yes"),
+    ("sps_form viscosity", "sps_form viscosity needs sps yes"),
 ])
 def test_sps_keywords_need_sps(words, message, tmp_path):
     fluid = SPHFluid(rho0=1.0, c0=10.0, dp=0.25, mu=0.1, sps=True)
@@ -402,14 +427,16 @@ def test_two_mpi_ranks_reproduce_serial_edac(tmp_path):
     assert abs(serial["pressure"][f].mean()) < 1e-9 * np.abs(serial["pressure"][f]).max()  # held at zero
 
 
-def test_two_mpi_ranks_reproduce_serial_wall_function(tmp_path):
+@pytest.mark.parametrize("form", ["stress", "viscosity"])
+def test_two_mpi_ranks_reproduce_serial_wall_function(form, tmp_path):
     """EDAC + SPS with the Nikuradse length and Spalding's wall function, a pipe plug at 40 (u y /
-    nu up to 150) split across the pipe: the wall-pair viscosities reach the ghosts, so the 2-rank
-    run agrees with the serial one to 1e-8 relative."""
+    nu up to 150) split across the pipe, with the SPS stress or the eddy viscosity (sps_form): the
+    wall-pair and eddy viscosities reach the ghosts, so the 2-rank run agrees with the serial one
+    to 1e-8 relative."""
     fluid = SPHFluid(rho0=1.0, c0=100.0, dp=0.25, mu=0.1, sps=True, scheme="edac", integrator="predict")
     text = pipe(fluid, 4, 8, 40, body_force=1.0).replace("velocity fluid set v_u0 0 0 units box",
                                                          "velocity fluid set 40 0 0 units box", 1)
-    text = text.replace("sps yes", "sps yes sps_length nikuradse wall_function spalding 0.41 5.2 "
+    text = text.replace("sps yes", f"sps yes sps_form {form} sps_length nikuradse wall_function spalding 0.41 5.2 "
                         "wall_cylinder x 0 0 1.0", 1)
     assert "wall_function spalding" in text and "scheme edac" in text
     serial = run_input(text, tmp_path / "np1")

@@ -83,6 +83,9 @@ class PipeNumbers:
     sps_damping: tuple = ()
     # SPS only: the length of nu_SPS = l^2 |S|, smagorinsky (C_s dp, the paper's) or nikuradse
     sps_length: str = "smagorinsky"
+    # SPS only: how nu_SPS enters momentum, stress (the SPS tensor, the paper's) or viscosity
+    # (rho nu_SPS added to the particle's viscosity in the laminar term)
+    sps_form: str = "stress"
     # SPS only: Spalding's wall function (kappa, B) for the fluid's wall pairs, or ()
     wall_function: tuple = ()
     threads: int = 1  # OpenMP threads per rank in the pair passes (pair keyword threads)
@@ -173,7 +176,7 @@ def pipe_numbers(scene):
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
         deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene),
-        sps_length=sps_length_of(scene), wall_function=wall_function_of(scene), threads=threads_of(scene))
+        sps_length=sps_length_of(scene), sps_form=sps_form_of(scene), wall_function=wall_function_of(scene), threads=threads_of(scene))
 
 
 def coefh_of(scene):
@@ -273,6 +276,17 @@ def sps_length_of(scene):
     RANS closure (lammps README, SPS)."""
     value = setting_choice(scene, "sps_length", "smagorinsky", SPS_LENGTHS)
     return value if scene.turbulence is not None else "smagorinsky"
+
+
+SPS_FORMS = ("stress", "viscosity")
+
+
+def sps_form_of(scene):
+    """How a turbulent scene's nu_SPS enters momentum (regime setting `sps_form`): `stress`, the
+    SPS stress tensor of the paper's eq. 17-18, or `viscosity`, rho nu_SPS added to each
+    particle's viscosity in the laminar term's pair form (lammps README, SPS)."""
+    value = setting_choice(scene, "sps_form", "stress", SPS_FORMS)
+    return value if scene.turbulence is not None else "stress"
 
 
 WALL_FUNCTIONS = ("none", "spalding")

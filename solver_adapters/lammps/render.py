@@ -105,6 +105,8 @@ def pair_style(p, n_wall_types=1, porosity=False):
         words.append("sps yes")
         if p.sps_length != "smagorinsky":
             words.append(f"sps_length {p.sps_length}")
+        if p.sps_form != "stress":
+            words.append(f"sps_form {p.sps_form}")
         if p.sps_damping:
             a_plus, u_tau = p.sps_damping
             words.append(f"sps_damping van_driest {num(a_plus)} {num(u_tau)}")
@@ -183,6 +185,7 @@ def control(scene, p, types):
         "U": scene.U, "u_max": p.u_max, "rho0": p.rho0, "drive": p.drive, "t_dev": p.t_dev,
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,
         "sps_damping": list(p.sps_damping) or None, "sps_length": p.sps_length,
+        "sps_form": p.sps_form,
         "wall_function": list(p.wall_function) or None,
         "gravity": list(p.gravity) if p.gravity else None,
         "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),

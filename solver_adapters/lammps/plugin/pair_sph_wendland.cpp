@@ -63,15 +63,15 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     Pair(lmp), rho0(0.0), c0(0.0), dp(0.0), coefh(1.0), delta(0.1), gravity{0.0, 0.0, 0.0},
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
-    sps_length(SPS_SMAGORINSKY), sps_damping(0), wall_function(0), wf_kappa(0.41), wf_b(5.2),
-    damp_aplus(26.0), damp_utau(0.0), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0),
-    ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0), shift_factor(1.0),
-    shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0),
-    reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
-    shepard(nullptr), vol(nullptr), lsq(nullptr), muw(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr),
-    node(nullptr), pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
-    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
-    compact(1), lists_built(-1), keep_j(nullptr), step_kept(false)
+    sps_length(SPS_SMAGORINSKY), sps_damping(0), sps_form(SPS_STRESS), wall_function(0), wf_kappa(0.41),
+    wf_b(5.2), damp_aplus(26.0), damp_utau(0.0), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0),
+    porosity(0), ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0),
+    shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0),
+    B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
+    gammadot(nullptr), shepard(nullptr), vol(nullptr), lsq(nullptr), muw(nullptr), vstar(nullptr),
+    grad(nullptr), tau(nullptr), node(nullptr), pass_sums(nullptr), pavg(nullptr), nsum(nullptr),
+    ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0),
+    rate_output(0), shepard_output(0), compact(1), lists_built(-1), keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -189,6 +189,13 @@ void PairSPHWendland::settings(int narg, char **arg)
       else if (v == "nikuradse") sps_length = SPS_NIKURADSE;
       else
         error->all(FLERR, "Illegal pair_style sph/wendland sps_length {}: use smagorinsky or nikuradse", v);
+      iarg += 2;
+    } else if (kw == "sps_form") {
+      need(iarg, 1, "sps_form");
+      const std::string v = arg[iarg + 1];
+      if (v == "stress") sps_form = SPS_STRESS;
+      else if (v == "viscosity") sps_form = SPS_VISCOSITY;
+      else error->all(FLERR, "Illegal pair_style sph/wendland sps_form {}: use stress or viscosity", v);
       iarg += 2;
     } else if (kw == "wall_function") {
       need(iarg, 1, "wall_function");
@@ -352,6 +359,8 @@ void PairSPHWendland::settings(int narg, char **arg)
     error->all(FLERR, "pair_style sph/wendland sps_length nikuradse needs sps yes");
   if (sps_length == SPS_NIKURADSE && cyl.axis < 0)
     error->all(FLERR, "pair_style sph/wendland sps_length nikuradse needs wall_cylinder x|y|z C1 C2 R");
+  if (sps_form == SPS_VISCOSITY && !sps)
+    error->all(FLERR, "pair_style sph/wendland sps_form viscosity needs sps yes");
   if (wall_function && !sps)
     error->all(FLERR, "pair_style sph/wendland wall_function spalding needs sps yes");
   if (wall_function && (hbp || mu0 <= 0.0))
@@ -848,9 +857,10 @@ void PairSPHWendland::velocity_gradients()
   }
   ncapped += capped;
   if (wall_function) wall_viscosities();
-  // ghosts need only what the force pass reads: the HBP viscosity, the SPS stress and the
-  // wall function's viscosity
-  const int nvisc = (hbp ? 1 : 0) + (sps ? 6 : 0) + (wall_function ? 1 : 0);
+  // ghosts need only what the force pass reads: the HBP or eddy viscosity, the SPS stress and
+  // the wall pairs' viscosity (the wall function's, or the laminar part of the eddy form's)
+  const bool mu_var = hbp || (sps && !sps_stress());
+  const int nvisc = (mu_var ? 1 : 0) + (sps_stress() ? 6 : 0) + (wall_pair_viscosity() ? 1 : 0);
   if (nvisc == 0) return;
   comm_stage = FWD_VISC;
   comm->forward_comm(this, nvisc);
@@ -975,9 +985,10 @@ void PairSPHWendland::sps_lengths()
 }
 
 // The wall function: each local fluid atom's viscosity in its pairs with wall atoms, mu0 y+/u+
-// (at least mu0), y+ and u+ of Spalding's law at its distance y from the wall cylinder and its
-// speed along the wall. The discrete viscous term gives a wall stress of about mu0 u / y; this
-// makes it rho u_tau^2 where the first particles sit beyond the viscous sublayer (y+ > 5).
+// (at least mu0; no eddy viscosity with `sps_form viscosity`), y+ and u+ of Spalding's law at
+// its distance y from the wall cylinder and its speed along the wall. The discrete viscous term
+// gives a wall stress of about mu0 u / y; this makes it rho u_tau^2 where the first particles
+// sit beyond the viscous sublayer (y+ > 5).
 void PairSPHWendland::wall_viscosities()
 {
   const int nlocal = atom->nlocal;
@@ -1037,7 +1048,13 @@ int PairSPHWendland::effective_viscosity(int i)
     }
     mu[i] = visc;
   }
-  if (sps) {
+  if (sps && sps_form == SPS_VISCOSITY) {
+    // the eddy viscosity in the laminar term: mu_i = mu_i (laminar or HBP) + rho nu_SPS. Walls
+    // carry none (as they carry no SPS stress): a fluid-wall pair takes the laminar part, muw
+    const double r = atom->rho[i] / (porosity ? atom->dvector[ieps][i] : 1.0);
+    muw[i] = hbp ? mu[i] : mu0;
+    mu[i] = muw[i] + r * lsq[i] * rate;
+  } else if (sps) {
     // eq. 18 with nu_SPS = l^2 |S|, |S| = sqrt(2 S:S); Voigt order xx yy zz xy xz yz. The
     // isotropic part C_I l^2 |S|^2 is the Smagorinsky closure's; a mixing length has none.
     const double nut = lsq[i] * rate;
@@ -1102,34 +1119,36 @@ void PairSPHWendland::pair_forces()
   // deltaplus: the shifting sums are taken in the same pass (pair_sph_wendland_deltaplus.cpp)
   const bool shift = scheme == SCHEME_DELTAPLUS;
   // the branches that do not depend on j become template parameters of the inner loop
+  const bool stress = sps_stress();
   if (porosity) {
     // the coupled scenes: walls or a periodic box, no SPS (WCSPH runs laminar coupled cases)
     if (walls)
-      sps ? pair_forces_diff<true, true, true, false>(diff)
-          : pair_forces_diff<true, false, true, false>(diff);
+      stress ? pair_forces_diff<true, true, true, false>(diff)
+             : pair_forces_diff<true, false, true, false>(diff);
     else
-      sps ? pair_forces_diff<false, true, true, false>(diff)
-          : pair_forces_diff<false, false, true, false>(diff);
+      stress ? pair_forces_diff<false, true, true, false>(diff)
+             : pair_forces_diff<false, false, true, false>(diff);
   } else if (shift) {
     if (walls)
-      sps ? pair_forces_diff<true, true, false, true>(diff)
-          : pair_forces_diff<true, false, false, true>(diff);
+      stress ? pair_forces_diff<true, true, false, true>(diff)
+             : pair_forces_diff<true, false, false, true>(diff);
     else
-      sps ? pair_forces_diff<false, true, false, true>(diff)
-          : pair_forces_diff<false, false, false, true>(diff);
+      stress ? pair_forces_diff<false, true, false, true>(diff)
+             : pair_forces_diff<false, false, false, true>(diff);
   } else if (walls) {
-    if (sps) pair_forces_diff<true, true, false, false>(diff);
+    if (stress) pair_forces_diff<true, true, false, false>(diff);
     else pair_forces_diff<true, false, false, false>(diff);
   } else {
-    if (sps) pair_forces_diff<false, true, false, false>(diff);
+    if (stress) pair_forces_diff<false, true, false, false>(diff);
     else pair_forces_diff<false, false, false, false>(diff);
   }
 }
 
 template <bool WALLS, bool SPS, bool POROUS, bool SHIFT> void PairSPHWendland::pair_forces_diff(int diff)
 {
-  // per-particle viscosity differs from mu0 (SPS acts through tau), or a wall function's
-  const bool var = hbp || wall_function;
+  // per-particle viscosity differs from mu0 (HBP, or the eddy viscosity of `sps_form viscosity`;
+  // the stress form acts through tau), or a wall function's
+  const bool var = var_viscosity();
   if (diff == 0)
     var ? pair_forces_t<WALLS, SPS, 0, true, POROUS, SHIFT>()
         : pair_forces_t<WALLS, SPS, 0, false, POROUS, SHIFT>();
@@ -1203,7 +1222,7 @@ void PairSPHWendland::pair_forces_t()
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;    // 4 nu0 of eq. 17
-  const double *muwall = wall_function ? muw : mu;    // a fluid's viscosity in its wall pairs
+  const double *muwall = wall_pair_viscosity() ? muw : mu;    // a fluid's viscosity in its wall pairs
   const double g[3] = {rho0 * gravity[0], rho0 * gravity[1], rho0 * gravity[2]};
   const double fs = fscale, hd = hdiff, a = alpha;
   const double inv_wdp = SHIFT ? 1.0 / kernel_w(dp) : 0.0;
@@ -1418,10 +1437,10 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
     } else if (comm_stage == FWD_SHIFT) {
       for (int k = 0; k < 3; k++) buf[m++] = dshift[j][k];
     } else {
-      if (hbp) buf[m++] = mu[j];
-      if (sps)
+      if (hbp || (sps && !sps_stress())) buf[m++] = mu[j];
+      if (sps_stress())
         for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
-      if (wall_function) buf[m++] = muw[j];
+      if (wall_pair_viscosity()) buf[m++] = muw[j];
     }
   }
   return m;
@@ -1441,10 +1460,10 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
     } else if (comm_stage == FWD_SHIFT) {
       for (int k = 0; k < 3; k++) dshift[i][k] = buf[m++];
     } else {
-      if (hbp) mu[i] = buf[m++];
-      if (sps)
+      if (hbp || (sps && !sps_stress())) mu[i] = buf[m++];
+      if (sps_stress())
         for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
-      if (wall_function) muw[i] = buf[m++];
+      if (wall_pair_viscosity()) muw[i] = buf[m++];
     }
   }
 }

@@ -20,6 +20,8 @@
 // closure, no isotropic part); `sps_damping van_driest A+ u_tau` with the same cylinder damps
 // either near the wall by 1 - exp(-y+/A+); `wall_function spalding kappa B` with the cylinder sets
 // each fluid particle's viscosity in its wall pairs so that the wall stress follows Spalding's law.
+// `sps_form viscosity` puts the eddy viscosity rho nu_SPS into the particle's viscosity (the
+// laminar term's pair form, as HBP's) in place of the SPS stress tensor; walls carry none.
 // Syntax: solver_adapters/lammps/README.md.
 #ifndef PIPEBENCH_PAIR_SPH_WENDLAND_H
 #define PIPEBENCH_PAIR_SPH_WENDLAND_H
@@ -98,6 +100,13 @@ class PairSPHWendland : public Pair {
   // y measured from the wall cylinder cyl
   enum { SPS_SMAGORINSKY, SPS_NIKURADSE };
   int sps_length, sps_damping;
+  enum { SPS_STRESS, SPS_VISCOSITY };
+  int sps_form;
+  // the SPS stress tensor enters the force pass; the per-particle viscosity differs from mu0
+  bool sps_stress() const { return sps && sps_form == SPS_STRESS; }
+  bool var_viscosity() const { return hbp || wall_function || (sps && sps_form == SPS_VISCOSITY); }
+  // fluid-wall pairs take muw (the wall function's, or the eddy form's laminar part), not mu
+  bool wall_pair_viscosity() const { return wall_function || (sps && sps_form == SPS_VISCOSITY); }
   // `wall_function spalding kappa B`: the fluid's viscosity in its wall pairs from Spalding's law
   int wall_function;
   double wf_kappa, wf_b;

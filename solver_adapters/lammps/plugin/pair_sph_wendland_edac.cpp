@@ -87,8 +87,8 @@ template <bool POROUS> void PairSPHWendland::edac_forces()
 {
   // the average pressure is summed in the force pass: the BQL term needs it only afterwards
   const bool gsum = bql || tvf;
-  if (sps) {
-    if (hbp || wall_function)
+  if (sps_stress()) {
+    if (var_viscosity())
       bql ? edac_forces_t<true, true, true, true, POROUS>()
           : (gsum ? edac_forces_t<true, true, true, false, POROUS>()
                   : edac_forces_t<true, true, false, false, POROUS>());
@@ -97,7 +97,7 @@ template <bool POROUS> void PairSPHWendland::edac_forces()
           : (gsum ? edac_forces_t<true, false, true, false, POROUS>()
                   : edac_forces_t<true, false, false, false, POROUS>());
   } else {
-    if (hbp || wall_function)
+    if (var_viscosity())
       bql ? edac_forces_t<false, true, true, true, POROUS>()
           : (gsum ? edac_forces_t<false, true, true, false, POROUS>()
                   : edac_forces_t<false, true, false, false, POROUS>());
@@ -243,7 +243,7 @@ template <bool SPS, bool VARVISC, bool GSUM, bool BQL, bool POROUS> void PairSPH
   const double cutsq_k = cut * cut, inv_h = 1.0 / h, inv_rho0 = 1.0 / rho0;
   const double eta2 = ETA2_FACTOR * h * h;
   const double visc0 = 4.0 * mu0 * inv_rho0;
-  const double *muwall = wall_function ? muw : mu;    // a fluid's viscosity in its wall pairs
+  const double *muwall = wall_pair_viscosity() ? muw : mu;    // a fluid's viscosity in its wall pairs
   const double c2 = c0 * c0;
   const double nu_e2 = 2.0 * edac_alpha * h * c0 / 8.0;    // 2 nu_e of eta_ab
   const double fs = fscale;
