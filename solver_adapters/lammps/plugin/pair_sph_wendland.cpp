@@ -859,8 +859,7 @@ void PairSPHWendland::velocity_gradients()
   if (wall_function) wall_viscosities();
   // ghosts need only what the force pass reads: the HBP or eddy viscosity, the SPS stress and
   // the wall pairs' viscosity (the wall function's, or the laminar part of the eddy form's)
-  const bool mu_var = hbp || (sps && !sps_stress());
-  const int nvisc = (mu_var ? 1 : 0) + (sps_stress() ? 6 : 0) + (wall_pair_viscosity() ? 1 : 0);
+  const int nvisc = (mu_varies() ? 1 : 0) + (sps_stress() ? 6 : 0) + (wall_pair_viscosity() ? 1 : 0);
   if (nvisc == 0) return;
   comm_stage = FWD_VISC;
   comm->forward_comm(this, nvisc);
@@ -1437,7 +1436,7 @@ int PairSPHWendland::pack_forward_comm(int n, int *list_, double *buf, int, int 
     } else if (comm_stage == FWD_SHIFT) {
       for (int k = 0; k < 3; k++) buf[m++] = dshift[j][k];
     } else {
-      if (hbp || (sps && !sps_stress())) buf[m++] = mu[j];
+      if (mu_varies()) buf[m++] = mu[j];
       if (sps_stress())
         for (int k = 0; k < 6; k++) buf[m++] = tau[j][k];
       if (wall_pair_viscosity()) buf[m++] = muw[j];
@@ -1460,7 +1459,7 @@ void PairSPHWendland::unpack_forward_comm(int n, int first, double *buf)
     } else if (comm_stage == FWD_SHIFT) {
       for (int k = 0; k < 3; k++) dshift[i][k] = buf[m++];
     } else {
-      if (hbp || (sps && !sps_stress())) mu[i] = buf[m++];
+      if (mu_varies()) mu[i] = buf[m++];
       if (sps_stress())
         for (int k = 0; k < 6; k++) tau[i][k] = buf[m++];
       if (wall_pair_viscosity()) muw[i] = buf[m++];

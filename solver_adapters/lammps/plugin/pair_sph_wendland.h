@@ -102,11 +102,13 @@ class PairSPHWendland : public Pair {
   int sps_length, sps_damping;
   enum { SPS_STRESS, SPS_VISCOSITY };
   int sps_form;
-  // the SPS stress tensor enters the force pass; the per-particle viscosity differs from mu0
+  // the SPS stress tensor enters the force pass; mu differs per particle (HBP, eddy viscosity);
+  // fluid-wall pairs take muw (the wall function's, or the eddy form's laminar part), not mu;
+  // the force pass takes per-pair viscosities
   bool sps_stress() const { return sps && sps_form == SPS_STRESS; }
-  bool var_viscosity() const { return hbp || wall_function || (sps && sps_form == SPS_VISCOSITY); }
-  // fluid-wall pairs take muw (the wall function's, or the eddy form's laminar part), not mu
+  bool mu_varies() const { return hbp || (sps && sps_form == SPS_VISCOSITY); }
   bool wall_pair_viscosity() const { return wall_function || (sps && sps_form == SPS_VISCOSITY); }
+  bool var_viscosity() const { return mu_varies() || wall_function; }
   // `wall_function spalding kappa B`: the fluid's viscosity in its wall pairs from Spalding's law
   int wall_function;
   double wf_kappa, wf_b;
