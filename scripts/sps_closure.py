@@ -2,8 +2,8 @@
 """The SPS closure study (issue 15): one turbulent SPH case at one level with the regime's SPS
 length (`sps_length`: smagorinsky, the paper's LES length C_s dp, or nikuradse, the pipe mixing
 length of a RANS closure), wall damping (`sps_damping`: none or van_driest), wall function
-(`wall_function`: none or spalding) and form (`sps_form`: stress or viscosity), against the DNS
-profile and Colebrook.
+(`wall_function`: none, spalding or spalding_layer, the first layer only) and form (`sps_form`:
+stress or viscosity), against the DNS profile and Colebrook.
 
 `sps_closure.py --preset default --case turb_re4500 --level L0 --settings smagorinsky:van_driest
 nikuradse:van_driest` runs each LENGTH:DAMPING through pipebench.pipeline.run_case into

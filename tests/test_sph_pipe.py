@@ -401,3 +401,21 @@ def test_yield_stress_pipe_keeps_its_density_with_the_stiffened_sound_speed(conf
     assert 0 < a["density_variation_run_max"] < 2.5e-3
     # the mean creeps up through the wall term: +4.6e-4 after 4 643 steps (+4.8e-3 at 10 U_max)
     assert -1e-4 < a["density_mean_drift"] < 1.5e-3
+
+def test_wall_function_renders_spalding_and_its_first_layer_reach(config, tmp_path):
+    """Regime setting wall_function: `spalding` renders Spalding's constants with the pipe wall,
+    `spalding_layer` the same and `wall_reach dp` (the first layer only); a laminar scene gets
+    neither; a non-Newtonian turbulent scene is refused naming case and field."""
+    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    for sc, name, value in ((turb, "all", "spalding"), (turb, "layer", "spalding_layer"), (lam, "lam", "spalding_layer")):
+        render(dataclasses.replace(sc, settings={**sc.settings, "wall_function": value}), tmp_path / name)
+    dp = pipe_numbers(turb).dp
+    every, layer = ((tmp_path / n / "in.lmp").read_text() for n in ("all", "layer"))
+    assert "wall_function spalding 0.41 5.2 wall_cylinder x" in every and "wall_reach" not in every
+    assert f"wall_function spalding 0.41 5.2 wall_reach {dp!r} wall_cylinder x" in layer
+    lam_text = (tmp_path / "lam" / "in.lmp").read_text()
+    assert "wall_function" not in lam_text and "wall_reach" not in lam_text
+    hb = dataclasses.replace(turb, rheology=dataclasses.replace(turb.rheology, kind="power_law"),
+                             settings={**turb.settings, "wall_function": "spalding_layer"})
+    with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'wall_function' = 'spalding_layer' needs a Newtonian fluid"):
+        pipe_numbers(hb)

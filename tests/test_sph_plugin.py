@@ -311,12 +311,13 @@ def spalding_u_plus(re, kappa=0.41, b=5.2):
 def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
     """wall_function spalding: in a plug at 40 (u y / nu 50-150 over the first two layers) each
     fluid particle's wall-pair viscosity is mu max(1, y+/u+), y+ u+ = u y / nu with Spalding's u+,
-    to 1e-3 (it is computed from the integrator's velocity estimate, not the dumped one); it raises the wall drag on the plug against the
-    same run without it."""
+    to 1e-3 (it is computed from the integrator's velocity estimate, not the dumped one); with
+    `wall_reach 0.25` (one spacing) only the first layer's, the rest keep mu exactly; it raises
+    the wall drag on the plug against the same run without it."""
     fluid = SPHFluid(rho0=1.0, c0=100.0, dp=0.25, mu=0.1, sps=True)
     words = "wall_function spalding 0.41 5.2 wall_cylinder x 0 0 1.0"
     rows = {}
-    for name, extra in (("none", ""), ("spalding", words)):
+    for name, extra in (("none", ""), ("spalding", words), ("layer", words + " wall_reach 0.25")):
         text = damped_pipe(fluid, extra).replace("velocity fluid set v_u0 0 0 units box",
                                                  "velocity fluid set 40 0 0 units box", 1)
         fix = "fix wf all pair 1 sph/wendland wall_viscosity 0\n" if extra else ""
@@ -327,16 +328,20 @@ def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
         lines = (tmp_path / name / "nut.dump").read_text().splitlines()
         start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
         rows[name] = np.loadtxt(lines[start:], ndmin=2)
-    _, types, y, z, vx, muw = rows["spalding"].T
-    f = types == 1
-    wall_y = 1.0 - np.hypot(y, z)[f]
-    re = vx[f] * wall_y / 0.1
-    expected = np.array([max(1.0, r / spalding_u_plus(r) ** 2) if r > 25 else 1.0 for r in re])
-    assert re.max() > 100 and expected.max() > 1.5, (re.max(), expected.max())
-    assert np.max(np.abs(muw[f] / 0.1 / expected - 1)) < 1e-3, np.max(np.abs(muw[f] / 0.1 / expected - 1))
-    # the same plug, one step on: the outer layer is slowed more with the wall function
-    outer = f & (np.hypot(y, z) > 0.8)
-    assert np.mean(rows["spalding"][outer, 4]) < np.mean(rows["none"][outer, 4])
+    for name, reach, most in (("spalding", np.inf, 1.5), ("layer", 0.25, 1.05)):
+        _, types, y, z, vx, muw = rows[name].T
+        f = types == 1
+        wall_y = 1.0 - np.hypot(y, z)[f]
+        re = vx[f] * wall_y / 0.1
+        expected = np.array([max(1.0, r / spalding_u_plus(r) ** 2) if r > 25 and w <= reach else 1.0
+                             for r, w in zip(re, wall_y)])
+        assert re.max() > 100 and expected.max() > most, (name, re.max(), expected.max())
+        assert np.max(np.abs(muw[f] / 0.1 / expected - 1)) < 1e-3, (name, np.max(np.abs(muw[f] / 0.1 / expected - 1)))
+        beyond = wall_y > reach
+        assert np.isinf(reach) or (beyond.sum() > 10 and np.all(muw[f][beyond] == 0.1)), name
+        # the same plug, one step on: the outer layer is slowed more with the wall function
+        outer = f & (np.hypot(y, z) > 0.8)
+        assert np.mean(rows[name][outer, 4]) < np.mean(rows["none"][outer, 4]), name
 
 
 @pytest.mark.parametrize("damping,message", [
@@ -352,6 +357,8 @@ def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
     ("wall_function spalding 0 5.2 wall_cylinder x 0 0 1.0", "needs 0 < kappa <= 1, got 0"),
     ("wall_function spalding 0.41 -1 wall_cylinder x 0 0 1.0", "needs 0 <= B <= 20, got -1"),
     ("wall_function log wall_cylinder x 0 0 1.0", "wall_function log: use none or spalding"),
+    ("wall_function spalding 0.41 5.2 wall_reach 0 wall_cylinder x 0 0 1.0", "needs wall_reach > 0, got 0"),
+    ("wall_reach 0.25", "wall_reach needs wall_function spalding"),
     ("sps_form tensor", "sps_form tensor: use stress or viscosity"),
 ])
 def test_sps_keywords_bad_input_is_a_lammps_error_naming_the_keyword(damping, message, tmp_path):

@@ -86,7 +86,8 @@ class PipeNumbers:
     # SPS only: how nu_SPS enters momentum, stress (the SPS tensor, the paper's) or viscosity
     # (rho nu_SPS added to the particle's viscosity in the laminar term)
     sps_form: str = "stress"
-    # SPS only: Spalding's wall function (kappa, B) for the fluid's wall pairs, or ()
+    # SPS only: Spalding's wall function (kappa, B[, reach from the wall]) for the fluid's wall
+    # pairs, or ()
     wall_function: tuple = ()
     threads: int = 1  # OpenMP threads per rank in the pair passes (pair keyword threads)
 
@@ -176,7 +177,7 @@ def pipe_numbers(scene):
         sps=scene.turbulence is not None, dt=dt_factor(scene) * min(bounds.values()), dt_bounds=bounds,
         t_dev=development_time(scene), scheme=scheme_of(scene), edac=edac_settings(scene),
         deltaplus=deltaplus_settings(scene), integrator=integrator_of(scene), sps_damping=sps_damping_of(scene),
-        sps_length=sps_length_of(scene), sps_form=sps_form_of(scene), wall_function=wall_function_of(scene), threads=threads_of(scene))
+        sps_length=sps_length_of(scene), sps_form=sps_form_of(scene), wall_function=wall_function_of(scene, dp), threads=threads_of(scene))
 
 
 def coefh_of(scene):
@@ -289,19 +290,21 @@ def sps_form_of(scene):
     return value if scene.turbulence is not None else "stress"
 
 
-WALL_FUNCTIONS = ("none", "spalding")
+WALL_FUNCTIONS = ("none", "spalding", "spalding_layer")
 SPALDING = (0.41, 5.2)  # kappa and B of Spalding's law of the wall
 
 
-def wall_function_of(scene):
-    """(kappa, B) of a turbulent scene with regime setting `wall_function: spalding`, else ():
-    each fluid particle's viscosity in its wall pairs becomes mu y+/u+ (lammps README, SPS)."""
+def wall_function_of(scene, dp):
+    """(kappa, B) of a turbulent scene with regime setting `wall_function: spalding`, (kappa, B,
+    reach) with `spalding_layer` (the first layer only: fluid within one spacing dp of the wall),
+    else (): those fluid particles' viscosity in their wall pairs becomes mu y+/u+ (lammps README,
+    SPS)."""
     value = setting_choice(scene, "wall_function", "none", WALL_FUNCTIONS)
     if value == "none" or scene.turbulence is None:
         return ()
     if scene.rheology.kind != "newtonian":
-        raise ValueError(f"case {scene.case!r}: field 'wall_function' = 'spalding' needs a Newtonian fluid")
-    return SPALDING
+        raise ValueError(f"case {scene.case!r}: field 'wall_function' = {value!r} needs a Newtonian fluid")
+    return SPALDING + ((dp,) if value == "spalding_layer" else ())
 
 
 def mixing_viscosity_bound(scene):

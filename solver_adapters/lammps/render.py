@@ -111,7 +111,9 @@ def pair_style(p, n_wall_types=1, porosity=False):
             a_plus, u_tau = p.sps_damping
             words.append(f"sps_damping van_driest {num(a_plus)} {num(u_tau)}")
         if p.wall_function:
-            words.append("wall_function spalding " + " ".join(num(c) for c in p.wall_function))
+            words.append("wall_function spalding " + " ".join(num(c) for c in p.wall_function[:2]))
+            if len(p.wall_function) > 2:
+                words.append(f"wall_reach {num(p.wall_function[2])}")
         if p.sps_damping or p.sps_length != "smagorinsky" or p.wall_function:
             words.append(f"wall_cylinder x 0 0 {num(p.R)}")
     if porosity:

@@ -64,7 +64,8 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
     sps_length(SPS_SMAGORINSKY), sps_damping(0), sps_form(SPS_STRESS), wall_function(0), wf_kappa(0.41),
-    wf_b(5.2), damp_aplus(26.0), damp_utau(0.0), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0),
+    wf_b(5.2), wf_reach(std::numeric_limits<double>::infinity()), damp_aplus(26.0), damp_utau(0.0),
+    scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0),
     porosity(0), ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0),
     shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0),
     B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
@@ -216,6 +217,12 @@ void PairSPHWendland::settings(int narg, char **arg)
                      wf_b);
         iarg += 4;
       } else error->all(FLERR, "Illegal pair_style sph/wendland wall_function {}: use none or spalding", v);
+    } else if (kw == "wall_reach") {
+      need(iarg, 1, "wall_reach");
+      wf_reach = num(iarg + 1);
+      if (!(wf_reach > 0.0))
+        error->all(FLERR, "pair_style sph/wendland needs wall_reach > 0, got {}", wf_reach);
+      iarg += 2;
     } else if (kw == "sps_damping") {
       need(iarg, 1, "sps_damping");
       const std::string v = arg[iarg + 1];
@@ -367,6 +374,8 @@ void PairSPHWendland::settings(int narg, char **arg)
     error->all(FLERR, "pair_style sph/wendland wall_function spalding needs a Newtonian viscosity > 0");
   if (wall_function && cyl.axis < 0)
     error->all(FLERR, "pair_style sph/wendland wall_function spalding needs wall_cylinder x|y|z C1 C2 R");
+  if (!wall_function && std::isfinite(wf_reach))
+    error->all(FLERR, "pair_style sph/wendland wall_reach needs wall_function spalding");
   if (sps_damping && !sps) error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs sps yes");
   if (sps_damping && mu0 <= 0.0)
     error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs a viscosity > 0 for y+");
@@ -985,7 +994,7 @@ void PairSPHWendland::sps_lengths()
 
 // The wall function: each local fluid atom's viscosity in its pairs with wall atoms, mu0 y+/u+
 // (at least mu0; no eddy viscosity with `sps_form viscosity`), y+ and u+ of Spalding's law at
-// its distance y from the wall cylinder and its speed along the wall. The discrete viscous term
+// its distance y from the wall cylinder and its speed along the wall; mu0 beyond `wall_reach`. The discrete viscous term
 // gives a wall stress of about mu0 u / y; this makes it rho u_tau^2 where the first particles
 // sit beyond the viscous sublayer (y+ > 5).
 void PairSPHWendland::wall_viscosities()
@@ -1000,7 +1009,7 @@ void PairSPHWendland::wall_viscosities()
     if (is_wall[type[i]]) continue;
     const double ya = x[i][a] - cyl.c[0], yb = x[i][b] - cyl.c[1], r = std::hypot(ya, yb);
     const double y = cyl.r - r;
-    if (y <= 0.0 || r <= 0.0) continue;
+    if (y <= 0.0 || r <= 0.0 || y > wf_reach) continue;
     // the speed along the wall: the velocity less its radial part
     const double vr = (v[i][a] * ya + v[i][b] * yb) / r;
     const double ut2 = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] - vr * vr;

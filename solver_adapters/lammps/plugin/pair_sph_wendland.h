@@ -19,7 +19,8 @@
 // C1 C2 R` replaces the Smagorinsky length C_s dp by Nikuradse's pipe mixing length (a RANS
 // closure, no isotropic part); `sps_damping van_driest A+ u_tau` with the same cylinder damps
 // either near the wall by 1 - exp(-y+/A+); `wall_function spalding kappa B` with the cylinder sets
-// each fluid particle's viscosity in its wall pairs so that the wall stress follows Spalding's law.
+// each fluid particle's viscosity in its wall pairs so that the wall stress follows Spalding's law
+// (`wall_reach Y`: only those within Y of the wall).
 // `sps_form viscosity` puts the eddy viscosity rho nu_SPS into the particle's viscosity (the
 // laminar term's pair form, as HBP's) in place of the SPS stress tensor; walls carry none.
 // Syntax: solver_adapters/lammps/README.md.
@@ -109,9 +110,10 @@ class PairSPHWendland : public Pair {
   bool mu_varies() const { return hbp || (sps && sps_form == SPS_VISCOSITY); }
   bool wall_pair_viscosity() const { return wall_function || (sps && sps_form == SPS_VISCOSITY); }
   bool var_viscosity() const { return mu_varies() || wall_function; }
-  // `wall_function spalding kappa B`: the fluid's viscosity in its wall pairs from Spalding's law
+  // `wall_function spalding kappa B`: the fluid's viscosity in its wall pairs from Spalding's law,
+  // for fluid particles within `wall_reach` of the wall cylinder (default: all)
   int wall_function;
-  double wf_kappa, wf_b;
+  double wf_kappa, wf_b, wf_reach;
   double damp_aplus, damp_utau;
   WallCylinder cyl;
   std::vector<int> wall_types;
