@@ -52,9 +52,12 @@ presets:
       # (lammps/README.md, "Smoothing length"); the paper's WCSPH keeps its 1
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac, coefh: 0.7,
                 schemes: {paper: {ladder: [10, 15, 20], cases: [newt_re20, newt_re100], coefh: 1.0}}}
-      # van Driest damping of the SPS length: lower profile and friction errors at D/dp 10
-      # (lammps/README.md, "Known limits")
-      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac, sps_damping: van_driest}
+      # a RANS closure in place of the paper's LES: Nikuradse's mixing length, van Driest damped,
+      # as an eddy viscosity, with Spalding's wall function on the first layer; against the LES
+      # closure lower profile and friction errors at Re 4500-12000 and fewer steps
+      # (lammps/README.md, "SPS length, form and wall function")
+      turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac, sps_damping: van_driest,
+                  sps_length: nikuradse, sps_form: viscosity, wall_function: spalding_layer}
     cfd_dem:
       # waits for the sedimentation to level off (0.01 R/s over 5 s). The smoke cells (N = 4, about
       # d_p or larger) on a section twice as long: cells finer than d_p make the turbulent C_s 0.3
