@@ -34,6 +34,12 @@ def scene(config, case, level="L0"):
     return build_scene(config, case, "sph", level)
 
 
+def les(sc):
+    """A turbulent scene with the paper's LES closure: the preset's closure settings dropped."""
+    closure = {"sps_length", "sps_form", "sps_damping", "wall_function"}
+    return dataclasses.replace(sc, settings={k: v for k, v in sc.settings.items() if k not in closure})
+
+
 def rendered(config, case, tmp_path):
     render(scene(config, case), tmp_path / case)
     return (tmp_path / case / "in.lmp").read_text()
@@ -81,7 +87,7 @@ def test_van_driest_damping_renders_the_pipe_wall_and_rejects_bad_settings(confi
     """sps_damping van_driest: A+ 26 and the correlation's u_tau = sqrt(tau_w / rho) with the pipe
     wall (axis x, radius R) on a turbulent scene, nothing on a laminar one; a bad value names
     case, field and the allowed values."""
-    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    turb, lam = les(scene(config, "turb_re4500")), scene(config, "newt_re20")
     for sc, name in ((turb, "turb"), (lam, "lam")):
         damped = dataclasses.replace(sc, settings={**sc.settings, "sps_damping": "van_driest"})
         render(damped, tmp_path / name)
@@ -101,7 +107,7 @@ def test_nikuradse_length_renders_the_pipe_wall_and_bounds_the_step(config, tmp_
     """sps_length nikuradse on a turbulent scene: the keyword beside the damping, with the pipe
     wall, and the eddy viscosity's bound MIXING_NU_BOUND u_tau R added to the viscous bound's nu;
     nothing on a laminar scene; a bad value names case, field and the allowed values."""
-    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    turb, lam = les(scene(config, "turb_re4500")), scene(config, "newt_re20")
     settings = {"sps_length": "nikuradse", "sps_damping": "van_driest"}
     for sc, name in ((turb, "turb"), (lam, "lam")):
         render(dataclasses.replace(sc, settings={**sc.settings, **settings}), tmp_path / name)
@@ -124,7 +130,7 @@ def test_sps_form_viscosity_renders_its_keyword_on_turbulent_scenes_only(config,
     case, field and the allowed values."""
     import json
 
-    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    turb, lam = les(scene(config, "turb_re4500")), scene(config, "newt_re20")
     for sc, name, form in ((turb, "visc", "viscosity"), (turb, "stress", "stress"), (lam, "lam", "viscosity")):
         render(dataclasses.replace(sc, settings={**sc.settings, "sps_form": form}), tmp_path / name)
     text = (tmp_path / "visc" / "in.lmp").read_text()
@@ -406,7 +412,7 @@ def test_wall_function_renders_spalding_and_its_first_layer_reach(config, tmp_pa
     """Regime setting wall_function: `spalding` renders Spalding's constants with the pipe wall,
     `spalding_layer` the same and `wall_reach dp` (the first layer only); a laminar scene gets
     neither; a non-Newtonian turbulent scene is refused naming case and field."""
-    turb, lam = scene(config, "turb_re4500"), scene(config, "newt_re20")
+    turb, lam = les(scene(config, "turb_re4500")), scene(config, "newt_re20")
     for sc, name, value in ((turb, "all", "spalding"), (turb, "layer", "spalding_layer"), (lam, "lam", "spalding_layer")):
         render(dataclasses.replace(sc, settings={**sc.settings, "wall_function": value}), tmp_path / name)
     dp = pipe_numbers(turb).dp

@@ -24,7 +24,9 @@ presets:
       laminar: {ladder: [10, 15], budget_s: 45, axial_spacings: 4, scheme: edac, max_sample_windows: 1,
                 cases: [newt_re20, newt_re100],
                 schemes: {paper: {ladder: [10], budget_s: 20, cases: [newt_re20]}}}
-      turbulent: {ladder: [10], budget_s: 30, scheme: edac, max_sample_windows: 1}
+      # the default preset's closure, so that CI runs its plugin path
+      turbulent: {ladder: [10], budget_s: 30, scheme: edac, max_sample_windows: 1, sps_damping: van_driest,
+                  sps_length: nikuradse, sps_form: viscosity, wall_function: spalding_layer}
     cfd_dem:
       # CI-sized (run times per run: solver_adapters/dpmfoam/README.md); does not wait for
       # sedimentation. The budget is a cap, about twice the slowest run.
