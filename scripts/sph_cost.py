@@ -3,15 +3,19 @@
 
 Per (case, level): particles (the scene's lattice), dt and its limiting bound, the estimated
 steps to the end of the sampling window, STEADY_FACTOR x t_dev/dt, and the wall time at
-US_PER_PARTICLE_STEP (one rank). Both constants are measured (solver_adapters/lammps/README.md,
-"Measured"), on the 2-core development machine under its usual load; a faster or idle core
-divides the times. A run whose estimate exceeds the preset's budget_s is marked over_budget:
-that is what it will most likely record.
+US_PER_PARTICLE_STEP (one rank), both per regime. A run whose estimate exceeds the preset's
+budget_s is marked over_budget: that is what it will most likely record.
+
+`--check` calibrates instead: for every ok run archived under campaign/{preset}/sph it prints the
+measured steps over t_dev/dt and wall time per particle and step beside the constants, and the
+medians per regime, which is where the constants come from (the 2-core development machine under
+its usual load; a faster or idle core divides the times).
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 from pathlib import Path
 
@@ -23,29 +27,70 @@ from pipebench.scene import build_scene  # noqa: E402
 from solver_adapters.lammps.pipe import lattice, pipe_numbers  # noqa: E402
 
 FIGURES = ("fig06", "fig07", "fig08", "fig09", "fig10")
-# steps to the end of sampling over t_dev/dt, from the analytical start off the lattice with
-# the PI flux controller: at least 0.6 (the start window, 4 for the steady test, 1 sampled), then as many
-# windows as the standard error needs; measured 0.61-1.17 (README, "Off-lattice start"), so 1.0
-STEADY_FACTOR = 1.0
-# run wall time per particle and step, one rank, development machine under its usual load
-# (setup, chunk checks and sampling included): measured 5.8-9.8 us, Newtonian and HBP alike
-US_PER_PARTICLE_STEP = 8.0
+# steps to the end of sampling over t_dev/dt, from the analytical start off the lattice with the
+# PI flux controller: laminar at least 0.6 (the start window, 4 for the steady test, 1 sampled),
+# then as many windows as the standard error needs; turbulent runs settle from the correlation's
+# drive. Medians of the default campaign's ok runs (`--check`): laminar 0.61-1.96, turbulent
+# 0.76-4.9
+STEADY_FACTOR = {"laminar": 0.76, "turbulent": 2.75}
+# run wall time per particle (fluid and wall) and step, one rank, development machine under its
+# usual load, setup, chunk checks and sampling included; medians as above: laminar 1.4-7.0 us,
+# turbulent (mixing length, wall function) 5.1-9.5 us
+US_PER_PARTICLE_STEP = {"laminar": 3.0, "turbulent": 5.7}
+
+
+def regime(scene):
+    return "turbulent" if scene.turbulence is not None else "laminar"
 
 
 def estimate(scene):
     p = pipe_numbers(scene)
     n = len(lattice(p, scene.settings.get("wall_layout", "cubic"))[1])
-    steps = STEADY_FACTOR * p.t_dev / p.dt
-    per_step = US_PER_PARTICLE_STEP * 1e-6 * n
+    steps = STEADY_FACTOR[regime(scene)] * p.t_dev / p.dt
+    per_step = US_PER_PARTICLE_STEP[regime(scene)] * 1e-6 * n
     return {"particles": n, "dt": p.dt, "dt_limit": p.dt_limit, "steps": steps, "seconds": steps * per_step}
+
+
+def check(cfg, preset):
+    """Print the measured steps over t_dev/dt and us per particle-step of every archived ok SPH
+    run of the preset, and return their medians per regime: {regime: (factor, us, runs)}."""
+    from pipebench.result import read_result
+
+    found = {"laminar": ([], []), "turbulent": ([], [])}
+    print(f"preset {preset}: case level steps/(t_dev/dt) us/(particle step)")
+    for path in sorted((ROOT / "campaign" / preset / "sph").glob("*/L*/result.nc")):
+        a = read_result(path).attrs
+        case, level = path.parts[-3], path.parts[-2]
+        if a["status"] != "ok" or case not in cfg["cases"]:
+            continue
+        sc = build_scene(cfg, case, "sph", level)
+        p = pipe_numbers(sc)
+        n = len(lattice(p, sc.settings.get("wall_layout", "cubic"))[1])
+        factor, us = float(a["n_steps"]) / (p.t_dev / p.dt), float(a["wall_s"]) / float(a["n_steps"]) / n * 1e6
+        found[regime(sc)][0].append(factor)
+        found[regime(sc)][1].append(us)
+        print(f"  {case:14s} {level} {factor:6.2f} {us:6.2f}")
+    medians = {}
+    for name, (factors, uss) in found.items():
+        if factors:
+            medians[name] = (statistics.median(factors), statistics.median(uss), len(factors))
+            print(f"{name}: {len(factors)} runs, steps/(t_dev/dt) median {medians[name][0]:.2f} "
+                  f"({min(factors):.2f}-{max(factors):.2f}; constant {STEADY_FACTOR[name]}), us per particle-step "
+                  f"median {medians[name][1]:.2f} ({min(uss):.2f}-{max(uss):.2f}; constant "
+                  f"{US_PER_PARTICLE_STEP[name]})")
+    return medians
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--preset", default="default")
+    ap.add_argument("--check", action="store_true", help="measured against the constants, from campaign/{preset}")
     args = ap.parse_args()
     cfg = validate_config(builtin_config())
     cfg["preset"] = args.preset
+    if args.check:
+        check(cfg, args.preset)
+        return 0
     total = 0.0
     print(f"preset {args.preset}: case run_key level D/dp particles dt(bound) steps est_s budget_s -> expected")
     for name, case in cfg["cases"].items():

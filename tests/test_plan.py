@@ -122,3 +122,24 @@ def test_archive_rows_are_unique_and_complete(rows):
     assert len(keys) == len(set(keys))
     assert all(r["steps"] > 0 and r["elements"] > 0 and r["wall_s"] > 0 for r in rows)
     assert all(math.isnan(r["loop_cpu_s"]) or 0 < r["loop_cpu_s"] for r in rows)
+
+
+def test_sph_cost_constants_are_the_default_campaigns_medians():
+    """scripts/sph_cost.py's per-regime steps factor and per-particle-step time are within 15 % of
+    the medians over the default campaign's archived ok SPH runs (`sph_cost.py --check`): a
+    recalibration is due when they are not."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("sph_cost", ROOT / "scripts" / "sph_cost.py")
+    sph_cost = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sph_cost)
+    from pipebench.config import builtin_config, validate_config
+
+    cfg = validate_config(builtin_config())
+    cfg["preset"] = "default"
+    medians = sph_cost.check(cfg, "default")
+    assert set(medians) == {"laminar", "turbulent"}
+    for regime, (factor, us, runs) in medians.items():
+        assert runs >= 10, (regime, runs)
+        assert abs(sph_cost.STEADY_FACTOR[regime] / factor - 1) <= 0.15, (regime, factor)
+        assert abs(sph_cost.US_PER_PARTICLE_STEP[regime] / us - 1) <= 0.15, (regime, us)
