@@ -994,9 +994,9 @@ void PairSPHWendland::sps_lengths()
 
 // The wall function: each local fluid atom's viscosity in its pairs with wall atoms, mu0 y+/u+
 // (at least mu0; no eddy viscosity with `sps_form viscosity`), y+ and u+ of Spalding's law at
-// its distance y from the wall cylinder and its speed along the wall; mu0 beyond `wall_reach`. The discrete viscous term
-// gives a wall stress of about mu0 u / y; this makes it rho u_tau^2 where the first particles
-// sit beyond the viscous sublayer (y+ > 5).
+// its distance y from the wall cylinder and its speed along the wall; mu0 beyond `wall_reach`.
+// The discrete viscous term gives a wall stress of about mu0 u / y; this makes it rho u_tau^2
+// where the first particles sit beyond the viscous sublayer (y+ > 5).
 void PairSPHWendland::wall_viscosities()
 {
   const int nlocal = atom->nlocal;
