@@ -65,14 +65,14 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
     sps_length(SPS_SMAGORINSKY), sps_damping(0), sps_form(SPS_STRESS), wall_function(0), wf_kappa(0.41),
     wf_b(5.2), wf_reach(std::numeric_limits<double>::infinity()), damp_aplus(26.0), damp_utau(0.0),
-    scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0),
-    porosity(0), ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0),
-    shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0),
-    B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr),
-    gammadot(nullptr), shepard(nullptr), vol(nullptr), lsq(nullptr), muw(nullptr), vstar(nullptr),
-    grad(nullptr), tau(nullptr), node(nullptr), pass_sums(nullptr), pavg(nullptr), nsum(nullptr),
-    ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0),
-    rate_output(0), shepard_output(0), compact(1), lists_built(-1), keep_j(nullptr), step_kept(false)
+    scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), ideps(-1), eps(nullptr),
+    edac_alpha(0.5), pb_factor(1.0), shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT),
+    h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1},
+    nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr),
+    lsq(nullptr), muw(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
+    pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL),
+    nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
+    keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
   single_enable = 1;
