@@ -300,7 +300,7 @@ def planned_runs(config, model):
     time of one core, i.e. the wall time on a dedicated core), its relative uncertainty (0 where
     capped at the budget) and a note."""
     sys.path.insert(0, str(ROOT / "scripts"))
-    from sph_cost import STEADY_FACTOR, estimate
+    from sph_cost import estimate
 
     from pipebench.config import levels, run_keys
     from pipebench.scene import build_scene
@@ -325,7 +325,7 @@ def planned_runs(config, model):
                     note = "model"  # no MPI gain assumed: ranks x the serial time
                 elif solver == "sph":
                     e = estimate(scene)
-                    steps = model.sph_steps.steps(scene.resolution, e["steps"] / STEADY_FACTOR)
+                    steps = model.sph_steps.steps(scene.resolution, e["dev_steps"])
                     cpu, note = model.cpu(solver, reg, e["particles"], steps), "model"
                 elif solver == "cfd_dem":
                     cpu, note = budget, "no model: budget"

@@ -48,7 +48,8 @@ def estimate(scene):
     n = len(lattice(p, scene.settings.get("wall_layout", "cubic"))[1])
     steps = STEADY_FACTOR[regime(scene)] * p.t_dev / p.dt
     per_step = US_PER_PARTICLE_STEP[regime(scene)] * 1e-6 * n
-    return {"particles": n, "dt": p.dt, "dt_limit": p.dt_limit, "steps": steps, "seconds": steps * per_step}
+    return {"particles": n, "dt": p.dt, "dt_limit": p.dt_limit, "dev_steps": p.t_dev / p.dt, "steps": steps,
+            "seconds": steps * per_step}
 
 
 def check(cfg, preset):
