@@ -55,9 +55,9 @@ presets:
       laminar: {ladder: [10, 15, 20, 30], budget_s: 7200, axial_spacings: 4, scheme: edac, coefh: 0.7,
                 schemes: {paper: {ladder: [10, 15, 20], cases: [newt_re20, newt_re100], coefh: 1.0}}}
       # a RANS closure in place of the paper's LES: Nikuradse's mixing length, van Driest damped,
-      # as an eddy viscosity, with Spalding's wall function on the first layer; against the LES
-      # closure lower profile and friction errors at Re 4500-12000 and fewer steps
-      # (lammps/README.md, "SPS length, form and wall function")
+      # as an eddy viscosity, with Spalding's wall function on the first layer; it measures closer
+      # to DNS and Colebrook than the LES closure, in fewer steps (lammps/README.md, "SPS length,
+      # form and wall function")
       turbulent: {ladder: [10, 15, 20, 30], budget_s: 3600, scheme: edac, sps_damping: van_driest,
                   sps_length: nikuradse, sps_form: viscosity, wall_function: spalding_layer}
     cfd_dem:
