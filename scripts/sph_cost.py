@@ -44,10 +44,10 @@ def regime(scene):
 
 
 def estimate(scene):
-    p = pipe_numbers(scene)
+    p, kind = pipe_numbers(scene), regime(scene)
     n = len(lattice(p, scene.settings.get("wall_layout", "cubic"))[1])
-    steps = STEADY_FACTOR[regime(scene)] * p.t_dev / p.dt
-    per_step = US_PER_PARTICLE_STEP[regime(scene)] * 1e-6 * n
+    steps = STEADY_FACTOR[kind] * p.t_dev / p.dt
+    per_step = US_PER_PARTICLE_STEP[kind] * 1e-6 * n
     return {"particles": n, "dt": p.dt, "dt_limit": p.dt_limit, "dev_steps": p.t_dev / p.dt, "steps": steps,
             "seconds": steps * per_step}
 
@@ -65,9 +65,8 @@ def check(cfg, preset):
         if a["status"] != "ok" or case not in cfg["cases"]:
             continue
         sc = build_scene(cfg, case, "sph", level)
-        p = pipe_numbers(sc)
-        n = len(lattice(p, sc.settings.get("wall_layout", "cubic"))[1])
-        factor, us = float(a["n_steps"]) / (p.t_dev / p.dt), float(a["wall_s"]) / float(a["n_steps"]) / n * 1e6
+        e = estimate(sc)
+        factor, us = float(a["n_steps"]) / e["dev_steps"], float(a["wall_s"]) / float(a["n_steps"]) / e["particles"] * 1e6
         found[regime(sc)][0].append(factor)
         found[regime(sc)][1].append(us)
         print(f"  {case:14s} {level} {factor:6.2f} {us:6.2f}")
