@@ -116,6 +116,20 @@ METHOD = {
 }
 
 
+# Regime settings that say which runs exist and how one is carried out, not what it computes: the
+# budget, the MPI ranks (equal within round-off), the ladder (a level's resolution is hashed on its
+# own) and a further scheme's case list. A change to them leaves existing results current
+# (pipebench.provenance) and reruns no job (workflows/run.smk's params), except that a run which
+# ended over_budget is stale once its budget is raised. They stay in config_hash, so that hashes
+# archived before this rule still match.
+RUN_ONLY = ("budget_s", "ranks", "ladder", "cases")
+
+
+def answer_settings(settings):
+    """The regime settings without RUN_ONLY: what a run's answer depends on."""
+    return {k: v for k, v in settings.items() if k not in RUN_ONLY}
+
+
 def build_scene(config, case_name, key, level):
     """Scene for case_name at ladder level (L0 coarsest) under the config's preset; key is a
     solver or a run key solver@scheme (pipebench.config.split_run_key)."""

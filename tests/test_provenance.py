@@ -25,8 +25,8 @@ def test_changed_preset_setting_removed_case_and_old_result(config):
     attrs = base_attrs(build_scene(config, "newt_re20", "openfoam", "L1"))
     changed = copy.deepcopy(config)
     settings = changed["presets"][changed["preset"]]["openfoam"]["laminar"]
-    settings["budget_s"] += 1
-    assert stale_reason(changed, attrs).startswith("changed settings.budget_s: ")
+    settings["max_iterations"] += 1
+    assert stale_reason(changed, attrs).startswith("changed settings.max_iterations: ")
     settings["ladder"] = settings["ladder"][:1]
     assert "beyond the ladder" in stale_reason(changed, attrs)
     del changed["cases"]["newt_re20"]
@@ -53,3 +53,31 @@ def test_an_sph_result_from_before_a_method_change_names_it_and_other_solvers_ke
     foam = build_scene(config, "bingham_ty3", "openfoam", "L0")
     assert len(json.loads(foam.config_settings)) == 3
     assert foam.config_hash == "0afb5dfcc4615c51"  # campaign/default/openfoam/bingham_ty3/L0
+
+
+def test_budget_ranks_and_a_longer_ladder_leave_a_result_current_but_a_raised_budget_reruns_over_budget(config):
+    """RUN_ONLY settings do not change what a run computes: an ok result stays current under a
+    new budget, a longer ladder or other ranks; a result that ended over_budget is stale once
+    its budget is raised (it could finish now), not when it is lowered."""
+    from pipebench.scene import RUN_ONLY, answer_settings
+
+    attrs = dict(base_attrs(build_scene(config, "newt_re20", "sph", "L1")), status="ok")
+    changed = copy.deepcopy(config)
+    settings = changed["presets"][changed["preset"]]["sph"]["laminar"]
+    budget = settings["budget_s"]
+    settings["budget_s"] = 2 * budget
+    settings["ladder"] = settings["ladder"] + [2 * settings["ladder"][-1]]
+    settings["ranks"] = 2
+    assert build_scene(changed, "newt_re20", "sph", "L1").config_hash != attrs["config_hash"]
+    assert stale_reason(changed, attrs) == ""
+    over = dict(attrs, status="over_budget")
+    assert stale_reason(changed, over) == (
+        f"changed settings.budget_s: {budget} -> {2 * budget} (the run ended over_budget)")
+    settings["budget_s"] = budget / 2
+    assert stale_reason(changed, over) == ""
+    # a run-only change beside one that counts names them all
+    settings["coefh"] = 0.9
+    reason = stale_reason(changed, attrs)
+    assert "settings.coefh" in reason and "settings.budget_s" in reason
+    # the workflow's params (its rerun trigger) leave the same keys out
+    assert not set(answer_settings(settings)) & set(RUN_ONLY) and "coefh" in answer_settings(settings)

@@ -57,8 +57,8 @@ def test_provenance_judges_each_scheme_against_its_own_settings():
     own = base_attrs(build_scene(cfg, "newt_re20", "sph", "L0"))
     assert (paper["scheme"], paper["run_key"]) == ("paper", "sph@paper")
     assert stale_reason(cfg, paper) == "" and stale_reason(cfg, own) == ""
-    changed = smoke_config(budget_s=25)
-    assert stale_reason(changed, paper) == "changed settings.budget_s: 20 -> 25"
+    changed = smoke_config(axial_spacings=5)
+    assert stale_reason(changed, paper) == "changed settings.axial_spacings: 4 -> 5"
     assert stale_reason(changed, own) == ""
     # a result written before run keys ran the regime's own scheme
     legacy = {k: v for k, v in own.items() if k != "run_key"}
@@ -86,8 +86,8 @@ def test_campaign_archives_and_restores_each_scheme_and_the_sph_dem_archive(tmp_
     assert sorted(restored) == ["sph/newt_re20/L0", "sph@paper/newt_re20/L0"] and not stale
     back = read_result(fresh / "runs" / "smoke" / "sph@paper" / "newt_re20" / "L0" / "result.nc")
     assert back.attrs["scheme"] == "paper"
-    _, _, stale = campaign.restore("smoke", smoke_config(budget_s=25), tmp_path / "other", store)
-    assert stale == [("sph@paper/newt_re20/L0", "changed settings.budget_s: 20 -> 25")]
+    _, _, stale = campaign.restore("smoke", smoke_config(axial_spacings=5), tmp_path / "other", store)
+    assert stale == [("sph@paper/newt_re20/L0", "changed settings.axial_spacings: 4 -> 5")]
     # the repository's archive restores whole, its SPH-DEM runs among them, but for runs made
     # under settings that changed since, each listed with the field that changed
     restored, _, stale = campaign.restore("default", campaign.workflow_config("default"),

@@ -27,9 +27,10 @@ rule run:
         cpus_per_task=run_threads,
         nodes=1,
     params:
-        # a changed case or preset reruns the job (Snakemake's params rerun trigger)
+        # a changed case or preset setting reruns the job (Snakemake's params rerun trigger), but
+        # not the budget, ranks, ladder or case list (pipebench.scene.RUN_ONLY)
         case=lambda w: config["cases"][w.case],
-        settings=run_settings,
+        settings=lambda w: answer_settings(run_settings(w)),
     run:
         from workflows import jobs
 
