@@ -6,6 +6,13 @@ steps to the end of the sampling window, STEADY_FACTOR x t_dev/dt, and the wall 
 US_PER_PARTICLE_STEP (one rank), both per regime. A run whose estimate exceeds the preset's
 budget_s is marked over_budget: that is what it will most likely record.
 
+SPH-DEM runs (solver `sph_dem`) end when the spheres have settled, which no formula here
+predicts: their steps are the same case's archived run's simulated time over today's step (the
+contact bound, the same at every fluid resolution), and their wall time that run's per fluid
+particle and step (the spheres' contacts and coupling differ between cases: 6-12 us). A case with
+no archived run gets a lower bound, one `settle_window_s` of steps at the archived runs' median,
+marked `>=`, and counts at its budget in the total.
+
 `--check` calibrates instead: for every ok run archived under campaign/{preset}/sph it prints the
 measured steps over t_dev/dt and wall time per particle and step beside the constants, and the
 medians per regime, which is where the constants come from (the 2-core development machine under
@@ -50,6 +57,43 @@ def estimate(scene):
     per_step = US_PER_PARTICLE_STEP[kind] * 1e-6 * n
     return {"particles": n, "dt": p.dt, "dt_limit": p.dt_limit, "dev_steps": p.t_dev / p.dt, "steps": steps,
             "seconds": steps * per_step}
+
+
+def sph_dem_archive(preset):
+    """{case: (simulated seconds, us per fluid particle-step) of its finest archived ok sph_dem
+    run}, from campaign/{preset}/sph_dem."""
+    from pipebench.result import read_result
+
+    cfg = validate_config(builtin_config())
+    cfg["preset"] = preset
+    found = {}
+    for path in sorted((ROOT / "campaign" / preset / "sph_dem").glob("*/L*/result.nc")):
+        a = read_result(path).attrs
+        case, level = path.parts[-3], path.parts[-2]
+        if a["status"] != "ok" or case not in cfg["cases"]:
+            continue
+        n = sph_dem_estimate(build_scene(cfg, case, "sph_dem", level), {})["particles"]
+        found[case] = (float(a["n_steps"]) * float(a["dt"]), float(a["wall_s"]) / float(a["n_steps"]) / n * 1e6)
+    return found
+
+
+def sph_dem_estimate(scene, archived):
+    """Fluid particles, dt and its bound, steps (or their lower bound) and seconds of an sph_dem
+    run; archived: sph_dem_archive's {case: (simulated seconds, us per particle-step)}."""
+    from solver_adapters.lammps.sph_dem import numbers
+
+    p, _ = numbers(scene)
+    n = len(lattice(p, scene.settings.get("wall_layout", "cubic"))[1])
+    bound = min(p.dt_bounds, key=p.dt_bounds.get)
+    known = scene.case in archived
+    if known:
+        simulated, us = archived[scene.case]
+    else:
+        simulated = float(scene.settings["settle_window_s"])
+        us = statistics.median(u for _, u in archived.values()) if archived else float("nan")
+    steps = simulated / p.dt
+    return {"particles": n, "dt": p.dt, "dt_limit": bound, "steps": steps, "lower_bound": not known,
+            "seconds": steps * us * 1e-6 * n}
 
 
 def check(cfg, preset):
@@ -107,7 +151,23 @@ def main() -> int:
                 total += min(e["seconds"], budget)
                 print(f"  {name:14s} {key:9s} L{k} {sc.resolution:3d} {e['particles']:6d} {e['dt']:.3g} ({e['dt_limit']}) "
                       f"{e['steps']:9.0f} {e['seconds']:9.0f} {budget:6.0f} -> {'ok' if fits else 'over_budget'}")
-    print(f"total, each run capped at its budget: {total / 3600:.1f} CPU hours")
+    archived = sph_dem_archive(args.preset)
+    for name, case in cfg["cases"].items():
+        settings = regime_settings(cfg, "sph_dem", case["family"])
+        if "sph_dem" not in case.get("solvers", []) or settings is None:
+            continue
+        for k in range(len(settings["ladder"])):
+            sc = build_scene(cfg, name, "sph_dem", f"L{k}")
+            e, budget = sph_dem_estimate(sc, archived), sc.settings["budget_s"]
+            fits = e["seconds"] <= budget
+            total += min(e["seconds"], budget) if not e["lower_bound"] else budget
+            mark = ">=" if e["lower_bound"] else "  "
+            verdict = "over_budget" if not fits else "unknown" if e["lower_bound"] else "ok"
+            print(f"  {name:14s} {'sph_dem':9s} L{k} {sc.resolution:3d} {e['particles']:6d} {e['dt']:.3g} ({e['dt_limit']}) "
+                  f"{mark}{e['steps']:7.0f} {mark}{e['seconds']:7.0f} {budget:6.0f} -> "
+                  f"{verdict}")
+    print(f"total, each run capped at its budget (an SPH-DEM run without an archived one of its case "
+          f"counts at its budget): {total / 3600:.1f} CPU hours")
     return 0
 
 

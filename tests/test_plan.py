@@ -143,3 +143,34 @@ def test_sph_cost_constants_are_the_default_campaigns_medians():
         assert runs >= 10, (regime, runs)
         assert abs(sph_cost.STEADY_FACTOR[regime] / factor - 1) <= 0.15, (regime, factor)
         assert abs(sph_cost.US_PER_PARTICLE_STEP[regime] / us - 1) <= 0.15, (regime, us)
+
+
+def test_sph_dem_cost_estimate_scales_the_archived_run_and_bounds_a_case_without_one():
+    """sph_cost's SPH-DEM rows: a case with an archived ok run takes its simulated time (the
+    contact-bound step is the same at every fluid resolution) and its time per fluid particle and
+    step, so that run's own level is predicted to within 1 % and a finer level costs more by its
+    particle count; a case without one is a lower bound of one settle window."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("sph_cost", ROOT / "scripts" / "sph_cost.py")
+    sph_cost = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sph_cost)
+    from pipebench.config import builtin_config, validate_config
+    from pipebench.result import read_result
+    from pipebench.scene import build_scene
+
+    cfg = validate_config(builtin_config())
+    cfg["preset"] = "default"
+    archived = sph_cost.sph_dem_archive("default")
+    assert {"cs10_cmc", "cs30_cmc"} <= set(archived)
+    a = read_result(ROOT / "campaign" / "default" / "sph_dem" / "cs10_cmc" / "L0" / "result.nc").attrs
+    coarse, fine = (sph_cost.sph_dem_estimate(build_scene(cfg, "cs10_cmc", "sph_dem", f"L{k}"), archived)
+                    for k in (0, 1))
+    assert abs(coarse["seconds"] / float(a["wall_s"]) - 1) < 0.01 and not coarse["lower_bound"]
+    assert fine["steps"] == coarse["steps"] and fine["dt_limit"] == "contact"
+    assert fine["seconds"] / coarse["seconds"] == pytest.approx(fine["particles"] / coarse["particles"])
+    assert fine["particles"] > 2 * coarse["particles"]
+    bound = sph_cost.sph_dem_estimate(build_scene(cfg, "cs30_re4500", "sph_dem", "L0"),
+                                      {k: v for k, v in archived.items() if k != "cs30_re4500"})
+    settle = build_scene(cfg, "cs30_re4500", "sph_dem", "L0").settings["settle_window_s"]
+    assert bound["lower_bound"] and abs(bound["steps"] * bound["dt"] - settle) < 1e-9

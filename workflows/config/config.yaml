@@ -70,8 +70,9 @@ presets:
                        packing_seed: 1}
     sph_dem:
       # the paper's WCSPH (the coupling's fluid scheme); the section and developed test of cfd_dem's default;
-      # hc 2 d_p: C_s 30 % holds to its developed state with it (hc 1.5 d_p passes 1 % density variation first)
-      particle_laden: {ladder: [10, 15, 20], budget_s: 7200, section_length_R: 2.0, scheme: paper, self_correction: suspension,
+      # hc 2 d_p: C_s 30 % holds to its developed state with it (hc 1.5 d_p passes 1 % density variation first);
+      # 4 h: the settling sets the steps at every level, so D/dp 15 and 20 cost their particle count (make sph-cost)
+      particle_laden: {ladder: [10, 15, 20], budget_s: 14400, section_length_R: 2.0, scheme: paper, self_correction: suspension,
                        coupling_hc_dp: 2.0,
                        settle_rate: 0.01, settle_window_s: 5.0, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   paper:
