@@ -76,7 +76,7 @@ lint: $(STAMP)
 test: setup lint
 	$(PY) -m pytest -q -n $(CORES) --dist loadfile --durations=12 -m "not browser and not slow and not smoke_outputs" tests
 	$(MAKE) --no-print-directory smoke
-	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m "browser or smoke_outputs" tests/test_report_browser.py tests/test_stability.py tests/test_schemes.py
+	PIPEBENCH_REQUIRE_REPORT=1 $(PY) -m pytest -q -m "browser or smoke_outputs" tests/test_report_browser.py tests/test_stability.py tests/test_schemes.py tests/test_sph_dem_pipe.py
 
 clean:
 	rm -rf results .snakemake

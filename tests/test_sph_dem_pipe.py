@@ -5,8 +5,11 @@ The coupling itself (porosity, drag, momentum, settling) is verified in tests/te
 """
 
 import copy
+import csv
 import json
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +17,7 @@ import pytest
 from pipebench.binning import r_signed
 from pipebench.config import ConfigError, validate_config
 from pipebench.pipeline import run_case
+from pipebench.result import read_result
 from pipebench.scene import build_scene
 from solver_adapters.lammps import sph_dem
 from solver_adapters.lammps.sph_dem_cases import porosity
@@ -200,3 +204,27 @@ def test_developed_test_waits_for_the_particle_height(config, tmp_path):
     flat = [{"height": 9.0}] + [{"height": 0.3}] * 12
     assert math.isnan(drive.settle_trend(flat[:4], longer))
     assert drive.settle_trend(flat[:5], longer) == pytest.approx(0.0, abs=1e-12)
+
+
+RESULTS = Path(os.environ.get("PIPEBENCH_RESULTS", Path(__file__).resolve().parent.parent / "results"))
+
+
+@pytest.mark.smoke_outputs
+def test_make_smoke_ran_the_laminar_sph_dem_case_to_ok_beside_cfd_dem():
+    """The smoke preset's SPH-DEM run (cs10_cmc, D/dp 10, a 1 R section) ends ok with every check
+    passed, and Fig 11's SPH-DEM against CFD-DEM table compares it with CFD-DEM's (make test
+    runs this after make smoke)."""
+    table = RESULTS / "tables" / "particle_methods_fig11.csv"
+    if not table.exists():
+        if os.environ.get("PIPEBENCH_REQUIRE_REPORT"):
+            pytest.fail(f"{table} is missing: make smoke did not write it")
+        pytest.skip("no smoke Fig 11 table: run make smoke first")
+    a = read_result(RESULTS / "runs" / "smoke" / "sph_dem" / "cs10_cmc" / "L0" / "result.nc").attrs
+    assert a["status"] == "ok", a["reason"]
+    assert {k: a[k] for k in a if k.startswith("check_")} == {
+        "check_count": "ok", "check_C_s": "ok", "check_overlap": "ok", "check_porosity": "ok"}
+    assert abs(a["flow_rate_error"]) <= 0.02 and a["settled"] == 1
+    with open(table) as fh:
+        rows = [r for r in csv.DictReader(fh) if r["case"] == "cs10_cmc"]
+    assert len(rows) == 1 and {rows[0]["method_a"], rows[0]["method_b"]} == {"sph_dem", "cfd_dem"}
+    assert rows[0]["status"] == "ok" and math.isfinite(float(rows[0]["rms_u_liquid"])), rows[0]["reason"]

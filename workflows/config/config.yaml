@@ -36,9 +36,10 @@ presets:
                        settle_rate: 0.07, settle_window_s: 0.9, max_overlap_dp: 0.05, packing_seed: 1}
     sph_dem:
       # CI-sized: the laminar C_s 10 % case only; its step is the Hertz contact time / 12, so the
-      # budget ends before the 2-3 R^2/nu of development (over_budget with its last window;
-      # lammps/README.md, "SPH-DEM pipe adapter")
-      particle_laden: {ladder: [10], budget_s: 60, section_length_R: 1.0, scheme: paper, self_correction: suspension, cases: [cs10_cmc],
+      # steady test, the particle height's trend and one sampled window take about 0.65 R^2/nu,
+      # some 14 000 steps (130 s on a loaded core): 300 s gives it room to end ok
+      # (lammps/README.md, "SPH-DEM pipe adapter")
+      particle_laden: {ladder: [10], budget_s: 300, section_length_R: 1.0, scheme: paper, self_correction: suspension, cases: [cs10_cmc],
                        max_sample_windows: 1, max_overlap_dp: 0.05, flux_tolerance: 0.02, packing_seed: 1}
   default:
     openfoam:
