@@ -86,9 +86,8 @@ class PipeNumbers:
     # SPS only: how nu_SPS enters momentum, stress (the SPS tensor, the paper's) or viscosity
     # (rho nu_SPS added to the particle's viscosity in the laminar term)
     sps_form: str = "stress"
-    # SPS only: Spalding's wall function (kappa, B[, reach from the wall]) for the fluid's wall
-    # pairs, or ()
-    wall_function: tuple = ()
+    # SPS only: Spalding's wall function for the fluid's wall pairs, or None
+    wall_function: WallFunction | None = None
     threads: int = 1  # OpenMP threads per rank in the pair passes (pair keyword threads)
 
     @property
@@ -291,20 +290,29 @@ def sps_form_of(scene):
 
 
 WALL_FUNCTIONS = ("none", "spalding", "spalding_layer")
-SPALDING = (0.41, 5.2)  # kappa and B of Spalding's law of the wall
+
+
+@dataclass(frozen=True)
+class WallFunction:
+    """Spalding's law of the wall (kappa, B) for the wall pairs of the fluid particles within
+    `reach` of the wall (pair keywords wall_function spalding kappa B, wall_reach reach)."""
+
+    kappa: float = 0.41
+    B: float = 5.2
+    reach: float = math.inf  # from the wall, m; inf: every fluid particle
 
 
 def wall_function_of(scene, dp):
-    """(kappa, B) of a turbulent scene with regime setting `wall_function: spalding`, (kappa, B,
-    reach) with `spalding_layer` (the first layer only: fluid within one spacing dp of the wall),
-    else (): those fluid particles' viscosity in their wall pairs becomes mu y+/u+ (lammps README,
+    """The WallFunction of a turbulent scene with regime setting `wall_function: spalding`, or
+    with `spalding_layer` the first layer's only (fluid within one spacing dp of the wall), else
+    None: those fluid particles' viscosity in their wall pairs becomes mu y+/u+ (lammps README,
     SPS)."""
     value = setting_choice(scene, "wall_function", "none", WALL_FUNCTIONS)
     if value == "none" or scene.turbulence is None:
-        return ()
+        return None
     if scene.rheology.kind != "newtonian":
         raise ValueError(f"case {scene.case!r}: field 'wall_function' = {value!r} needs a Newtonian fluid")
-    return SPALDING + ((dp,) if value == "spalding_layer" else ())
+    return WallFunction(reach=dp) if value == "spalding_layer" else WallFunction()
 
 
 def mixing_viscosity_bound(scene):

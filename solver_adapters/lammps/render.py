@@ -15,6 +15,7 @@ and starting near it leaves only the discretisation's own deviation to develop o
 from __future__ import annotations
 
 import json
+import math
 import shutil
 from pathlib import Path
 
@@ -110,10 +111,11 @@ def pair_style(p, n_wall_types=1, porosity=False):
         if p.sps_damping:
             a_plus, u_tau = p.sps_damping
             words.append(f"sps_damping van_driest {num(a_plus)} {num(u_tau)}")
-        if p.wall_function:
-            words.append("wall_function spalding " + " ".join(num(c) for c in p.wall_function[:2]))
-            if len(p.wall_function) > 2:
-                words.append(f"wall_reach {num(p.wall_function[2])}")
+        wf = p.wall_function
+        if wf:
+            words.append(f"wall_function spalding {num(wf.kappa)} {num(wf.B)}")
+            if math.isfinite(wf.reach):
+                words.append(f"wall_reach {num(wf.reach)}")
         if p.sps_damping or p.sps_length != "smagorinsky" or p.wall_function:
             words.append(f"wall_cylinder x 0 0 {num(p.R)}")
     if porosity:
@@ -188,7 +190,8 @@ def control(scene, p, types):
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,
         "sps_damping": list(p.sps_damping) or None, "sps_length": p.sps_length,
         "sps_form": p.sps_form,
-        "wall_function": list(p.wall_function) or None,
+        "wall_function": {"kappa": wf.kappa, "B": wf.B, "reach": wf.reach if math.isfinite(wf.reach) else None}
+        if (wf := p.wall_function) else None,
         "gravity": list(p.gravity) if p.gravity else None,
         "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),
         "n_wall_layers": p.n_wall_layers, "n_axial": p.n_axial,
