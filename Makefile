@@ -6,7 +6,7 @@ SNAKE    := $(VENV)/bin/snakemake
 STAMP    := $(VENV)/.pipebench-installed
 CORES    ?= 2
 
-.PHONY: setup system lint smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore report-archive
+.PHONY: setup system lint smoke test report clean sph-plugin bench-sph bench-sph-pipe sph-cost verify-sph sph-probe archive restore stale report-archive
 
 setup: system $(STAMP) sph-plugin
 
@@ -52,6 +52,10 @@ archive: $(STAMP)
 
 restore: $(STAMP)
 	$(PY) -m pipebench.campaign restore --preset $(or $(PRESET),default) $(if $(CONFIGFILES),--configfile $(CONFIGFILES))
+
+# results/ that today's config judges stale; DELETE=1 removes them so that the workflow reruns them
+stale: $(STAMP)
+	$(PY) -m pipebench.campaign stale --preset $(or $(PRESET),default) $(if $(CONFIGFILES),--configfile $(CONFIGFILES)) $(if $(DELETE),--delete)
 
 # the preset's figures, tables and report from its archive alone (campaign/{preset}/): no solver
 # runs, every run the archive lacks a not_run row naming the command that runs it

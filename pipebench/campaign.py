@@ -2,6 +2,7 @@
 
     python -m pipebench.campaign archive --preset default
     python -m pipebench.campaign restore --preset default [--configfile extra.yaml ...]
+    python -m pipebench.campaign stale --preset default [--configfile ...] [--delete]
 
 `archive` copies each run's result.nc, the tail of its monitor.jsonl, the tails of its solver
 logs and its Snakemake log line (never the case directory) from
@@ -15,7 +16,9 @@ others as stale with the fields that changed; a restored result.nc and its log l
 no job for that run, and downstream tables rebuild. A particle-laden run's packing (its run
 rule's one input, rule `packing`) is archived with it and restored to results/packings/ (made
 anew by YADE, the same particles, where an older archive lacks it), so that the workflow makes
-no packing and so reruns no restored run that shares it.
+no packing and so reruns no restored run that shares it. `stale` lists the results in results/
+that today's config judges stale and, with --delete, removes them so that the workflow runs them
+again.
 """
 
 from __future__ import annotations
@@ -162,9 +165,9 @@ def workflow_config(preset, configfiles=()):
 
 
 def restore(preset, config, results="results", campaign="campaign", force=False):
-    """Copy archived runs whose config_hash is today's into results/runs/; returns
-    (restored, kept, stale): kept are runs already present with the same hash (left alone
-    unless force), stale are (run, reason) not restored."""
+    """Copy archived runs that are current by today's config (pipebench.provenance) into
+    results/runs/; returns (restored, kept, stale): kept are runs already present with the same
+    hash or current themselves (left alone unless force), stale are (run, reason) not restored."""
     source = Path(campaign) / preset
     dest_root = Path(results) / "runs" / preset
     restored, kept, stale = [], [], []
@@ -181,7 +184,7 @@ def restore(preset, config, results="results", campaign="campaign", force=False)
             stale.append((str(rel), reason))
             continue
         dest = dest_root / rel
-        if (dest / RESULT).exists() and not force and present_hash(dest / RESULT) == archived["config_hash"]:
+        if (dest / RESULT).exists() and not force and present_current(judged, dest / RESULT, archived):
             kept.append(str(rel))
             continue
         for path in sorted(p for p in run.rglob("*") if p.is_file() and p.name != RESULT):
@@ -220,18 +223,43 @@ def restore_packing(judged, rel, archived, results):
         path.unlink()  # the workflow's own packing job then makes it, and says why it fails
 
 
-def present_hash(path):
-    """config_hash of a result already in results/, or None when it is unreadable (restored over)."""
+def present_current(config, path, archived):
+    """Whether a result already in results/ is to be kept: readable, and the archived run's hash or
+    current by today's config (it may differ from the archived one in run-only settings only);
+    an unreadable or stale one is restored over."""
     try:
-        return read_result(path).attrs["config_hash"]
+        attrs = read_result(path).attrs
     except UnreadableResult:
-        return None
+        return False
+    return attrs["config_hash"] == archived["config_hash"] or stale_reason(config, attrs) == ""
+
+
+def present_stale(preset, config, results="results", delete=False):
+    """(run, reason) for every result in results/runs/{preset}/ that today's config judges stale
+    (pipebench.provenance), unreadable ones among them; with delete, their result.nc is removed
+    so that the workflow runs them again (Snakemake has no record that would: a restored result,
+    or a raised budget, which is no rerun trigger). Case directories and logs stay."""
+    root = Path(results) / "runs" / preset
+    found = []
+    for run in run_dirs(root):
+        rel = run.relative_to(root)
+        judged, reason = run_config(config, rel)
+        if not reason:
+            try:
+                reason = stale_reason(judged, read_result(run / RESULT).attrs)
+            except UnreadableResult as exc:
+                reason = str(exc)
+        if reason:
+            found.append((str(rel), reason))
+            if delete:
+                (run / RESULT).unlink()
+    return found
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m pipebench.campaign", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("action", choices=("archive", "restore"))
+    parser.add_argument("action", choices=("archive", "restore", "stale"))
     parser.add_argument("--preset", default="default")
     parser.add_argument("--results", default="results")
     parser.add_argument("--campaign", default="campaign")
@@ -239,6 +267,8 @@ def main(argv=None):
                         help="restore: the same --configfile files the workflow is given")
     parser.add_argument("--force", action="store_true",
                         help="restore: overwrite runs already present with the same hash")
+    parser.add_argument("--delete", action="store_true",
+                        help="stale: remove the stale results' result.nc, so that the workflow runs them again")
     args = parser.parse_args(argv)
     if args.action == "archive":
         unreadable, unchanged = [], []
@@ -253,6 +283,13 @@ def main(argv=None):
             print(f"not archived {rel}: {reason}")
         return 0
     config = workflow_config(args.preset, args.configfile)
+    if args.action == "stale":
+        found = present_stale(args.preset, config, args.results, args.delete)
+        print(f"{len(found)} stale results in {Path(args.results) / 'runs' / args.preset}"
+              + (" (result.nc removed)" if args.delete and found else ""))
+        for rel, reason in found:
+            print(f"stale {rel}: {reason}")
+        return 0
     restored, kept, stale = restore(args.preset, config, args.results, args.campaign, args.force)
     print(f"restored {len(restored)} runs of preset {args.preset!r}, {len(kept)} already present, "
           f"{len(stale)} stale (not restored)")

@@ -116,18 +116,35 @@ METHOD = {
 }
 
 
-# Regime settings that say which runs exist and how one is carried out, not what it computes: the
-# budget, the MPI ranks (equal within round-off), the ladder (a level's resolution is hashed on its
-# own) and a further scheme's case list. A change to them leaves existing results current
-# (pipebench.provenance) and reruns no job (workflows/run.smk's params), except that a run which
-# ended over_budget is stale once its budget is raised. They stay in config_hash, so that hashes
+# Settings that say which runs exist and how one is carried out, not what it computes: the
+# budget, the MPI ranks (equal within round-off; OpenFOAM's are the case field openfoam_ranks), the
+# ladder beyond its coarsest level (a level's resolution is hashed on its own; OpenFOAM grades its
+# wall cell from the coarsest) and the regime's case list. A change to them leaves existing results
+# current (pipebench.provenance) and reruns no job (the run rules' params), except that a run its
+# budget cut short is stale once the budget is raised. They stay in config_hash, so that hashes
 # archived before this rule still match.
-RUN_ONLY = ("budget_s", "ranks", "ladder", "cases")
+RUN_ONLY = ("budget_s", "ranks", "cases")
+RUN_ONLY_CASE = ("openfoam_ranks",)
 
 
 def answer_settings(settings):
-    """The regime settings without RUN_ONLY: what a run's answer depends on."""
-    return {k: v for k, v in settings.items() if k not in RUN_ONLY}
+    """The regime settings without RUN_ONLY and with the ladder's coarsest level only: what a
+    run's answer depends on."""
+    out = {k: v for k, v in settings.items() if k not in RUN_ONLY}
+    if "ladder" in out:
+        out["ladder"] = list(out["ladder"][:1])
+    return out
+
+
+def answer_case(case):
+    """The case entry without RUN_ONLY_CASE."""
+    return {k: v for k, v in case.items() if k not in RUN_ONLY_CASE}
+
+
+def answer_parts(parts):
+    """config_settings' list (case, settings, resolution[, method]) with answer_case and
+    answer_settings applied."""
+    return [answer_case(parts[0]), answer_settings(parts[1]), *parts[2:]]
 
 
 def build_scene(config, case_name, key, level):

@@ -7,11 +7,12 @@ US_PER_PARTICLE_STEP (one rank), both per regime. A run whose estimate exceeds t
 budget_s is marked over_budget: that is what it will most likely record.
 
 SPH-DEM runs (solver `sph_dem`) end when the spheres have settled, which no formula here
-predicts: their steps are the same case's archived run's simulated time over today's step (the
-contact bound, the same at every fluid resolution), and their wall time that run's per fluid
-particle and step (the spheres' contacts and coupling differ between cases: 6-12 us). A case with
-no archived run gets a lower bound, one `settle_window_s` of steps at the archived runs' median,
-marked `>=`, and counts at its budget in the total.
+predicts: their steps are the archived run's simulated time over today's step (the contact bound,
+the same at every fluid resolution), and their wall time that run's per fluid particle and step
+(the spheres' contacts and coupling differ between cases: 6-12 us), the run of the same level
+where there is one, else the case's finest. A case with no archived run gets a lower bound, one
+`settle_window_s` of steps at the archived runs' median, marked `>=`, and counts at its budget in
+the total.
 
 `--check` calibrates instead: for every ok run archived under campaign/{preset}/sph it prints the
 measured steps over t_dev/dt and wall time per particle and step beside the constants, and the
@@ -22,6 +23,7 @@ its usual load; a faster or idle core divides the times).
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
 from pathlib import Path
@@ -60,8 +62,8 @@ def estimate(scene):
 
 
 def sph_dem_archive(preset):
-    """{case: (simulated seconds, us per fluid particle-step) of its finest archived ok sph_dem
-    run}, from campaign/{preset}/sph_dem."""
+    """{(case, level): (simulated seconds, us per fluid particle-step)} of the archived ok sph_dem
+    runs, from campaign/{preset}/sph_dem."""
     from pipebench.result import read_result
 
     cfg = validate_config(builtin_config())
@@ -73,23 +75,25 @@ def sph_dem_archive(preset):
         if a["status"] != "ok" or case not in cfg["cases"]:
             continue
         n = sph_dem_estimate(build_scene(cfg, case, "sph_dem", level), {})["particles"]
-        found[case] = (float(a["n_steps"]) * float(a["dt"]), float(a["wall_s"]) / float(a["n_steps"]) / n * 1e6)
+        found[(case, level)] = (float(a["n_steps"]) * float(a["dt"]),
+                                float(a["wall_s"]) / float(a["n_steps"]) / n * 1e6)
     return found
 
 
 def sph_dem_estimate(scene, archived):
     """Fluid particles, dt and its bound, steps (or their lower bound) and seconds of an sph_dem
-    run; archived: sph_dem_archive's {case: (simulated seconds, us per particle-step)}."""
-    from solver_adapters.lammps.sph_dem import numbers
+    run; archived: sph_dem_archive's {(case, level): (simulated seconds, us per particle-step)}."""
+    from solver_adapters.lammps.sph_dem import SETTLE_WINDOW_S, numbers
 
     p, _ = numbers(scene)
     n = len(lattice(p, scene.settings.get("wall_layout", "cubic"))[1])
     bound = min(p.dt_bounds, key=p.dt_bounds.get)
-    known = scene.case in archived
+    own = sorted(level for case, level in archived if case == scene.case)
+    known = bool(own)
     if known:
-        simulated, us = archived[scene.case]
+        simulated, us = archived[(scene.case, scene.level if scene.level in own else own[-1])]
     else:
-        simulated = float(scene.settings["settle_window_s"])
+        simulated = float(scene.settings.get("settle_window_s", SETTLE_WINDOW_S))
         us = statistics.median(u for _, u in archived.values()) if archived else float("nan")
     steps = simulated / p.dt
     return {"particles": n, "dt": p.dt, "dt_limit": bound, "steps": steps, "lower_bound": not known,
@@ -154,7 +158,7 @@ def main() -> int:
     archived = sph_dem_archive(args.preset)
     for name, case in cfg["cases"].items():
         settings = regime_settings(cfg, "sph_dem", case["family"])
-        if "sph_dem" not in case.get("solvers", []) or settings is None:
+        if "sph_dem" not in case.get("solvers", []) or settings is None or name not in settings.get("cases", [name]):
             continue
         for k in range(len(settings["ladder"])):
             sc = build_scene(cfg, name, "sph_dem", f"L{k}")
@@ -162,7 +166,7 @@ def main() -> int:
             fits = e["seconds"] <= budget
             total += min(e["seconds"], budget) if not e["lower_bound"] else budget
             mark = ">=" if e["lower_bound"] else "  "
-            verdict = "over_budget" if not fits else "unknown" if e["lower_bound"] else "ok"
+            verdict = "unknown" if e["lower_bound"] and (fits or math.isnan(e["seconds"])) else "ok" if fits else "over_budget"
             print(f"  {name:14s} {'sph_dem':9s} L{k} {sc.resolution:3d} {e['particles']:6d} {e['dt']:.3g} ({e['dt_limit']}) "
                   f"{mark}{e['steps']:7.0f} {mark}{e['seconds']:7.0f} {budget:6.0f} -> "
                   f"{verdict}")

@@ -17,12 +17,13 @@ pytestmark = pytest.mark.solver
 CASES = {"arch_a": 0.00125, "arch_b": 0.001}
 
 
-def write_cases(path, **U):
-    """Laminar water cases for OpenFOAM on a two-level smoke ladder (8 and 16 cells: seconds)."""
+def write_cases(path, regime=None, **U):
+    """Laminar water cases for OpenFOAM on a two-level smoke ladder (8 and 16 cells: seconds);
+    regime: more settings of the smoke preset's OpenFOAM laminar regime."""
     path.write_text(yaml.safe_dump({"cases": {name: {
         "family": "laminar_newtonian", "fluid": {"rho": 1000, "mu": 1.0e-3}, "U": u,
         "solvers": ["openfoam"]} for name, u in U.items()},
-        "presets": {"smoke": {"openfoam": {"laminar": {"ladder": [8, 16]}}}}}))
+        "presets": {"smoke": {"openfoam": {"laminar": {"ladder": [8, 16], **(regime or {})}}}}}))
     return path
 
 
@@ -63,6 +64,11 @@ def test_archive_restore_round_trip_and_stale_case(tmp_path):
     assert (run / "logs" / "log.simpleFoam.tail").stat().st_size > 0
     assert not (run / "case").exists()
     assert len((tmp_path / "campaign" / "smoke" / "index.csv").read_text().splitlines()) == 5
+    # a raised budget and a third level change no answer: Snakemake, which holds the runs'
+    # records, reruns none of them, and none is stale
+    roomier = write_cases(tmp_path / "roomier.yaml", {"budget_s": 500, "ladder": [8, 16, 32]}, **CASES)
+    assert [job for job in run_jobs(snakemake(tmp_path, roomier, "--dry-run")) if job[1] != "L2"] == []
+    assert campaign(tmp_path, "stale", "--preset", "smoke", "--configfile", str(roomier)).startswith("0 stale")
 
     # a fresh machine: no results, no Snakemake records
     shutil.rmtree(tmp_path / "results")
@@ -80,6 +86,14 @@ def test_archive_restore_round_trip_and_stale_case(tmp_path):
     assert "stale openfoam/arch_a/L0: changed case.U: 0.00125 -> 0.0015" in out
     assert run_jobs(snakemake(tmp_path, changed, "--dry-run")) == [
         ["arch_a", "L0"], ["arch_a", "L1"]]
+
+    # restored under the old U, then judged under the new one: `stale` lists arch_a's runs and,
+    # with --delete, removes them, so that the workflow runs them again
+    campaign(tmp_path, "restore", "--preset", "smoke", "--configfile", str(same))
+    assert run_jobs(snakemake(tmp_path, changed, "--dry-run")) == []  # restored: no record to rerun by
+    out = campaign(tmp_path, "stale", "--preset", "smoke", "--configfile", str(changed), "--delete")
+    assert out.startswith("2 stale results") and "stale openfoam/arch_a/L1: changed case.U" in out
+    assert run_jobs(snakemake(tmp_path, changed, "--dry-run")) == [["arch_a", "L0"], ["arch_a", "L1"]]
 
 
 def test_stability_point_round_trip_and_a_changed_point_is_stale(tmp_path):

@@ -149,7 +149,8 @@ def test_sph_dem_cost_estimate_scales_the_archived_run_and_bounds_a_case_without
     """sph_cost's SPH-DEM rows: a case with an archived ok run takes its simulated time (the
     contact-bound step is the same at every fluid resolution) and its time per fluid particle and
     step, so that run's own level is predicted to within 1 % and a finer level costs more by its
-    particle count; a case without one is a lower bound of one settle window."""
+    particle count where that level has no archived run of its own; a case without one is a lower
+    bound of one settle window."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("sph_cost", ROOT / "scripts" / "sph_cost.py")
@@ -162,8 +163,9 @@ def test_sph_dem_cost_estimate_scales_the_archived_run_and_bounds_a_case_without
     cfg = validate_config(builtin_config())
     cfg["preset"] = "default"
     archived = sph_cost.sph_dem_archive("default")
-    assert {"cs10_cmc", "cs30_cmc"} <= set(archived)
+    assert {("cs10_cmc", "L0"), ("cs30_cmc", "L0")} <= set(archived)
     a = read_result(ROOT / "campaign" / "default" / "sph_dem" / "cs10_cmc" / "L0" / "result.nc").attrs
+    archived = {k: v for k, v in archived.items() if k != ("cs10_cmc", "L1")}  # L1 from L0
     coarse, fine = (sph_cost.sph_dem_estimate(build_scene(cfg, "cs10_cmc", "sph_dem", f"L{k}"), archived)
                     for k in (0, 1))
     assert abs(coarse["seconds"] / float(a["wall_s"]) - 1) < 0.01 and not coarse["lower_bound"]
@@ -171,6 +173,6 @@ def test_sph_dem_cost_estimate_scales_the_archived_run_and_bounds_a_case_without
     assert fine["seconds"] / coarse["seconds"] == pytest.approx(fine["particles"] / coarse["particles"])
     assert fine["particles"] > 2 * coarse["particles"]
     bound = sph_cost.sph_dem_estimate(build_scene(cfg, "cs30_re4500", "sph_dem", "L0"),
-                                      {k: v for k, v in archived.items() if k != "cs30_re4500"})
+                                      {k: v for k, v in archived.items() if k[0] != "cs30_re4500"})
     settle = build_scene(cfg, "cs30_re4500", "sph_dem", "L0").settings["settle_window_s"]
     assert bound["lower_bound"] and abs(bound["steps"] * bound["dt"] - settle) < 1e-9

@@ -55,13 +55,14 @@ def test_an_sph_result_from_before_a_method_change_names_it_and_other_solvers_ke
     assert foam.config_hash == "0afb5dfcc4615c51"  # campaign/default/openfoam/bingham_ty3/L0
 
 
-def test_budget_ranks_and_a_longer_ladder_leave_a_result_current_but_a_raised_budget_reruns_over_budget(config):
+def test_budget_ranks_and_a_longer_ladder_leave_a_result_current_but_a_raised_budget_reruns_a_cut_run(config):
     """RUN_ONLY settings do not change what a run computes: an ok result stays current under a
-    new budget, a longer ladder or other ranks; a result that ended over_budget is stale once
-    its budget is raised (it could finish now), not when it is lowered."""
+    new budget, a longer ladder or other ranks; a result its budget cut short (over_budget by the
+    wall budget) is stale once the budget is raised, not when it is lowered, and not one that a
+    step cap ended. The ladder's coarsest level counts (OpenFOAM grades its wall cell from it)."""
     from pipebench.scene import RUN_ONLY, answer_settings
 
-    attrs = dict(base_attrs(build_scene(config, "newt_re20", "sph", "L1")), status="ok")
+    attrs = dict(base_attrs(build_scene(config, "newt_re20", "sph", "L1")), status="ok", reason="")
     changed = copy.deepcopy(config)
     settings = changed["presets"][changed["preset"]]["sph"]["laminar"]
     budget = settings["budget_s"]
@@ -70,14 +71,43 @@ def test_budget_ranks_and_a_longer_ladder_leave_a_result_current_but_a_raised_bu
     settings["ranks"] = 2
     assert build_scene(changed, "newt_re20", "sph", "L1").config_hash != attrs["config_hash"]
     assert stale_reason(changed, attrs) == ""
-    over = dict(attrs, status="over_budget")
+    over = dict(attrs, status="over_budget", reason="budget of 45 s ended before steady state")
     assert stale_reason(changed, over) == (
-        f"changed settings.budget_s: {budget} -> {2 * budget} (the run ended over_budget)")
+        f"changed settings.budget_s: {budget} -> {2 * budget} (the budget cut the run short)")
+    assert stale_reason(changed, dict(over, status="timeout")).startswith("changed settings.budget_s")
+    capped = dict(over, reason="max_steps 300 reached before steady state")
+    assert stale_reason(changed, capped) == ""
     settings["budget_s"] = budget / 2
     assert stale_reason(changed, over) == ""
     # a run-only change beside one that counts names them all
     settings["coefh"] = 0.9
     reason = stale_reason(changed, attrs)
     assert "settings.coefh" in reason and "settings.budget_s" in reason
-    # the workflow's params (its rerun trigger) leave the same keys out
-    assert not set(answer_settings(settings)) & set(RUN_ONLY) and "coefh" in answer_settings(settings)
+    # the workflow's params (its rerun trigger) leave the same keys out, and keep the coarsest level
+    kept = answer_settings(settings)
+    assert not set(kept) & set(RUN_ONLY) and "coefh" in kept and kept["ladder"] == settings["ladder"][:1]
+    del settings["coefh"]
+    settings["ladder"] = [settings["ladder"][0] + 1] + settings["ladder"][1:]
+    assert "settings.ladder" in stale_reason(changed, attrs)
+
+
+def test_a_cfd_dem_window_the_budget_shortened_is_stale_once_the_budget_is_raised(config):
+    """CFD-DEM shortens its sampling window to fit the budget and still ends ok: such a result is
+    budget-limited, one with its whole window is not."""
+    from pipebench.provenance import budget_limited
+
+    settings = {"window_s": 3.0}
+    assert budget_limited({"status": "ok", "window_s_sampled": 2.42}, settings)
+    assert not budget_limited({"status": "ok", "window_s_sampled": 3.0}, settings)
+    assert not budget_limited({"status": "ok"}, {})
+    assert budget_limited({"status": "over_budget", "reason": "budget_s (60 s) would not hold another chunk"}, settings)
+    assert not budget_limited({"status": "over_budget", "reason": "no steady state after 20 chunks, max_chunks (20) reached"}, {})
+
+
+def test_openfoam_ranks_make_nothing_stale(config):
+    """openfoam_ranks (a case field) says how OpenFOAM runs, not what it computes."""
+    attrs = dict(base_attrs(build_scene(config, "newt_re20", "openfoam", "L0")), status="ok")
+    changed = copy.deepcopy(config)
+    changed["cases"]["newt_re20"]["openfoam_ranks"] = 2
+    assert build_scene(changed, "newt_re20", "openfoam", "L0").config_hash != attrs["config_hash"]
+    assert stale_reason(changed, attrs) == ""

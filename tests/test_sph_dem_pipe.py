@@ -221,8 +221,9 @@ def test_make_smoke_ran_the_laminar_sph_dem_case_to_ok_beside_cfd_dem():
         pytest.skip("no smoke Fig 11 table: run make smoke first")
     a = read_result(RESULTS / "runs" / "smoke" / "sph_dem" / "cs10_cmc" / "L0" / "result.nc").attrs
     assert a["status"] == "ok", a["reason"]
-    assert {k: a[k] for k in a if k.startswith("check_")} == {
-        "check_count": "ok", "check_C_s": "ok", "check_overlap": "ok", "check_porosity": "ok"}
+    checks = {k: a[k] for k in a if k.startswith("check_")}
+    assert {"check_count", "check_C_s", "check_overlap", "check_porosity"} <= set(checks)
+    assert set(checks.values()) == {"ok"}, checks
     assert abs(a["flow_rate_error"]) <= 0.02 and a["settled"] == 1
     with open(table) as fh:
         rows = [r for r in csv.DictReader(fh) if r["case"] == "cs10_cmc"]

@@ -14,7 +14,7 @@ from pipebench.config import (
     stability_points,
 )
 from pipebench.pipeline import run_inputs
-from pipebench.scene import answer_settings
+from pipebench.scene import answer_case, answer_settings
 from pipebench.status import NOT_AVAILABLE, NOT_RUN
 from solver_adapters import PENDING, available
 

@@ -28,8 +28,8 @@ rule run:
         nodes=1,
     params:
         # a changed case or preset setting reruns the job (Snakemake's params rerun trigger), but
-        # not the budget, ranks, ladder or case list (pipebench.scene.RUN_ONLY)
-        case=lambda w: config["cases"][w.case],
+        # not the budget, ranks, finer ladder levels or case list (pipebench.scene.answer_parts)
+        case=lambda w: answer_case(config["cases"][w.case]),
         settings=lambda w: answer_settings(run_settings(w)),
     run:
         from workflows import jobs

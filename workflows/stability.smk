@@ -22,8 +22,8 @@ rule stability_run:
         runtime=lambda w: max(1, int(stability_point_settings(w)["budget_s"] / 60) + 2),
     params:
         # a changed point, base case or preset setting reruns the job (Snakemake's params rerun
-        # trigger), but not the budget, ranks or ladder (pipebench.scene.RUN_ONLY)
-        case=lambda w: stability_config(config, w.point, w.preset)[0]["cases"][w.point],
+        # trigger), but not the budget, ranks or finer ladder levels (pipebench.scene.answer_parts)
+        case=lambda w: answer_case(stability_config(config, w.point, w.preset)[0]["cases"][w.point]),
         settings=lambda w: answer_settings(stability_point_settings(w)),
     run:
         from workflows import jobs
