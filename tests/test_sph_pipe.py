@@ -425,3 +425,20 @@ def test_wall_function_renders_spalding_and_its_first_layer_reach(config, tmp_pa
                              settings={**turb.settings, "wall_function": "spalding_layer"})
     with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'wall_function' = 'spalding_layer' needs a Newtonian fluid"):
         pipe_numbers(hb)
+
+
+def test_sampled_wall_function_renders_its_band_in_spacings(config, tmp_path):
+    """`spalding_sampled` renders `wall_sample Y1 Y2` from `wall_sample_dp` (default 1-2 spacings)
+    and no wall_reach; a band with Y1 >= Y2 is refused naming case and field."""
+    turb = les(scene(config, "turb_re4500"))
+    dp = pipe_numbers(turb).dp
+    for name, extra in (("default", {}), ("band", {"wall_sample_dp": [1.5, 3.0]})):
+        settings = {**turb.settings, "wall_function": "spalding_sampled", **extra}
+        render(dataclasses.replace(turb, settings=settings), tmp_path / name)
+    default, band = ((tmp_path / n / "in.lmp").read_text() for n in ("default", "band"))
+    assert f"wall_function spalding 0.41 5.2 wall_sample {dp!r} {2 * dp!r} wall_cylinder x" in default
+    assert f"wall_sample {1.5 * dp!r} {3.0 * dp!r}" in band and "wall_reach" not in default + band
+    bad = dataclasses.replace(turb, settings={**turb.settings, "wall_function": "spalding_sampled",
+                                              "wall_sample_dp": [2.0, 1.0]})
+    with pytest.raises(ValueError, match=r"case 'turb_re4500': field 'wall_sample_dp' = \[2.0, 1.0\]: needs Y1 < Y2"):
+        pipe_numbers(bad)

@@ -344,6 +344,44 @@ def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
         assert np.mean(rows[name][outer, 4]) < np.mean(rows["none"][outer, 4]), name
 
 
+def test_sampled_wall_function_gives_every_wall_pair_one_stress(tmp_path):
+    """wall_function spalding with `wall_sample Y1 Y2` (Schumann's model): one stress tau = rho
+    u_tau^2, u_tau from Spalding's law at the mean speed and distance of the fluid between Y1 and
+    Y2 from the wall, and each fluid particle's wall-pair viscosity tau y / u at its own distance
+    y and speed u (to 1e-3: the velocity estimate, not the dumped one); with `wall_reach` only
+    within it. In a plug at 40 the sampled band (0.3-0.6 from the wall) sits at u y / nu about
+    170, in the log layer, where the per-particle law would give the first layer's more."""
+    fluid = SPHFluid(rho0=1.0, c0=100.0, dp=0.25, mu=0.1, sps=True)
+    words = "wall_function spalding 0.41 5.2 wall_sample 0.3 0.6 wall_cylinder x 0 0 1.0"
+    rows = {}
+    for name, extra in (("sampled", words), ("reach", words + " wall_reach 0.25")):
+        text = damped_pipe(fluid, extra).replace("velocity fluid set v_u0 0 0 units box",
+                                                 "velocity fluid set 40 0 0 units box", 1)
+        text = text.replace("write_dump all custom nut.dump id type y z c_out[4] c_out[6]",
+                            "fix wf all pair 1 sph/wendland wall_viscosity 0\nrun 0\n"
+                            "write_dump all custom nut.dump id type y z vx f_wf", 1)
+        run_input(text, tmp_path / name)
+        lines = (tmp_path / name / "nut.dump").read_text().splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+        rows[name] = np.loadtxt(lines[start:], ndmin=2)
+    for name, reach in (("sampled", np.inf), ("reach", 0.25)):
+        _, types, y, z, vx, muw = rows[name].T
+        f = types == 1
+        wall_y = 1.0 - np.hypot(y, z)[f]
+        band = (wall_y >= 0.3) & (wall_y <= 0.6)
+        um, ym = vx[f][band].mean(), wall_y[band].mean()
+        assert band.sum() > 10 and um * ym / 0.1 > 100, (band.sum(), um * ym / 0.1)
+        utau = um / spalding_u_plus(um * ym / 0.1)
+        near = (wall_y > 0) & (wall_y <= reach)
+        expected = np.where(near, utau**2 * wall_y / np.maximum(vx[f], 0.1 * um), 0.1)
+        assert near.sum() > 10 and np.max(np.abs(muw[f] / expected - 1)) < 1e-3, name
+        # the first layer's viscosity is the sampled stress's, not its own law's (which is higher)
+        first = near & (wall_y < 0.25)
+        own = np.array([0.1 * max(1.0, r / spalding_u_plus(r) ** 2) for r in vx[f][first] * wall_y[first] / 0.1])
+        assert np.all(muw[f][first] < own), name
+        assert np.isinf(reach) or np.all(muw[f][wall_y > reach] == 0.1), name
+
+
 @pytest.mark.parametrize("damping,message", [
     (VAN_DRIEST.replace("26.0", "0"), "sps_damping van_driest needs A+ > 0, got 0"),
     (VAN_DRIEST.replace("12.5", "-1"), "sps_damping van_driest needs u_tau > 0, got -1"),
@@ -359,6 +397,8 @@ def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
     ("wall_function log wall_cylinder x 0 0 1.0", "wall_function log: use none or spalding"),
     ("wall_function spalding 0.41 5.2 wall_reach 0 wall_cylinder x 0 0 1.0", "needs wall_reach > 0, got 0"),
     ("wall_reach 0.25", "wall_reach needs wall_function spalding"),
+    ("wall_function spalding 0.41 5.2 wall_sample 0.5 0.25 wall_cylinder x 0 0 1.0", "needs wall_sample 0 <= Y1 < Y2, got 0.5 0.25"),
+    ("wall_sample 0.25 0.5", "wall_sample needs wall_function spalding"),
     ("sps_form tensor", "sps_form tensor: use stress or viscosity"),
 ])
 def test_sps_keywords_bad_input_is_a_lammps_error_naming_the_keyword(damping, message, tmp_path):

@@ -289,7 +289,8 @@ def sps_form_of(scene):
     return value if scene.turbulence is not None else "stress"
 
 
-WALL_FUNCTIONS = ("none", "spalding", "spalding_layer")
+WALL_FUNCTIONS = ("none", "spalding", "spalding_layer", "spalding_sampled")
+WALL_SAMPLE_DP = (1.0, 2.0)  # spalding_sampled's band from the wall, in spacings
 
 
 @dataclass(frozen=True)
@@ -300,18 +301,27 @@ class WallFunction:
     kappa: float = 0.41
     B: float = 5.2
     reach: float = math.inf  # from the wall, m; inf: every fluid particle
+    # (Y1, Y2) from the wall, m: one stress from the law at this band's mean speed and distance
+    # (pair keyword wall_sample, Schumann's model), or () for each particle's own
+    sample: tuple = ()
 
 
 def wall_function_of(scene, dp):
     """The WallFunction of a turbulent scene with regime setting `wall_function: spalding`, or
-    with `spalding_layer` the first layer's only (fluid within one spacing dp of the wall), else
-    None: those fluid particles' viscosity in their wall pairs becomes mu y+/u+ (lammps README,
-    SPS)."""
+    with `spalding_layer` the first layer's only (fluid within one spacing dp of the wall), or
+    with `spalding_sampled` one stress from the band `wall_sample_dp` (in spacings), else None:
+    those fluid particles' viscosity in their wall pairs becomes mu y+/u+, or the sampled stress's
+    tau y/u (lammps README, SPS)."""
     value = setting_choice(scene, "wall_function", "none", WALL_FUNCTIONS)
     if value == "none" or scene.turbulence is None:
         return None
     if scene.rheology.kind != "newtonian":
         raise ValueError(f"case {scene.case!r}: field 'wall_function' = {value!r} needs a Newtonian fluid")
+    if value == "spalding_sampled":
+        lo, hi = (float(v) for v in scene.settings.get("wall_sample_dp", WALL_SAMPLE_DP))
+        if not hi > lo:
+            raise ValueError(f"case {scene.case!r}: field 'wall_sample_dp' = {[lo, hi]!r}: needs Y1 < Y2")
+        return WallFunction(sample=(lo * dp, hi * dp))
     return WallFunction(reach=dp) if value == "spalding_layer" else WallFunction()
 
 

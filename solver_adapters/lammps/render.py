@@ -116,6 +116,8 @@ def pair_style(p, n_wall_types=1, porosity=False):
             words.append(f"wall_function spalding {num(wf.kappa)} {num(wf.B)}")
             if math.isfinite(wf.reach):
                 words.append(f"wall_reach {num(wf.reach)}")
+            if wf.sample:
+                words.append(f"wall_sample {num(wf.sample[0])} {num(wf.sample[1])}")
         if p.sps_damping or p.sps_length != "smagorinsky" or p.wall_function:
             words.append(f"wall_cylinder x 0 0 {num(p.R)}")
     if porosity:
@@ -190,7 +192,8 @@ def control(scene, p, types):
         "mu_max": p.mu_max, "hbp": list(p.hbp) if p.hbp else None, "sps": p.sps,
         "sps_damping": list(p.sps_damping) or None, "sps_length": p.sps_length,
         "sps_form": p.sps_form,
-        "wall_function": {"kappa": wf.kappa, "B": wf.B, "reach": wf.reach if math.isfinite(wf.reach) else None}
+        "wall_function": {"kappa": wf.kappa, "B": wf.B, "reach": wf.reach if math.isfinite(wf.reach) else None,
+                          "sample": list(wf.sample) or None}
         if (wf := p.wall_function) else None,
         "gravity": list(p.gravity) if p.gravity else None,
         "n_fluid": int((types == 1).sum()), "n_wall": int((types >= 2).sum()),

@@ -64,15 +64,15 @@ PairSPHWendland::PairSPHWendland(LAMMPS *lmp) :
     diffusion(DIFF_FOURTAKAS), wall_model(WALL_DBC), hbp(0), sps(0), mu0(-1.0), K(0.0), n_index(1.0),
     tau_y(0.0), m_papa(0.0), mu_max(0.0), cs_smag(0.12), ci_sps(0.0066), det_min(1.0e-3),
     sps_length(SPS_SMAGORINSKY), sps_damping(0), sps_form(SPS_STRESS), wall_function(0), wf_kappa(0.41),
-    wf_b(5.2), wf_reach(std::numeric_limits<double>::infinity()), damp_aplus(26.0), damp_utau(0.0),
-    scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0), ieps(-1), ideps(-1), eps(nullptr),
-    edac_alpha(0.5), pb_factor(1.0), shift_u(0.0), shift_factor(1.0), shift_cap(0.5), ale_form(ALE_GRADIENT),
-    h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0), reach(0.0), dim(3), ighost{-1, -1, -1},
-    nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr), shepard(nullptr), vol(nullptr),
-    lsq(nullptr), muw(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr), node(nullptr),
-    pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr), comm_stage(FWD_WALL),
-    nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0), compact(1), lists_built(-1),
-    keep_j(nullptr), step_kept(false)
+    wf_b(5.2), wf_reach(std::numeric_limits<double>::infinity()), wf_y1(0.0), wf_y2(0.0), wf_tau(0.0),
+    damp_aplus(26.0), damp_utau(0.0), scheme(SCHEME_WCSPH), bql(1), tvf(1), zero_mean(0), porosity(0),
+    ieps(-1), ideps(-1), eps(nullptr), edac_alpha(0.5), pb_factor(1.0), shift_u(0.0), shift_factor(1.0),
+    shift_cap(0.5), ale_form(ALE_GRADIENT), h(0.0), cut(0.0), alpha(0.0), fscale(0.0), B(0.0), hdiff(0.0),
+    reach(0.0), dim(3), ighost{-1, -1, -1}, nmax_work(0), pressure(nullptr), mu(nullptr), gammadot(nullptr),
+    shepard(nullptr), vol(nullptr), lsq(nullptr), muw(nullptr), vstar(nullptr), grad(nullptr), tau(nullptr),
+    node(nullptr), pass_sums(nullptr), pavg(nullptr), nsum(nullptr), ahat(nullptr), dshift(nullptr),
+    comm_stage(FWD_WALL), nthreads(1), ncapped(0.0), nfallback(0.0), rate_output(0), shepard_output(0),
+    compact(1), lists_built(-1), keep_j(nullptr), step_kept(false)
 {
   restartinfo = 0;
   single_enable = 1;
@@ -217,6 +217,13 @@ void PairSPHWendland::settings(int narg, char **arg)
                      wf_b);
         iarg += 4;
       } else error->all(FLERR, "Illegal pair_style sph/wendland wall_function {}: use none or spalding", v);
+    } else if (kw == "wall_sample") {
+      need(iarg, 2, "wall_sample");
+      wf_y1 = num(iarg + 1);
+      wf_y2 = num(iarg + 2);
+      if (!(wf_y1 >= 0.0 && wf_y2 > wf_y1))
+        error->all(FLERR, "pair_style sph/wendland needs wall_sample 0 <= Y1 < Y2, got {} {}", wf_y1, wf_y2);
+      iarg += 3;
     } else if (kw == "wall_reach") {
       need(iarg, 1, "wall_reach");
       wf_reach = num(iarg + 1);
@@ -376,6 +383,8 @@ void PairSPHWendland::settings(int narg, char **arg)
     error->all(FLERR, "pair_style sph/wendland wall_function spalding needs wall_cylinder x|y|z C1 C2 R");
   if (!wall_function && std::isfinite(wf_reach))
     error->all(FLERR, "pair_style sph/wendland wall_reach needs wall_function spalding");
+  if (!wall_function && wf_y2 > 0.0)
+    error->all(FLERR, "pair_style sph/wendland wall_sample needs wall_function spalding");
   if (sps_damping && !sps) error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs sps yes");
   if (sps_damping && mu0 <= 0.0)
     error->all(FLERR, "pair_style sph/wendland sps_damping van_driest needs a viscosity > 0 for y+");
@@ -992,40 +1001,86 @@ void PairSPHWendland::sps_lengths()
   }
 }
 
-// The wall function: each local fluid atom's viscosity in its pairs with wall atoms, mu0 y+/u+
-// (at least mu0; no eddy viscosity with `sps_form viscosity`), y+ and u+ of Spalding's law at
-// its distance y from the wall cylinder and its speed along the wall; mu0 beyond `wall_reach`.
-// The discrete viscous term gives a wall stress of about mu0 u / y; this makes it rho u_tau^2
-// where the first particles sit beyond the viscous sublayer (y+ > 5).
+// u+ of Spalding's law where y+ u+ = re (= u y / nu): Newton on g(u+) = u+ y+(u+) - re, y+(u+)
+// Spalding's, increasing in u+, from the sublayer's u+ = sqrt(re), which lies above the root
+static double spalding_uplus(double re, double kappa, double b)
+{
+  const double kb = std::exp(-kappa * b);
+  double up = std::sqrt(re);
+  for (int it = 0; it < 50; it++) {
+    const double k = kappa * up, ek = std::exp(k);
+    const double yp = up + kb * (ek - 1.0 - k - 0.5 * k * k - k * k * k / 6.0);
+    const double dyp = 1.0 + kb * kappa * (ek - 1.0 - k - 0.5 * k * k);
+    const double step = (up * yp - re) / (yp + up * dyp);
+    up -= step;
+    if (std::fabs(step) < 1e-12 * up) break;
+  }
+  return up;
+}
+
+// The wall function: each local fluid atom's viscosity in its pairs with wall atoms (no eddy
+// viscosity with `sps_form viscosity`); mu0 beyond `wall_reach`. The discrete viscous term gives
+// a wall stress of about muw u / y at a particle's speed u along the wall and distance y.
+// - Per particle (default): muw = mu0 y+/u+ (at least mu0), y+ and u+ of Spalding's law at the
+//   particle's own u and y, so the stress is rho u_tau^2 where the first particles sit beyond
+//   the viscous sublayer (y+ > 5).
+// - `wall_sample Y1 Y2` (Schumann's model): one stress tau = rho0 u_tau^2 from Spalding's law at
+//   the mean speed and distance of the fluid between Y1 and Y2 from the wall (all ranks), and
+//   muw = tau y / max(u, U_m / 10) for each particle, so that every wall pair carries tau
+//   whatever the speed of the particle next to the wall (SPH's near-wall particles run at the
+//   kernel's average over a spacing, faster than the sublayer). Without fluid in the band, mu0.
 void PairSPHWendland::wall_viscosities()
 {
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
   double **x = atom->x, **v = atom->vest;
-  const double nu = mu0 / rho0, kb = std::exp(-wf_kappa * wf_b);
+  const double nu = mu0 / rho0;
   const int a = (cyl.axis + 1) % 3, b = (cyl.axis + 2) % 3;    // the two axes across the cylinder
+  // the distance from the wall and the speed along it (the velocity less its radial part)
+  auto wall_speed = [&](int i, double &y) {
+    const double ya = x[i][a] - cyl.c[0], yb = x[i][b] - cyl.c[1], r = std::hypot(ya, yb);
+    y = cyl.r - r;
+    if (r <= 0.0) return 0.0;
+    const double vr = (v[i][a] * ya + v[i][b] * yb) / r;
+    return std::sqrt(std::max(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] - vr * vr, 0.0));
+  };
+  const bool sampled = wf_y2 > 0.0;
+  double um = 0.0;
+  if (sampled) {
+    double local[3] = {0.0, 0.0, 0.0}, all[3];    // speed, distance, count in the band
+    for (int i = 0; i < nlocal; i++) {
+      if (is_wall[type[i]]) continue;
+      double y;
+      const double u = wall_speed(i, y);
+      if (y < wf_y1 || y > wf_y2) continue;
+      local[0] += u;
+      local[1] += y;
+      local[2] += 1.0;
+    }
+    MPI_Allreduce(local, all, 3, MPI_DOUBLE, MPI_SUM, world);
+    wf_tau = 0.0;
+    if (all[2] > 0.0) {
+      um = all[0] / all[2];
+      const double re = um * (all[1] / all[2]) / nu;
+      if (re > 0.0) {
+        const double utau = um / spalding_uplus(re, wf_kappa, wf_b);
+        wf_tau = rho0 * utau * utau;
+      }
+    }
+  }
   for (int i = 0; i < nlocal; i++) {
     muw[i] = mu0;
     if (is_wall[type[i]]) continue;
-    const double ya = x[i][a] - cyl.c[0], yb = x[i][b] - cyl.c[1], r = std::hypot(ya, yb);
-    const double y = cyl.r - r;
-    if (y <= 0.0 || r <= 0.0 || y > wf_reach) continue;
-    // the speed along the wall: the velocity less its radial part
-    const double vr = (v[i][a] * ya + v[i][b] * yb) / r;
-    const double ut2 = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] - vr * vr;
-    const double re = std::sqrt(std::max(ut2, 0.0)) * y / nu;    // y+ u+ = u y / nu
-    if (re <= 25.0) continue;    // y+ <= 5: the viscous sublayer, u+ = y+
-    // Newton on g(u+) = u+ y+(u+) - re, y+(u+) Spalding's, increasing in u+; start at the
-    // sublayer's u+ = sqrt(re), which lies above the root
-    double up = std::sqrt(re);
-    for (int it = 0; it < 50; it++) {
-      const double k = wf_kappa * up, ek = std::exp(k);
-      const double yp = up + kb * (ek - 1.0 - k - 0.5 * k * k - k * k * k / 6.0);
-      const double dyp = 1.0 + kb * wf_kappa * (ek - 1.0 - k - 0.5 * k * k);
-      const double step = (up * yp - re) / (yp + up * dyp);
-      up -= step;
-      if (std::fabs(step) < 1e-12 * up) break;
+    double y;
+    const double u = wall_speed(i, y);
+    if (y <= 0.0 || y > wf_reach) continue;
+    if (sampled) {
+      if (wf_tau > 0.0) muw[i] = wf_tau * y / std::max(u, 0.1 * um);
+      continue;
     }
+    const double re = u * y / nu;    // y+ u+ = u y / nu
+    if (re <= 25.0) continue;    // y+ <= 5: the viscous sublayer, u+ = y+
+    const double up = spalding_uplus(re, wf_kappa, wf_b);
     muw[i] = mu0 * std::max(re / (up * up), 1.0);
   }
 }

@@ -20,7 +20,9 @@
 // closure, no isotropic part); `sps_damping van_driest A+ u_tau` with the same cylinder damps
 // either near the wall by 1 - exp(-y+/A+); `wall_function spalding kappa B` with the cylinder sets
 // each fluid particle's viscosity in its wall pairs so that the wall stress follows Spalding's law
-// (`wall_reach Y`: only those within Y of the wall).
+// (`wall_reach Y`: only those within Y of the wall; `wall_sample Y1 Y2`: the stress from Spalding's
+// law at the mean speed and distance of the fluid between Y1 and Y2 from the wall, the same for
+// every particle, in place of each particle's own: Schumann's wall model).
 // `sps_form viscosity` puts the eddy viscosity rho nu_SPS into the particle's viscosity (the
 // laminar term's pair form, as HBP's) in place of the SPS stress tensor; walls carry none.
 // Syntax: solver_adapters/lammps/README.md.
@@ -114,6 +116,9 @@ class PairSPHWendland : public Pair {
   // for fluid particles within `wall_reach` of the wall cylinder (default: all)
   int wall_function;
   double wf_kappa, wf_b, wf_reach;
+  // `wall_sample Y1 Y2` (Y2 > 0 when set): the band whose mean speed and distance give the wall
+  // stress; wf_tau, the last one (rho u_tau^2, 0 before the first step or without a sample)
+  double wf_y1, wf_y2, wf_tau;
   double damp_aplus, damp_utau;
   WallCylinder cyl;
   std::vector<int> wall_types;
