@@ -345,18 +345,22 @@ def test_spalding_wall_function_sets_the_wall_pair_viscosity(tmp_path):
 
 
 def test_sampled_wall_function_gives_every_wall_pair_one_stress(tmp_path):
-    """wall_function spalding with `wall_sample Y1 Y2` (Schumann's model): one stress tau = rho
+    """wall_function spalding with `wall_sample Y1 Y2` (Schumann's model): one stress tau = rho0
     u_tau^2, u_tau from Spalding's law at the mean speed and distance of the fluid between Y1 and
-    Y2 from the wall, and each fluid particle's wall-pair viscosity tau y / u at its own distance
-    y and speed u (to 1e-3: the velocity estimate, not the dumped one); with `wall_reach` only
-    within it. In a plug at 40 the sampled band (0.3-0.6 from the wall) sits at u y / nu about
-    170, in the log layer, where the per-particle law would give the first layer's more."""
-    fluid = SPHFluid(rho0=1.0, c0=100.0, dp=0.25, mu=0.1, sps=True)
+    Y2 from the wall, and each fluid particle's wall-pair viscosity tau y / max(u, U_m / 10) at its
+    own distance y and speed u (to 1e-3: the velocity estimate, not the dumped one), so that its
+    wall pairs carry tau (about muw u / y) whatever its speed; with `wall_reach` only within it.
+    A sheared start, u = 60 (1 - r^2) within r^2 0.85 and 0.5 beyond, rho0 = 2: the band (0.3-0.6
+    from the wall) sits at u y / nu about 200, the slow particles next to the wall take the floor."""
+    fluid = SPHFluid(rho0=2.0, c0=100.0, dp=0.25, mu=0.1, sps=True)
+    nu = 0.1 / 2.0
     words = "wall_function spalding 0.41 5.2 wall_sample 0.3 0.6 wall_cylinder x 0 0 1.0"
     rows = {}
     for name, extra in (("sampled", words), ("reach", words + " wall_reach 0.25")):
-        text = damped_pipe(fluid, extra).replace("velocity fluid set v_u0 0 0 units box",
-                                                 "velocity fluid set 40 0 0 units box", 1)
+        text = damped_pipe(fluid, extra).replace(
+            "velocity fluid set v_u0 0 0 units box",
+            "variable ush atom (y*y+z*z<=0.85)*60*(1-y*y-z*z)+(y*y+z*z>0.85)*0.5\n"
+            "velocity fluid set v_ush 0 0 units box", 1)
         text = text.replace("write_dump all custom nut.dump id type y z c_out[4] c_out[6]",
                             "fix wf all pair 1 sph/wendland wall_viscosity 0\nrun 0\n"
                             "write_dump all custom nut.dump id type y z vx f_wf", 1)
@@ -367,18 +371,19 @@ def test_sampled_wall_function_gives_every_wall_pair_one_stress(tmp_path):
     for name, reach in (("sampled", np.inf), ("reach", 0.25)):
         _, types, y, z, vx, muw = rows[name].T
         f = types == 1
-        wall_y = 1.0 - np.hypot(y, z)[f]
+        wall_y, u = 1.0 - np.hypot(y, z)[f], vx[f]
         band = (wall_y >= 0.3) & (wall_y <= 0.6)
-        um, ym = vx[f][band].mean(), wall_y[band].mean()
-        assert band.sum() > 10 and um * ym / 0.1 > 100, (band.sum(), um * ym / 0.1)
-        utau = um / spalding_u_plus(um * ym / 0.1)
+        um, ym = u[band].mean(), wall_y[band].mean()
+        assert band.sum() > 10 and um * ym / nu > 100, (band.sum(), um * ym / nu)
+        tau = 2.0 * (um / spalding_u_plus(um * ym / nu)) ** 2
         near = (wall_y > 0) & (wall_y <= reach)
-        expected = np.where(near, utau**2 * wall_y / np.maximum(vx[f], 0.1 * um), 0.1)
-        assert near.sum() > 10 and np.max(np.abs(muw[f] / expected - 1)) < 1e-3, name
-        # the first layer's viscosity is the sampled stress's, not its own law's (which is higher)
-        first = near & (wall_y < 0.25)
-        own = np.array([0.1 * max(1.0, r / spalding_u_plus(r) ** 2) for r in vx[f][first] * wall_y[first] / 0.1])
-        assert np.all(muw[f][first] < own), name
+        floor = near & (u < 0.1 * um)
+        expected = np.where(near, tau * wall_y / np.maximum(u, 0.1 * um), 0.1)
+        assert near.sum() > 10 and floor.sum() >= 1, (near.sum(), floor.sum())
+        assert np.max(np.abs(muw[f] / expected - 1)) < 1e-3, (name, np.max(np.abs(muw[f] / expected - 1)))
+        # each wall pair's stress muw u / y is tau, except where the floor holds it below
+        stress = muw[f][near] * u[near] / wall_y[near]
+        assert np.allclose(stress[~floor[near]], tau, rtol=1e-3) and np.all(stress[floor[near]] < tau)
         assert np.isinf(reach) or np.all(muw[f][wall_y > reach] == 0.1), name
 
 
