@@ -351,12 +351,14 @@ def test_sampled_wall_function_gives_every_wall_pair_one_stress(tmp_path):
     own distance y and speed u (to 1e-3: the velocity estimate, not the dumped one), so that its
     wall pairs carry tau (about muw u / y) whatever its speed; with `wall_reach` only within it.
     A sheared start, u = 60 (1 - r^2) within r^2 0.85 and 0.5 beyond, rho0 = 2: the band (0.3-0.6
-    from the wall) sits at u y / nu about 200, the slow particles next to the wall take the floor."""
+    from the wall) sits at u y / nu about 200, the slow particles next to the wall take the floor;
+    2 MPI ranks give the serial viscosities."""
     fluid = SPHFluid(rho0=2.0, c0=100.0, dp=0.25, mu=0.1, sps=True)
     nu = 0.1 / 2.0
     words = "wall_function spalding 0.41 5.2 wall_sample 0.3 0.6 wall_cylinder x 0 0 1.0"
     rows = {}
-    for name, extra in (("sampled", words), ("reach", words + " wall_reach 0.25")):
+    for name, extra, ranks in (("sampled", words, 1), ("reach", words + " wall_reach 0.25", 1),
+                               ("two_ranks", words, 2)):
         text = damped_pipe(fluid, extra).replace(
             "velocity fluid set v_u0 0 0 units box",
             "variable ush atom (y*y+z*z<=0.85)*60*(1-y*y-z*z)+(y*y+z*z>0.85)*0.5\n"
@@ -364,7 +366,7 @@ def test_sampled_wall_function_gives_every_wall_pair_one_stress(tmp_path):
         text = text.replace("write_dump all custom nut.dump id type y z c_out[4] c_out[6]",
                             "fix wf all pair 1 sph/wendland wall_viscosity 0\nrun 0\n"
                             "write_dump all custom nut.dump id type y z vx f_wf", 1)
-        run_input(text, tmp_path / name)
+        run_input(text, tmp_path / name, nprocs=ranks)
         lines = (tmp_path / name / "nut.dump").read_text().splitlines()
         start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
         rows[name] = np.loadtxt(lines[start:], ndmin=2)
@@ -385,6 +387,8 @@ def test_sampled_wall_function_gives_every_wall_pair_one_stress(tmp_path):
         stress = muw[f][near] * u[near] / wall_y[near]
         assert np.allclose(stress[~floor[near]], tau, rtol=1e-3) and np.all(stress[floor[near]] < tau)
         assert np.isinf(reach) or np.all(muw[f][wall_y > reach] == 0.1), name
+    # the band's sums are over all ranks: two ranks give the serial viscosities to round-off
+    assert np.allclose(rows["two_ranks"][:, 5], rows["sampled"][:, 5], rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("damping,message", [
